@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+# C as well as C++: PCL's io pulls Debian's VTK config, which asks for MPI's C component.
+project(twinbench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TWINBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TWINBENCH_SANITIZE "Build with ASan and UBSan" OFF)
+
+# Per-target warnings (STYLE.md: -Wall -Wextra, -Werror once clean).
+function(twinbench_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+endfunction()
+if(TWINBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies: Debian packages only (tools/setup.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+# Name PCL's components: pcl_visualization would bring VTK and libGL, which clash with OSMesa.
+find_package(PCL 1.13 REQUIRED COMPONENTS common)
+find_package(mujoco REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# Where the models and scenarios live, for the tools' defaults and the tests.
+set(TWINBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(core)
+add_subdirectory(sim)
+add_subdirectory(tools)
+if(TWINBENCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,23 @@
+#pragma once
+// Modified Denavit-Hartenberg links (Khalil-Dombre / Craig, Eq. 4.3-4.4).
+
+#include <Eigen/Geometry>
+
+namespace twinbench {
+
+/// One row of a modified DH table (Table 4.1 / 4.2). Lengths in m, angles in rad.
+struct DhRow {
+  double d = 0.0;             ///< offset along z_i (m)
+  double theta_offset = 0.0;  ///< constant added to the joint variable (rad)
+  double a = 0.0;             ///< length along x_{i-1} (m)
+  double alpha = 0.0;         ///< twist about x_{i-1} (rad)
+};
+
+/// T^{i}_{i-1} = Rx(alpha) Tx(a) Rz(theta) Tz(d), theta = q + theta_offset (Eq. 4.3-4.4).
+Eigen::Isometry3d DhTransform(const DhRow& row, double q);
+
+/// The joint-independent part Rx(alpha) Tx(a) Rz(theta_offset) Tz(d): the pose of link i's
+/// frame at q = 0 in link i-1's frame. DhTransform(row, q) == DhFixedPart(row) * Rz(q).
+Eigen::Isometry3d DhFixedPart(const DhRow& row);
+
+}  // namespace twinbench

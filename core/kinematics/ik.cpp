@@ -1,0 +1,90 @@
+#include "core/kinematics/ik.hpp"
+
+#include <Eigen/SVD>
+#include <stdexcept>
+
+#include "core/math/pose.hpp"
+
+namespace twinbench {
+
+ArmVector RandomArmConfiguration(const RobotKinematics& kin, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  ArmVector q;
+  for (int i = 0; i < kArmDof; ++i) {
+    q[i] = kin.arm_lower[i] + u(rng) * (kin.arm_upper[i] - kin.arm_lower[i]);
+  }
+  return q;
+}
+
+namespace {
+
+// Pose error as a 6-vector in arm-base coordinates: [p_target - p; log(R_target R^T)].
+Vector6d TaskError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& current) {
+  return PoseDifference(current, target);
+}
+
+}  // namespace
+
+IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
+                    std::mt19937& rng, const IkSettings& settings,
+                    const std::optional<ArmVector>& preferred) {
+  if (!target.matrix().allFinite()) {
+    throw std::invalid_argument("SolveArmIk: target pose has non-finite entries");
+  }
+  const ArmVector lower = kin.arm_lower.array() + settings.limit_margin;
+  const ArmVector upper = kin.arm_upper.array() - settings.limit_margin;
+  const ArmVector q_pref = preferred ? *preferred : RandomArmConfiguration(kin, rng);
+  const ArmVector range = kin.arm_upper - kin.arm_lower;
+
+  IkResult best;
+  best.position_error = best.rotation_error = std::numeric_limits<double>::infinity();
+  for (int start = 0; start < settings.max_starts; ++start) {
+    // First start from the preferred configuration, later ones from random ones.
+    ArmVector q = (start == 0) ? q_pref : RandomArmConfiguration(kin, rng);
+    q = q.cwiseMax(lower).cwiseMin(upper);
+    ++best.starts;
+    for (int it = 0; it < settings.max_iterations; ++it) {
+      ++best.iterations;
+      const Vector6d e = TaskError(target, ArmTcpFk(kin, q));
+      const double ep = e.head<3>().norm(), er = e.tail<3>().norm();
+      if (ep < settings.position_tolerance && er < settings.rotation_tolerance) {
+        best.q = q;
+        best.converged = true;
+        best.position_error = ep;
+        best.rotation_error = er;
+        return best;
+      }
+      if (ep + er < best.position_error + best.rotation_error) {
+        best.q = q;
+        best.position_error = ep;
+        best.rotation_error = er;
+      }
+      // Damped least squares step; the damping fades as the error shrinks so that the
+      // last iterations converge quadratically (Gauss-Newton).
+      const ArmJacobian J = ArmTcpJacobian(kin, q);
+      const Eigen::JacobiSVD<ArmJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const double lambda = std::min(0.05, 0.5 * (ep + er));
+      const auto& s = svd.singularValues();
+      Eigen::Matrix<double, kArmDof, 6> J_pinv = Eigen::Matrix<double, kArmDof, 6>::Zero();
+      for (int k = 0; k < 6; ++k) {
+        const double w = s[k] / (s[k] * s[k] + lambda * lambda);
+        J_pinv += w * svd.matrixV().col(k) * svd.matrixU().col(k).transpose();
+      }
+      ArmVector dq = J_pinv * e;
+      // Null-space pull toward the preferred configuration, scaled by the joint ranges;
+      // it fades near convergence so that it cannot fight the last Gauss-Newton steps.
+      if (ep + er > 1e-6) {
+        const Eigen::Matrix<double, kArmDof, kArmDof> N =
+            Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - J_pinv * J;
+        const ArmVector pull = (q_pref - q).cwiseQuotient(range);
+        dq += settings.null_space_gain * N * pull;
+      }
+      const double step = dq.cwiseAbs().maxCoeff();
+      if (step > settings.max_step) dq *= settings.max_step / step;
+      q = (q + dq).cwiseMax(lower).cwiseMin(upper);
+    }
+  }
+  return best;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,9 @@
+# twinbench_sim: the MuJoCo twin, OSMesa rendering, scenarios, the nominal URDF model.
+add_library(twinbench_sim STATIC
+  mujoco_handles.cpp
+)
+target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(twinbench_sim
+  PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS}
+  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model yaml-cpp)
+twinbench_warnings(twinbench_sim)

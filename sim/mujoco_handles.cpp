@@ -1,0 +1,39 @@
+#include "sim/mujoco_handles.hpp"
+
+#include <stdexcept>
+
+namespace twinbench {
+
+MjModelPtr LoadMjcf(const std::string& path) {
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  if (!m) throw std::runtime_error(path + ": MuJoCo could not load the model: " + error);
+  if (error[0] != '\0') {
+    mj_deleteModel(m);
+    throw std::runtime_error(path + ": MuJoCo warning while loading the model: " + error);
+  }
+  return MjModelPtr(m);
+}
+
+MjDataPtr MakeData(const mjModel* model) {
+  mjData* d = mj_makeData(model);
+  if (!d) throw std::runtime_error("MuJoCo could not allocate mjData");
+  return MjDataPtr(d);
+}
+
+MjModelPtr CopyModel(const mjModel* model) {
+  mjModel* m = mj_copyModel(nullptr, model);
+  if (!m) throw std::runtime_error("MuJoCo could not copy the model");
+  return MjModelPtr(m);
+}
+
+int RequireId(const mjModel* model, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(model, type, name.c_str());
+  if (id < 0) {
+    throw std::runtime_error("the MuJoCo model has no " + std::string(mju_type2Str(type)) +
+                             " named '" + name + "'");
+  }
+  return id;
+}
+
+}  // namespace twinbench

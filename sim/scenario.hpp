@@ -1,0 +1,77 @@
+#pragma once
+// A scenario: everything one run of the bench needs, parsed from YAML in one place
+// (sim/scenario.cpp) into plain structs. The schema, with units and defaults, is
+// documented in scenarios/README.md. Angles are in degrees and small lengths in mm in the
+// YAML (the key names say so); these structs hold SI units (rad, m) only.
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/robot_errors.hpp"
+#include "core/kinematics/robot_kinematics.hpp"
+
+namespace twinbench {
+
+/// Any problem with a scenario file. The message names the file, the key path
+/// (e.g. "errors.joint_offsets_deg[3]") and the problem.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class Background { kNone, kSemiCluttered, kCluttered };
+
+struct EnvironmentConfig {
+  Background background = Background::kSemiCluttered;
+  double torso_yaw = 0.0;      ///< rad (YAML: torso_yaw_deg)
+  double exposure_ms = 30.0;   ///< camera exposure (ms); image gain = exposure_ms / 30
+  double light_scale = 1.0;    ///< multiplies every light's diffuse and specular colour
+  bool shadows = true;
+};
+
+struct CameraNoiseConfig {
+  double read_sigma = 1.0;  ///< read noise, standard deviation in 8-bit grey levels
+  double shot_gain = 0.05;  ///< shot-noise variance per grey level of signal (levels)
+};
+
+struct SensorNoiseConfig {
+  double motor_angle_sigma = 0.0;  ///< rad (YAML: motor_angle_sigma_deg)
+  double torque_sigma = 0.0;       ///< Nm
+};
+
+/// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
+/// model. The head is always given by angles.
+struct PoseConfig {
+  Eigen::Vector2d head = Eigen::Vector2d::Zero();  ///< pan, tilt (rad; YAML: head_deg)
+  std::optional<ArmVector> arm;                    ///< link angles (rad; YAML: arm_deg)
+  /// TCP target in the nominal sensor frame (YAML: tcp_in_sensor: {xyz_m, rpy_deg}).
+  std::optional<Eigen::Isometry3d> T_sensor_tcp;
+  /// Preferred null-space configuration for the IK (rad; YAML: ik_preferred_deg);
+  /// absent = drawn from the scenario's seed.
+  std::optional<ArmVector> ik_preferred;
+};
+
+struct Scenario {
+  std::string path;        ///< the scenario file itself
+  std::string mjcf_path;   ///< resolved relative to the scenario file (YAML: model.mjcf)
+  std::string urdf_path;   ///< (YAML: model.urdf)
+  unsigned seed = 1;
+  EnvironmentConfig environment;
+  CameraNoiseConfig camera_noise;
+  SensorNoiseConfig sensor_noise;
+  KinematicErrors errors;     ///< YAML: errors.{joint_offsets_deg, link_d_errors_mm, ...}
+  JointStiffness stiffness;   ///< YAML: errors.{stiffness_nominal, stiffness_true, ...}
+  std::vector<PoseConfig> poses;  ///< at least one
+};
+
+/// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and
+/// problem on: unreadable or malformed YAML, unknown key, wrong type, wrong list length,
+/// out-of-range value, missing required key, or a referenced file that does not exist.
+Scenario LoadScenario(const std::string& path);
+
+const char* BackgroundName(Background b);
+
+}  // namespace twinbench

@@ -1,0 +1,74 @@
+#pragma once
+// Off-screen stereo rendering of the twin with OSMesa: left and right RGB, metric depth and
+// a per-pixel body label image, with exposure and seeded camera noise.
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "sim/scenario.hpp"
+
+namespace twinbench {
+
+/// Pinhole intrinsics of both (identical, rectified) cameras, in pixels.
+struct CameraIntrinsics {
+  int width = 780;
+  int height = 580;
+  double fx = 732.5, fy = 732.5;  ///< MuJoCo has square pixels: fx = fy (models/README.md)
+  double cx = 389.5, cy = 289.5;
+};
+
+struct RenderSettings {
+  Background background = Background::kSemiCluttered;
+  double exposure_ms = 30.0;  ///< gain = exposure_ms / 30, applied before noise and clipping
+  double light_scale = 1.0;
+  bool shadows = true;
+  CameraNoiseConfig noise;
+  bool render_labels = true;  ///< one extra segmentation pass per camera
+};
+
+struct StereoFrame {
+  cv::Mat left_rgb, right_rgb;        ///< CV_8UC3, RGB channel order, row 0 at the top
+  cv::Mat left_depth, right_depth;    ///< CV_32FC1, z along the optical axis (m)
+  cv::Mat left_labels, right_labels;  ///< CV_32SC1, MuJoCo body id, -1 where no geom
+};
+
+/// One OSMesa context with its own colour buffer, current on the calling thread while the
+/// object lives. Not copyable; one per rendering thread.
+class OsMesaContext {
+ public:
+  OsMesaContext(int width, int height);
+  ~OsMesaContext();
+  OsMesaContext(const OsMesaContext&) = delete;
+  OsMesaContext& operator=(const OsMesaContext&) = delete;
+  void MakeCurrent();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class StereoRenderer {
+ public:
+  /// Creates the GL context and MuJoCo's render context for `model`, whose cameras named
+  /// "left" and "right" are used. Throws std::runtime_error when they are missing or the
+  /// model's off-screen buffer is smaller than the camera images.
+  StereoRenderer(const mjModel* model, const RenderSettings& settings);
+  ~StereoRenderer();
+  StereoRenderer(const StereoRenderer&) = delete;
+  StereoRenderer& operator=(const StereoRenderer&) = delete;
+
+  /// Renders the state in `data` (positions already computed, e.g. by mj_forward).
+  /// The same noise_seed gives byte-identical images.
+  StereoFrame Render(const mjModel* model, mjData* data, std::uint64_t noise_seed);
+
+  CameraIntrinsics intrinsics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace twinbench

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per test file; tests find data through TWINBENCH_SOURCE_DIR, never the
+# working directory.
+function(twinbench_test name source)
+  add_executable(${name} ${source} test_paths.hpp)
+  target_link_libraries(${name} PRIVATE twinbench_sim twinbench_core GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TWINBENCH_SOURCE_DIR="${TWINBENCH_SOURCE_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  twinbench_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+twinbench_test(pose_test core/math/pose_test.cpp)

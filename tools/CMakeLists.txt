@@ -1,0 +1,1 @@
+# The twinbench command line and the benchmark programs.
