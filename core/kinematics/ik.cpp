@@ -1,6 +1,7 @@
 #include "core/kinematics/ik.hpp"
 
 #include <Eigen/SVD>
+#include <array>
 #include <stdexcept>
 
 #include "core/math/pose.hpp"
@@ -60,24 +61,46 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
         best.rotation_error = er;
       }
       // Damped least squares step; the damping fades as the error shrinks so that the
-      // last iterations converge quadratically (Gauss-Newton).
-      const ArmJacobian J = ArmTcpJacobian(kin, q);
-      const Eigen::JacobiSVD<ArmJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      // last iterations converge quadratically (Gauss-Newton). Joints held at a limit that
+      // the step would push further out are locked (their columns removed) and the step is
+      // solved again on the others: clamping alone would stall the convergence there.
+      ArmJacobian J = ArmTcpJacobian(kin, q);
       const double lambda = std::min(0.05, 0.5 * (ep + er));
-      const auto& s = svd.singularValues();
-      Eigen::Matrix<double, kArmDof, 6> J_pinv = Eigen::Matrix<double, kArmDof, 6>::Zero();
-      for (int k = 0; k < 6; ++k) {
-        const double w = s[k] / (s[k] * s[k] + lambda * lambda);
-        J_pinv += w * svd.matrixV().col(k) * svd.matrixU().col(k).transpose();
+      ArmVector dq = ArmVector::Zero();
+      std::array<bool, kArmDof> locked{};
+      for (int pass = 0; pass < kArmDof; ++pass) {
+        const Eigen::JacobiSVD<ArmJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        const auto& s = svd.singularValues();
+        Eigen::Matrix<double, kArmDof, 6> J_pinv = Eigen::Matrix<double, kArmDof, 6>::Zero();
+        for (int k = 0; k < 6; ++k) {
+          const double w = s[k] / (s[k] * s[k] + lambda * lambda);
+          J_pinv += w * svd.matrixV().col(k) * svd.matrixU().col(k).transpose();
+        }
+        dq = J_pinv * e;
+        // Null-space pull toward the preferred configuration, scaled by the joint ranges;
+        // it fades near convergence so that it cannot fight the last Gauss-Newton steps.
+        if (ep + er > 1e-6) {
+          const Eigen::Matrix<double, kArmDof, kArmDof> N =
+              Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - J_pinv * J;
+          ArmVector pull = (q_pref - q).cwiseQuotient(range);
+          for (int i = 0; i < kArmDof; ++i) {
+            if (locked[i]) pull[i] = 0.0;
+          }
+          dq += settings.null_space_gain * N * pull;
+        }
+        bool changed = false;
+        for (int i = 0; i < kArmDof; ++i) {
+          const bool out = (q[i] <= lower[i] && dq[i] < 0.0) || (q[i] >= upper[i] && dq[i] > 0.0);
+          if (out && !locked[i]) {
+            locked[i] = true;
+            J.col(i).setZero();
+            changed = true;
+          }
+        }
+        if (!changed) break;
       }
-      ArmVector dq = J_pinv * e;
-      // Null-space pull toward the preferred configuration, scaled by the joint ranges;
-      // it fades near convergence so that it cannot fight the last Gauss-Newton steps.
-      if (ep + er > 1e-6) {
-        const Eigen::Matrix<double, kArmDof, kArmDof> N =
-            Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - J_pinv * J;
-        const ArmVector pull = (q_pref - q).cwiseQuotient(range);
-        dq += settings.null_space_gain * N * pull;
+      for (int i = 0; i < kArmDof; ++i) {
+        if (locked[i]) dq[i] = 0.0;
       }
       const double step = dq.cwiseAbs().maxCoeff();
       if (step > settings.max_step) dq *= settings.max_step / step;
