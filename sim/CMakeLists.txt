@@ -1,6 +1,10 @@
 # twinbench_sim: the MuJoCo twin, OSMesa rendering, scenarios, the nominal URDF model.
 add_library(twinbench_sim STATIC
   mujoco_handles.cpp
+  stereo_renderer.cpp
+  scenario.cpp
+  urdf_kinematics.cpp
+  twin.cpp
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim

@@ -13,3 +13,8 @@ function(twinbench_test name source)
 endfunction()
 
 twinbench_test(pose_test core/math/pose_test.cpp)
+twinbench_test(ik_test core/kinematics/ik_test.cpp)
+twinbench_test(kinematics_agreement_test sim/kinematics_agreement_test.cpp)
+twinbench_test(stereo_renderer_test sim/stereo_renderer_test.cpp)
+twinbench_test(scenario_test sim/scenario_test.cpp)
+twinbench_test(twin_test sim/twin_test.cpp)

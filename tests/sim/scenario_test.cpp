@@ -1,0 +1,287 @@
+#include "sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/math/pose.hpp"
+#include "test_paths.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kRadPerDeg = M_PI / 180.0;
+
+// Writes a scenario into the test's temporary folder and returns its path.
+std::string WriteScenario(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream out(path);
+  out << text;
+  return path;
+}
+
+// The model block with the real model files by absolute path.
+std::string Model() {
+  return "model:\n  mjcf: " + test::TwinMjcf() + "\n  urdf: " + test::TwinUrdf() + "\n";
+}
+
+const char* const kArmPose = "poses:\n  - head_deg: [0, 30]\n    arm_deg: [0, 0, 0, 0, 0, 0, 0]\n";
+
+// The message of the ScenarioError that loading `path` throws ("" and a failure if none).
+std::string LoadError(const std::string& path) {
+  try {
+    LoadScenario(path);
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no ScenarioError for " << path;
+  return "";
+}
+
+// Loads a scenario written from `text` and expects "<file>: <key_path>: " and `problem`.
+void ExpectError(const std::string& name, const std::string& text, const std::string& key_path,
+                 const std::string& problem) {
+  const std::string path = WriteScenario(name, text);
+  const std::string message = LoadError(path);
+  EXPECT_NE(message.find(path + ": " + key_path + ": "), std::string::npos) << message;
+  EXPECT_NE(message.find(problem), std::string::npos) << message;
+}
+
+TEST(Scenario, DefaultParsesToSiUnits) {
+  const Scenario s = LoadScenario(test::SourcePath("scenarios/default.yaml"));
+  EXPECT_EQ(s.seed, 42u);
+  // Model paths are resolved against scenarios/, not the working directory.
+  EXPECT_EQ(std::filesystem::path(s.mjcf_path),
+            std::filesystem::path(test::TwinMjcf()).lexically_normal());
+  EXPECT_EQ(std::filesystem::path(s.urdf_path),
+            std::filesystem::path(test::TwinUrdf()).lexically_normal());
+  EXPECT_EQ(s.environment.background, Background::kSemiCluttered);
+  EXPECT_DOUBLE_EQ(s.environment.exposure_ms, 30.0);
+  EXPECT_TRUE(s.environment.shadows);
+
+  // deg -> rad and mm -> m.
+  EXPECT_DOUBLE_EQ(s.errors.joint_offsets[0], 0.15 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(s.errors.joint_offsets[1], -0.1 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(s.errors.d_errors[2], 0.8e-3);
+  EXPECT_DOUBLE_EQ(s.errors.a_errors[6], -0.6e-3);
+  EXPECT_DOUBLE_EQ(s.sensor_noise.motor_angle_sigma, 0.001 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(s.sensor_noise.torque_sigma, 0.05);
+  const Eigen::Isometry3d docking = PoseFromXyzRpy(
+      {1.0e-3, -0.8e-3, 0.6e-3}, {0.1 * kRadPerDeg, -0.08 * kRadPerDeg, 0.12 * kRadPerDeg});
+  EXPECT_TRUE(s.errors.docking.isApprox(docking, 1e-15));
+  EXPECT_NEAR(s.errors.extrinsics.translation().x(), 0.5e-3, 1e-15);
+  EXPECT_NEAR(RotationAngle(s.errors.extrinsics.linear()),
+              RotationAngle(PoseFromXyzRpy(Eigen::Vector3d::Zero(),
+                                           kRadPerDeg * Eigen::Vector3d(0.05, -0.04, 0.05))
+                                .linear()),
+              1e-15);
+
+  // Stiffness is already SI (Nm/rad).
+  EXPECT_DOUBLE_EQ(s.stiffness.k_nominal[0], 20000.0);
+  EXPECT_DOUBLE_EQ(s.stiffness.k_nominal[6], 5000.0);
+  for (int i = 0; i < kArmDof; ++i) {
+    const double ratio = s.stiffness.k_true[i] / s.stiffness.k_nominal[i];
+    EXPECT_GE(std::abs(ratio - 1.0), 0.099) << "joint " << i;
+    EXPECT_LE(std::abs(ratio - 1.0), 0.201) << "joint " << i;
+  }
+  EXPECT_TRUE(s.stiffness.k_lateral.isZero(0.0));
+
+  ASSERT_EQ(s.poses.size(), 1u);
+  const PoseConfig& p = s.poses[0];
+  EXPECT_DOUBLE_EQ(p.head[0], 0.0);
+  EXPECT_DOUBLE_EQ(p.head[1], 30.0 * kRadPerDeg);
+  EXPECT_FALSE(p.arm.has_value());
+  EXPECT_FALSE(p.ik_preferred.has_value());
+  ASSERT_TRUE(p.T_sensor_tcp.has_value());
+  EXPECT_TRUE(p.T_sensor_tcp->translation().isApprox(Eigen::Vector3d(0.0, 0.03, 0.45), 1e-15));
+  EXPECT_TRUE(p.T_sensor_tcp->linear().isIdentity(1e-15));
+}
+
+TEST(Scenario, DefaultsApplyWhenOptionalKeysAreMissing) {
+  const std::string path =
+      WriteScenario("minimal.yaml", Model() +
+                                        "errors:\n  stiffness_nominal: [1000, 2000, 3000, "
+                                        "4000, 5000, 6000, 7000]\n" +
+                                        kArmPose);
+  const Scenario s = LoadScenario(path);
+  const Scenario d;  // the struct defaults
+  EXPECT_EQ(s.path, path);
+  EXPECT_EQ(s.seed, d.seed);
+  EXPECT_EQ(s.environment.background, d.environment.background);
+  EXPECT_EQ(s.environment.torso_yaw, d.environment.torso_yaw);
+  EXPECT_EQ(s.environment.exposure_ms, d.environment.exposure_ms);
+  EXPECT_EQ(s.environment.light_scale, d.environment.light_scale);
+  EXPECT_EQ(s.environment.shadows, d.environment.shadows);
+  EXPECT_EQ(s.camera_noise.read_sigma, d.camera_noise.read_sigma);
+  EXPECT_EQ(s.camera_noise.shot_gain, d.camera_noise.shot_gain);
+  EXPECT_EQ(s.sensor_noise.motor_angle_sigma, d.sensor_noise.motor_angle_sigma);
+  EXPECT_EQ(s.sensor_noise.torque_sigma, d.sensor_noise.torque_sigma);
+  EXPECT_TRUE(s.errors.joint_offsets.isZero(0.0));
+  EXPECT_TRUE(s.errors.d_errors.isZero(0.0));
+  EXPECT_TRUE(s.errors.a_errors.isZero(0.0));
+  EXPECT_TRUE(s.errors.docking.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+  EXPECT_TRUE(s.errors.extrinsics.isApprox(Eigen::Isometry3d::Identity(), 0.0));
+  EXPECT_TRUE(s.stiffness.k_lateral.isZero(0.0));
+  // stiffness_true absent: the twin has the nominal stiffness.
+  EXPECT_EQ(s.stiffness.k_nominal[3], 4000.0);
+  EXPECT_EQ(s.stiffness.k_true, s.stiffness.k_nominal);
+  ASSERT_EQ(s.poses.size(), 1u);
+  ASSERT_TRUE(s.poses[0].arm.has_value());
+  EXPECT_TRUE(s.poses[0].arm->isZero(0.0));
+  EXPECT_FALSE(s.poses[0].T_sensor_tcp.has_value());
+}
+
+TEST(Scenario, RelativeModelPathsStartAtTheScenarioFolder) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "scenario_relative" / "sub";
+  fs::create_directories(dir);
+  fs::copy_file(test::TwinUrdf(), dir.parent_path() / "nominal.urdf",
+                fs::copy_options::overwrite_existing);
+  const std::string path =
+      WriteScenario("scenario_relative/sub/s.yaml", "model:\n  mjcf: " + test::TwinMjcf() +
+                                                        "\n  urdf: ../nominal.urdf\n" + kArmPose);
+  const Scenario s = LoadScenario(path);
+  EXPECT_EQ(fs::path(s.urdf_path),
+            fs::absolute(dir.parent_path() / "nominal.urdf").lexically_normal());
+}
+
+TEST(Scenario, ArmPoseTcpPoseAndLateralStiffness) {
+  const Scenario s = LoadScenario(WriteScenario(
+      "poses.yaml", Model() + "errors:\n  lateral_stiffness: [0, 100, 1e8, 0, 5e5, 0, 0]\n"
+                              "poses:\n"
+                              "  - head_deg: [-90, -20]\n    arm_deg: [210, -210, 90, 0, 0, 0, 1]\n"
+                              "  - head_deg: [90, 40]\n"
+                              "    tcp_in_sensor: {xyz_m: [0.1, -0.2, 1.5], rpy_deg: [90, 0, 0]}\n"
+                              "    ik_preferred_deg: [0, 10, 0, 20, 0, 30, 0]\n"));
+  EXPECT_DOUBLE_EQ(s.stiffness.k_lateral[2], 1e8);
+  EXPECT_DOUBLE_EQ(s.stiffness.k_lateral[4], 5e5);
+  ASSERT_EQ(s.poses.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.poses[0].head[0], -M_PI_2);
+  EXPECT_DOUBLE_EQ((*s.poses[0].arm)[1], -210.0 * kRadPerDeg);
+  ASSERT_TRUE(s.poses[1].T_sensor_tcp.has_value());
+  // Roll of 90 deg: the TCP's y axis is the sensor's z axis.
+  EXPECT_TRUE(s.poses[1].T_sensor_tcp->linear().col(1).isApprox(Eigen::Vector3d::UnitZ(), 1e-15));
+  ASSERT_TRUE(s.poses[1].ik_preferred.has_value());
+  EXPECT_DOUBLE_EQ((*s.poses[1].ik_preferred)[5], 30.0 * kRadPerDeg);
+}
+
+TEST(Scenario, BackgroundNamesRoundTrip) {
+  for (const Background b :
+       {Background::kNone, Background::kSemiCluttered, Background::kCluttered}) {
+    const Scenario s = LoadScenario(WriteScenario(
+        "bg.yaml", Model() + "environment:\n  background: " + BackgroundName(b) + "\n" + kArmPose));
+    EXPECT_EQ(s.environment.background, b);
+  }
+}
+
+// One test per kind of error.
+
+TEST(ScenarioError, MissingFile) {
+  const std::string path = ::testing::TempDir() + "/does_not_exist.yaml";
+  const std::string message = LoadError(path);
+  EXPECT_NE(message.find(path + ": cannot open"), std::string::npos) << message;
+}
+
+TEST(ScenarioError, MalformedYaml) {
+  const std::string path =
+      WriteScenario("malformed.yaml", Model() + "environment: {background: none\n" + kArmPose);
+  const std::string message = LoadError(path);
+  EXPECT_NE(message.find(path + ": line "), std::string::npos) << message;
+  EXPECT_NE(message.find("malformed YAML"), std::string::npos) << message;
+}
+
+TEST(ScenarioError, UnknownTopLevelKey) {
+  ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
+              "unknown key; allowed keys: seed, model, environment, camera_noise, "
+              "sensor_noise, errors, poses");
+}
+
+TEST(ScenarioError, UnknownNestedKey) {
+  ExpectError(
+      "unknown_nested.yaml",
+      Model() + "errors:\n  docking:\n    xyz_mm: [0, 0, 0]\n    rpy: [0, 0, 0]\n" + kArmPose,
+      "errors.docking.rpy", "unknown key; allowed keys: xyz_mm, rpy_deg");
+}
+
+TEST(ScenarioError, WrongType) {
+  ExpectError("wrong_type.yaml",
+              Model() + "errors:\n  joint_offsets_deg: [0, 0, 0, abc, 0, 0, 0]\n" + kArmPose,
+              "errors.joint_offsets_deg[3]", "expected a number, got 'abc'");
+}
+
+TEST(ScenarioError, MapWhereListExpected) {
+  ExpectError("map_for_list.yaml", Model() + "errors:\n  link_a_errors_mm: {a: 1}\n" + kArmPose,
+              "errors.link_a_errors_mm", "expected a list of 7 numbers, got a map");
+}
+
+TEST(ScenarioError, QuotedNumberIsAString) {
+  ExpectError("quoted.yaml", Model() + "seed: \"7\"\n" + kArmPose, "seed",
+              "expected an unsigned integer, got '7' (a quoted string)");
+}
+
+TEST(ScenarioError, WrongListLength) {
+  ExpectError("wrong_length.yaml",
+              Model() + "errors:\n  link_d_errors_mm: [0, 0, 0, 0, 0, 0]\n" + kArmPose,
+              "errors.link_d_errors_mm", "expected a list of 7 numbers, got 6");
+}
+
+TEST(ScenarioError, OutOfRange) {
+  ExpectError("out_of_range.yaml", Model() + "environment:\n  exposure_ms: 0\n" + kArmPose,
+              "environment.exposure_ms", "expected a number in (0, 200], got '0'");
+  ExpectError("out_of_range_tilt.yaml",
+              Model() + "poses:\n  - head_deg: [0, 41]\n    arm_deg: [0, 0, 0, 0, 0, 0, 0]\n",
+              "poses[0].head_deg[1]", "expected a number in [-20, 40], got '41'");
+  ExpectError("out_of_range_lateral.yaml",
+              Model() + "errors:\n  lateral_stiffness: [0, 0, 0, 0, 0, 50, 0]\n" + kArmPose,
+              "errors.lateral_stiffness[5]", "expected 0 or a number in [100, 1e8], got '50'");
+}
+
+TEST(ScenarioError, NaN) {
+  ExpectError(
+      "nan.yaml",
+      Model() + "errors:\n  docking: {xyz_mm: [0, 0, 0], rpy_deg: [0, .nan, 0]}\n" + kArmPose,
+      "errors.docking.rpy_deg[1]", "expected a number in [-10, 10], got '.nan'");
+}
+
+TEST(ScenarioError, MissingRequiredKey) {
+  ExpectError("missing_key.yaml", "model:\n  mjcf: " + test::TwinMjcf() + "\n" + kArmPose,
+              "model.urdf", "missing required key");
+}
+
+TEST(ScenarioError, BothArmAndTcp) {
+  ExpectError("both.yaml",
+              Model() + kArmPose +
+                  "  - head_deg: [0, 30]\n    arm_deg: [0, 0, 0, 0, 0, 0, 0]\n"
+                  "    tcp_in_sensor: {xyz_m: [0, 0, 0.5], rpy_deg: [0, 0, 0]}\n",
+              "poses[1]", "give exactly one of arm_deg or tcp_in_sensor");
+}
+
+TEST(ScenarioError, NeitherArmNorTcp) {
+  ExpectError("neither.yaml", Model() + "poses:\n  - head_deg: [0, 30]\n", "poses[0]",
+              "give exactly one of arm_deg or tcp_in_sensor");
+}
+
+TEST(ScenarioError, IkPreferredWithoutTcp) {
+  ExpectError("ik_without_tcp.yaml",
+              Model() + kArmPose + "    ik_preferred_deg: [0, 0, 0, 0, 0, 0, 0]\n",
+              "poses[0].ik_preferred_deg", "only allowed together with tcp_in_sensor");
+}
+
+TEST(ScenarioError, MissingModelFile) {
+  const std::string resolved = ::testing::TempDir() + "/no_such_model.xml";
+  ExpectError("missing_model.yaml",
+              "model:\n  mjcf: no_such_model.xml\n  urdf: " + test::TwinUrdf() + "\n" + kArmPose,
+              "model.mjcf",
+              "file not found: " + std::filesystem::absolute(resolved).lexically_normal().string());
+}
+
+TEST(ScenarioError, EmptyPosesList) {
+  ExpectError("empty_poses.yaml", Model() + "poses: []\n", "poses",
+              "expected at least one pose, got an empty list");
+}
+
+}  // namespace
+}  // namespace twinbench

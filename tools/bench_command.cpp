@@ -1,0 +1,105 @@
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "core/kinematics/ik.hpp"
+#include "core/math/pose.hpp"
+#include "sim/stereo_renderer.hpp"
+#include "sim/twin.hpp"
+#include "tools/commands.hpp"
+
+namespace twinbench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+void Print(const char* what, const std::vector<double>& ms) {
+  std::printf("  %-44s median %8.3f ms   min %8.3f   max %8.3f   (n = %zu)\n", what, Median(ms),
+              *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
+              ms.size());
+}
+
+}  // namespace
+
+int RunBench(const BenchOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  Twin twin = MakeTwin(scenario);
+  std::printf("twinbench bench %s\n", scenario.path.c_str());
+
+  // Equilibrium of the flexible joints under gravity.
+  const RobotConfiguration commanded = CommandedConfiguration(scenario, 0, twin.nominal());
+  std::mt19937 rng(scenario.seed);
+  std::vector<double> eq;
+  int iterations = 0;
+  for (int k = 0; k < o.equilibrium_repeats; ++k) {
+    const auto t0 = Clock::now();
+    const HeldPose h = twin.Hold(commanded, rng);
+    eq.push_back(Ms(t0, Clock::now()));
+    iterations = h.equilibrium_iterations;
+  }
+  std::printf("equilibrium (pose 0, %d fixed-point iterations):\n", iterations);
+  Print("Twin::Hold", eq);
+
+  // Stereo rendering, with and without shadows and the label pass.
+  for (const bool labels : {false, true}) {
+    for (const bool shadows : {false, true}) {
+      RenderSettings rs;
+      rs.background = scenario.environment.background;
+      rs.exposure_ms = scenario.environment.exposure_ms;
+      rs.light_scale = scenario.environment.light_scale;
+      rs.noise = scenario.camera_noise;
+      rs.shadows = shadows;
+      rs.render_labels = labels;
+      const auto c0 = Clock::now();
+      StereoRenderer renderer(twin.model(), rs);
+      const double setup = Ms(c0, Clock::now());
+      twin.Hold(commanded, rng);
+      std::vector<double> ms;
+      for (int k = 0; k < o.render_repeats + 1; ++k) {
+        const auto t0 = Clock::now();
+        renderer.Render(twin.model(), twin.data(), static_cast<std::uint64_t>(k));
+        if (k > 0) ms.push_back(Ms(t0, Clock::now()));  // the first frame warms up GL
+      }
+      char what[128];
+      std::snprintf(what, sizeof(what), "stereo pair RGB+depth%s, shadows %s",
+                    labels ? " +labels" : "", shadows ? "on" : "off");
+      std::printf("render (context setup %.0f ms):\n", setup);
+      Print(what, ms);
+    }
+  }
+
+  // IK on reachable targets from random configurations, with random null-space seeds.
+  std::vector<double> ik;
+  int solved = 0;
+  std::mt19937 ik_rng(scenario.seed + 1);
+  double worst_p = 0.0, worst_r = 0.0;
+  for (int k = 0; k < o.ik_poses; ++k) {
+    const Eigen::Isometry3d target =
+        ArmTcpFk(twin.nominal(), RandomArmConfiguration(twin.nominal(), ik_rng));
+    const auto t0 = Clock::now();
+    const IkResult r = SolveArmIk(twin.nominal(), target, ik_rng);
+    ik.push_back(Ms(t0, Clock::now()));
+    if (r.converged) {
+      ++solved;
+      worst_p = std::max(worst_p, r.position_error);
+      worst_r = std::max(worst_r, r.rotation_error);
+    }
+  }
+  std::printf("inverse kinematics: %d / %d solved (%.1f %%), worst residual %.2g m / %.2g rad\n",
+              solved, o.ik_poses, 100.0 * solved / o.ik_poses, worst_p, worst_r);
+  Print("SolveArmIk", ik);
+  return 0;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,33 @@
+#pragma once
+// Writing the bench's results: JSON for poses and frames, PNG for images.
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "core/math/pose.hpp"
+#include "sim/stereo_renderer.hpp"
+#include "sim/twin.hpp"
+
+namespace twinbench {
+
+nlohmann::json PoseJson(const Eigen::Isometry3d& T);  ///< {matrix (row-major 4x4), xyz_m, rpy_deg}
+nlohmann::json ErrorJson(const PoseError& e);         ///< {e_t_mm, e_theta_deg, axis}
+nlohmann::json HeldPoseJson(const HeldPose& h);
+nlohmann::json IntrinsicsJson(const CameraIntrinsics& k);
+/// Body id -> {name, segment} for reading a label image; segment is one of
+/// hand / arm / head / torso / room.
+nlohmann::json LabelLegendJson(const mjModel* model);
+
+/// Writes `image` (RGB, CV_8UC3) as PNG; throws std::runtime_error naming the file.
+void WriteRgbPng(const std::string& path, const cv::Mat& rgb);
+/// Depth (m, CV_32F) as 16-bit PNG in 0.1 mm units; 0 = no depth, 65535 = 6.5535 m or more.
+void WriteDepthPng(const std::string& path, const cv::Mat& depth);
+/// A false-colour view of the depth between near and far (m), for looking at.
+void WriteDepthPreviewPng(const std::string& path, const cv::Mat& depth, double near, double far);
+/// Labels (body ids, CV_32S, -1 = none) as 16-bit PNG of id + 1 (0 = none).
+void WriteLabelPng(const std::string& path, const cv::Mat& labels);
+void WriteJson(const std::string& path, const nlohmann::json& j);
+
+}  // namespace twinbench
