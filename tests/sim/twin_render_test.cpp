@@ -1,0 +1,79 @@
+// The twin and its renderer together, on the default scenario: what the cameras see must
+// agree with the twin's true state.
+#include <gtest/gtest.h>
+
+#include "sim/stereo_renderer.hpp"
+#include "sim/twin.hpp"
+#include "test_paths.hpp"
+
+namespace twinbench {
+namespace {
+
+TEST(TwinRender, ProjectedTrueTcpFallsOnTheHand) {
+  const Scenario scenario = LoadScenario(test::SourcePath("scenarios/default.yaml"));
+  Twin twin = MakeTwin(scenario);
+  RenderSettings settings;
+  settings.background = scenario.environment.background;
+  StereoRenderer renderer(twin.model(), settings);
+  const CameraIntrinsics k = renderer.intrinsics();
+  std::mt19937 rng(1);
+  const HeldPose held = twin.Hold(CommandedConfiguration(scenario, 0, twin.nominal()), rng);
+  const StereoFrame frame = renderer.Render(twin.model(), twin.data(), 1);
+
+  const int hand = mj_name2id(twin.model(), mjOBJ_BODY, "hand");
+  auto is_hand = [&](int body) {
+    if (body < 0) return false;
+    const std::string name = mj_id2name(twin.model(), mjOBJ_BODY, body);
+    return body == hand || name.rfind("finger_", 0) == 0;
+  };
+  // Left camera: the sensor frame itself. Right camera: the sensor shifted by the baseline.
+  for (const bool left : {true, false}) {
+    Eigen::Vector3d p = held.T_sensor_tcp_true.translation();
+    if (!left) p.x() -= twin.true_kinematics().baseline;
+    const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+    ASSERT_GT(u, 0);
+    ASSERT_LT(u, k.width - 1);
+    ASSERT_GT(v, 0);
+    ASSERT_LT(v, k.height - 1);
+    const cv::Mat& labels = left ? frame.left_labels : frame.right_labels;
+    const cv::Mat& depth = left ? frame.left_depth : frame.right_depth;
+    const int col = static_cast<int>(std::lround(u)), row = static_cast<int>(std::lround(v));
+    EXPECT_TRUE(is_hand(labels.at<int>(row, col)))
+        << (left ? "left" : "right") << " label at TCP pixel: " << labels.at<int>(row, col);
+    // The TCP lies 1 mm off the palm surface, which is seen nearly head-on.
+    EXPECT_NEAR(depth.at<float>(row, col), p.z(), 0.01);
+    // The hand is a sizeable part of the image and lies where the TCP is.
+    int hand_pixels = 0;
+    for (int r = 0; r < labels.rows; ++r) {
+      for (int c = 0; c < labels.cols; ++c) hand_pixels += is_hand(labels.at<int>(r, c));
+    }
+    EXPECT_GT(hand_pixels, 10000);
+  }
+}
+
+TEST(TwinRender, InjectedExtrinsicErrorMovesTheImage) {
+  // The renderer uses the twin's true cameras: an extrinsic error shifts what they see.
+  Scenario scenario = LoadScenario(test::SourcePath("scenarios/default.yaml"));
+  scenario.errors = KinematicErrors{};
+  scenario.stiffness.k_true = scenario.stiffness.k_nominal;
+  scenario.sensor_noise = SensorNoiseConfig{};
+  RenderSettings settings;
+  settings.noise.read_sigma = settings.noise.shot_gain = 0.0;
+  settings.render_labels = false;
+  std::vector<cv::Mat> depths;
+  for (double shift : {0.0, 0.005}) {
+    scenario.errors.extrinsics = Eigen::Isometry3d::Identity();
+    scenario.errors.extrinsics.translation().x() = shift;
+    Twin twin = MakeTwin(scenario);
+    StereoRenderer renderer(twin.model(), settings);
+    std::mt19937 rng(1);
+    const HeldPose h = twin.Hold(CommandedConfiguration(scenario, 0, twin.nominal()), rng);
+    EXPECT_NEAR(h.T_sensor_tcp_true.translation().x() - h.T_sensor_tcp_fk.translation().x(),
+                -shift, 1e-6);
+    depths.push_back(renderer.Render(twin.model(), twin.data(), 1).left_depth.clone());
+  }
+  EXPECT_GT(cv::norm(depths[0], depths[1], cv::NORM_L1), 1.0);
+}
+
+}  // namespace
+}  // namespace twinbench

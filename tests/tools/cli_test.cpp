@@ -1,0 +1,64 @@
+// The twinbench program as a user runs it: outputs on the default scenario, exit codes on
+// bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sys/wait.h>
+
+#include "test_paths.hpp"
+
+namespace {
+
+int RunTwinbench(const std::string& args) {
+  const std::string cmd = std::string(TWINBENCH_EXE) + " " + args + " > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(Cli, RenderWritesEveryOutput) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "cli_render";
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(RunTwinbench("render " + twinbench::test::SourcePath("scenarios/default.yaml") + " --out " +
+                out.string()),
+            0);
+  for (const char* f : {"pose_000_left.png", "pose_000_right.png", "pose_000_depth_left.png",
+                        "pose_000_depth_right.png", "pose_000_labels_left.png",
+                        "pose_000_labels_right.png", "pose_000.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  }
+  const cv::Mat rgb = cv::imread((out / "pose_000_left.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(rgb.cols, 780);
+  EXPECT_EQ(rgb.rows, 580);
+  const cv::Mat depth =
+      cv::imread((out / "pose_000_depth_left.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  std::ifstream f(out / "pose_000.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  const auto& px = j["tcp_true_pixel_left"];
+  const double z = j["held_pose"]["T_sensor_tcp_true"]["xyz_m"][2];
+  // The depth PNG at the TCP pixel is the palm, ~1 mm behind the TCP (0.1 mm units).
+  const int u = static_cast<int>(std::lround(px[0].get<double>()));
+  const int v = static_cast<int>(std::lround(px[1].get<double>()));
+  EXPECT_NEAR(depth.at<std::uint16_t>(v, u) * 1e-4, z, 0.01);
+  EXPECT_GT(j["held_pose"]["tcp_error_world"]["e_t_mm"].get<double>(), 0.1);
+  EXPECT_DOUBLE_EQ(j["intrinsics"]["fx"].get<double>(), 732.5);
+}
+
+TEST(Cli, BadInputExitsNonZero) {
+  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "cli_bad";
+  std::filesystem::create_directories(dir);
+  const std::string bad = (dir / "bad.yaml").string();
+  std::ofstream(bad) << "seed: 1\nmodel: {mjcf: /nonexistent.xml, urdf: /nonexistent.urdf}\n"
+                        "poses: [{head_deg: [0, 30], arm_deg: [0, 0, 0, 0, 0, 90, 0]}]\n";
+  EXPECT_EQ(RunTwinbench("render " + bad + " --out " + (dir / "o").string()), 2);
+  EXPECT_NE(RunTwinbench("render /nonexistent.yaml"), 0);
+  EXPECT_NE(RunTwinbench("no-such-verb"), 0);
+  EXPECT_EQ(RunTwinbench("--help"), 0);
+  EXPECT_EQ(RunTwinbench("render --help"), 0);
+}
+
+}  // namespace
