@@ -36,4 +36,11 @@ int RequireId(const mjModel* model, mjtObj type, const std::string& name) {
   return id;
 }
 
+Eigen::Isometry3d PoseFromMj(const mjtNum* pos, const mjtNum* xmat) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(xmat);
+  T.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  return T;
+}
+
 }  // namespace twinbench

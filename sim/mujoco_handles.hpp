@@ -4,6 +4,8 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Geometry>
+
 #include <memory>
 #include <string>
 
@@ -25,5 +27,8 @@ MjModelPtr CopyModel(const mjModel* model);
 
 /// Id of a named MuJoCo object; throws std::runtime_error naming the object when absent.
 int RequireId(const mjModel* model, mjtObj type, const std::string& name);
+
+/// A world pose from MuJoCo's position (3) and row-major rotation matrix (9) arrays.
+Eigen::Isometry3d PoseFromMj(const mjtNum* pos, const mjtNum* xmat);
 
 }  // namespace twinbench

@@ -11,13 +11,6 @@ namespace twinbench {
 
 namespace {
 
-Eigen::Isometry3d FromMj(const mjtNum* pos, const mjtNum* mat) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mat);
-  T.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
-  return T;
-}
-
 Eigen::Isometry3d BodyLocalPose(const mjModel* m, int body) {
   const mjtNum* q = m->body_quat + 4 * body;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -246,8 +239,8 @@ HeldPose Twin::Hold(const RobotConfiguration& commanded, std::mt19937& rng) {
       FlexibleJointLinkAngles(h.measured_motor_angles, h.measured_torques, stiffness_.k_nominal);
 
   const mjData* d = data_.get();
-  h.T_world_tcp_true = FromMj(d->site_xpos + 3 * tcp_site_, d->site_xmat + 9 * tcp_site_);
-  h.T_world_sensor_true = FromMj(d->site_xpos + 3 * sensor_site_, d->site_xmat + 9 * sensor_site_);
+  h.T_world_tcp_true = PoseFromMj(d->site_xpos + 3 * tcp_site_, d->site_xmat + 9 * tcp_site_);
+  h.T_world_sensor_true = PoseFromMj(d->site_xpos + 3 * sensor_site_, d->site_xmat + 9 * sensor_site_);
   h.T_sensor_tcp_true = h.T_world_sensor_true.inverse() * h.T_world_tcp_true;
   const RobotFrames fk = ComputeFrames(nominal_, h.nominal_estimate);
   h.T_world_tcp_fk = fk.T_world_tcp;

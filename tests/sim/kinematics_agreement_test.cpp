@@ -13,13 +13,6 @@
 namespace twinbench {
 namespace {
 
-Eigen::Isometry3d MjPose(const mjtNum* pos, const mjtNum* mat) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mat);
-  T.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
-  return T;
-}
-
 struct Deviation {
   double position = 0.0, rotation = 0.0;
   void Update(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
@@ -70,13 +63,13 @@ TEST(KinematicsAgreement, DhUrdfAndMujocoAgreeOn1000RandomConfigurations) {
     }
     mj_kinematics(m, d);
     mj_camlight(m, d);
-    mj_vs_dh.Update(MjPose(d->site_xpos + 3 * tcp, d->site_xmat + 9 * tcp), dh.T_world_tcp);
-    mj_vs_dh.Update(MjPose(d->site_xpos + 3 * sensor, d->site_xmat + 9 * sensor),
+    mj_vs_dh.Update(PoseFromMj(d->site_xpos + 3 * tcp, d->site_xmat + 9 * tcp), dh.T_world_tcp);
+    mj_vs_dh.Update(PoseFromMj(d->site_xpos + 3 * sensor, d->site_xmat + 9 * sensor),
                     dh.T_world_sensor);
-    cam_vs_dh.Update(MjPose(d->cam_xpos + 3 * cam_left, d->cam_xmat + 9 * cam_left) * mj_to_optical,
+    cam_vs_dh.Update(PoseFromMj(d->cam_xpos + 3 * cam_left, d->cam_xmat + 9 * cam_left) * mj_to_optical,
                      dh.T_world_sensor);
     cam_vs_dh.Update(
-        MjPose(d->cam_xpos + 3 * cam_right, d->cam_xmat + 9 * cam_right) * mj_to_optical,
+        PoseFromMj(d->cam_xpos + 3 * cam_right, d->cam_xmat + 9 * cam_right) * mj_to_optical,
         dh.T_world_sensor_right);
   }
   RecordProperty("urdf_vs_dh_m", std::to_string(urdf_vs_dh.position));

@@ -97,7 +97,9 @@ TEST(Scenario, DefaultParsesToSiUnits) {
   EXPECT_FALSE(p.ik_preferred.has_value());
   ASSERT_TRUE(p.T_sensor_tcp.has_value());
   EXPECT_TRUE(p.T_sensor_tcp->translation().isApprox(Eigen::Vector3d(0.0, 0.03, 0.45), 1e-15));
-  EXPECT_TRUE(p.T_sensor_tcp->linear().isIdentity(1e-15));
+  const Eigen::Matrix3d expected =
+      PoseFromXyzRpy(Eigen::Vector3d::Zero(), Eigen::Vector3d(30, -70, 0) * M_PI / 180.0).linear();
+  EXPECT_TRUE(p.T_sensor_tcp->linear().isApprox(expected, 1e-15));
 }
 
 TEST(Scenario, DefaultsApplyWhenOptionalKeysAreMissing) {
