@@ -4,15 +4,15 @@
   <option gravity="0 0 -9.81" timestep="0.002"><flag contact="disable"/></option>
   <visual>
     <global offwidth="780" offheight="580"/>
-    <quality offsamples="0" shadowsize="2048"/>
+    <quality offsamples="0" shadowsize="1024"/>
     <map znear="0.01" zfar="50"/>
     <headlight ambient="0.15 0.15 0.15" diffuse="0.1 0.1 0.1" specular="0 0 0"/>
   </visual>
   <statistic extent="1" center="0 0 1"/>
   <asset>
-    <texture name="tex_link" type="cube" builtin="checker" mark="random" random="0.2" rgb1="0.55 0.57 0.6" rgb2="0.35 0.37 0.4" markrgb="0.1 0.1 0.1" width="256" height="256"/>
-    <texture name="tex_palm" type="cube" builtin="checker" mark="random" random="0.3" rgb1="0.30 0.28 0.26" rgb2="0.55 0.52 0.48" markrgb="0.95 0.95 0.9" width="512" height="512"/>
-    <texture name="tex_finger" type="cube" builtin="checker" mark="random" random="0.3" rgb1="0.75 0.72 0.65" rgb2="0.45 0.43 0.40" markrgb="0.1 0.1 0.1" width="512" height="512"/>
+    <texture name="tex_link" type="cube" builtin="checker" mark="random" random="0.35" rgb1="0.55 0.57 0.6" rgb2="0.35 0.37 0.4" markrgb="0.1 0.1 0.1" width="128" height="128"/>
+    <texture name="tex_palm" type="cube" builtin="checker" mark="random" random="0.5" rgb1="0.30 0.28 0.26" rgb2="0.55 0.52 0.48" markrgb="0.95 0.95 0.9" width="64" height="64"/>
+    <texture name="tex_finger" type="cube" builtin="checker" mark="random" random="0.5" rgb1="0.75 0.72 0.65" rgb2="0.45 0.43 0.40" markrgb="0.1 0.1 0.1" width="64" height="64"/>
     <texture name="tex_head" type="cube" builtin="checker" mark="random" random="0.05" rgb1="0.2 0.2 0.25" rgb2="0.3 0.3 0.35" markrgb="1 1 1" width="256" height="256"/>
     <texture name="tex_floor" type="2d" builtin="checker" mark="random" random="0.05" rgb1="0.45 0.42 0.38" rgb2="0.35 0.33 0.3" markrgb="1 1 1" width="256" height="256"/>
     <texture name="tex_wall" type="cube" builtin="gradient" mark="random" random="0.08" rgb1="0.8 0.78 0.74" rgb2="0.7 0.68 0.64" markrgb="0.3 0.3 0.3" width="256" height="256"/>

@@ -11,7 +11,7 @@ environment:
   torso_yaw_deg: 0
   exposure_ms: 30
   light_scale: 1.0
-  shadows: true
+  shadows: false               # shadows cost ~30 ms per stereo pair on llvmpipe
 
 camera_noise:
   read_sigma: 1.0

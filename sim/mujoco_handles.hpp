@@ -5,7 +5,6 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
-
 #include <memory>
 #include <string>
 

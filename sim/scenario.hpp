@@ -26,9 +26,9 @@ enum class Background { kNone, kSemiCluttered, kCluttered };
 
 struct EnvironmentConfig {
   Background background = Background::kSemiCluttered;
-  double torso_yaw = 0.0;      ///< rad (YAML: torso_yaw_deg)
-  double exposure_ms = 30.0;   ///< camera exposure (ms); image gain = exposure_ms / 30
-  double light_scale = 1.0;    ///< multiplies every light's diffuse and specular colour
+  double torso_yaw = 0.0;     ///< rad (YAML: torso_yaw_deg)
+  double exposure_ms = 30.0;  ///< camera exposure (ms); image gain = exposure_ms / 30
+  double light_scale = 1.0;   ///< multiplies every light's diffuse and specular colour
   bool shadows = true;
 };
 
@@ -55,15 +55,15 @@ struct PoseConfig {
 };
 
 struct Scenario {
-  std::string path;        ///< the scenario file itself
-  std::string mjcf_path;   ///< resolved relative to the scenario file (YAML: model.mjcf)
-  std::string urdf_path;   ///< (YAML: model.urdf)
+  std::string path;       ///< the scenario file itself
+  std::string mjcf_path;  ///< resolved relative to the scenario file (YAML: model.mjcf)
+  std::string urdf_path;  ///< (YAML: model.urdf)
   unsigned seed = 1;
   EnvironmentConfig environment;
   CameraNoiseConfig camera_noise;
   SensorNoiseConfig sensor_noise;
-  KinematicErrors errors;     ///< YAML: errors.{joint_offsets_deg, link_d_errors_mm, ...}
-  JointStiffness stiffness;   ///< YAML: errors.{stiffness_nominal, stiffness_true, ...}
+  KinematicErrors errors;         ///< YAML: errors.{joint_offsets_deg, link_d_errors_mm, ...}
+  JointStiffness stiffness;       ///< YAML: errors.{stiffness_nominal, stiffness_true, ...}
   std::vector<PoseConfig> poses;  ///< at least one
 };
 

@@ -2,14 +2,14 @@
 
 #include <GL/osmesa.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <opencv2/core/utility.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-#include <chrono>
-#include <cstdio>
 
 #include "sim/mujoco_handles.hpp"
 
@@ -21,6 +21,9 @@ namespace {
 constexpr int kWidth = 780;
 constexpr int kHeight = 580;
 constexpr double kPi = 3.14159265358979323846;
+// The noise of each image is drawn in this many row stripes, each from its own stream, so
+// that the stripes can be filled in parallel with results independent of the thread count.
+constexpr int kNoiseStripes = 8;
 
 // Geom groups shown for each background (models/twin.xml): 0 robot, 1 room, 2 table,
 // 3 semi-cluttered objects, 4 extra clutter.
@@ -152,6 +155,8 @@ struct StereoRenderer::Impl {
   cv::Mat normal;                                // CV_32FC1, H x 3W standard normal draws
   std::array<float, 256> signal_lut, sigma_lut;  // gained signal and noise sigma per level
   std::vector<int> seg_body;                     // segid -> body id
+  std::vector<std::pair<double, int>> sort_keys;
+  std::vector<mjvGeom> sorted_geoms;
 
   Impl(const mjModel* m, const RenderSettings& s)
       : settings(s),
@@ -163,10 +168,9 @@ struct StereoRenderer::Impl {
         scene(m, m->ngeom + 100),
         render(m) {
     if (m->cam_fovy[cam_ids[1]] != fovy_deg) {
-      throw std::runtime_error("cameras 'left' and 'right' differ in fovy (" +
-                               std::to_string(fovy_deg) + " vs " +
-                               std::to_string(m->cam_fovy[cam_ids[1]]) +
-                               " deg): expected identical cameras");
+      throw std::runtime_error(
+          "cameras 'left' and 'right' differ in fovy (" + std::to_string(fovy_deg) + " vs " +
+          std::to_string(m->cam_fovy[cam_ids[1]]) + " deg): expected identical cameras");
     }
     const mjrContext& con = render.con;
     if (con.offWidth < kWidth || con.offHeight < kHeight) {
@@ -241,9 +245,29 @@ struct StereoRenderer::Impl {
         scene.scn.lights[i].specular[c] *= k;
       }
     }
+    SortFrontToBack(d->cam_xpos + 3 * cam_ids[cam]);
     const mjrRect viewport = {0, 0, kWidth, kHeight};
     mjr_render(viewport, &scene.scn, &render.con);
     mjr_readPixels(raw_rgb.data, raw_depth.ptr<float>(), viewport, &render.con);
+  }
+
+  // Orders the scene's geoms by distance of their centres from the camera, planes last, so
+  // that the depth test rejects hidden fragments before shading: ~15% faster on llvmpipe.
+  // Each geom keeps its segid, so the label pass is unaffected.
+  void SortFrontToBack(const mjtNum* p_world_cam) {
+    mjvScene& scn = scene.scn;
+    sort_keys.resize(scn.ngeom);
+    for (int i = 0; i < scn.ngeom; ++i) {
+      const mjvGeom& g = scn.geoms[i];
+      double dist = 0.0;
+      for (int k = 0; k < 3; ++k) dist += (g.pos[k] - p_world_cam[k]) * (g.pos[k] - p_world_cam[k]);
+      sort_keys[i] = {g.type == mjGEOM_PLANE ? mjMAXVAL : dist, i};
+    }
+    std::stable_sort(sort_keys.begin(), sort_keys.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    sorted_geoms.resize(scn.ngeom);
+    for (int i = 0; i < scn.ngeom; ++i) sorted_geoms[i] = scn.geoms[sort_keys[i].second];
+    std::copy(sorted_geoms.begin(), sorted_geoms.end(), scn.geoms);
   }
 
   // Second pass with the scene of the last RenderCamera: segid + 1 encoded as 24-bit RGB.
@@ -275,9 +299,8 @@ struct StereoRenderer::Impl {
       for (int c = 0; c < kWidth; ++c, src += 3) {
         const int segid = (src[0] | (src[1] << 8) | (src[2] << 16)) - 1;
         if (segid >= nseg) {
-          throw std::runtime_error("segmentation colour decodes to segid " +
-                                   std::to_string(segid) + " but the scene has " +
-                                   std::to_string(nseg) + " geoms");
+          throw std::runtime_error("segmentation colour decodes to segid " + std::to_string(segid) +
+                                   " but the scene has " + std::to_string(nseg) + " geoms");
         }
         dst[c] = segid < 0 ? -1 : seg_body[segid];
       }
@@ -311,16 +334,23 @@ struct StereoRenderer::Impl {
       }
       return;
     }
-    cv::RNG rng(seed);
-    rng.fill(normal, cv::RNG::NORMAL, 0.0, 1.0);
-    for (int r = 0; r < kHeight; ++r) {
-      const unsigned char* src = raw_rgb.ptr<unsigned char>(kHeight - 1 - r);
-      const float* z = normal.ptr<float>(r);
-      unsigned char* dst = rgb.ptr<unsigned char>(r);
-      for (int c = 0; c < n; ++c) {
-        dst[c] = cv::saturate_cast<unsigned char>(signal_lut[src[c]] + sigma_lut[src[c]] * z[c]);
+    cv::parallel_for_(cv::Range(0, kNoiseStripes), [&](const cv::Range& stripes) {
+      for (int k = stripes.start; k < stripes.end; ++k) {
+        const int r0 = k * kHeight / kNoiseStripes, r1 = (k + 1) * kHeight / kNoiseStripes;
+        cv::Mat z_stripe = normal.rowRange(r0, r1);
+        cv::RNG rng(MixSeed(seed + static_cast<std::uint64_t>(k)));
+        rng.fill(z_stripe, cv::RNG::NORMAL, 0.0, 1.0);
+        for (int r = r0; r < r1; ++r) {
+          const unsigned char* src = raw_rgb.ptr<unsigned char>(kHeight - 1 - r);
+          const float* z = normal.ptr<float>(r);
+          unsigned char* dst = rgb.ptr<unsigned char>(r);
+          for (int c = 0; c < n; ++c) {
+            dst[c] =
+                cv::saturate_cast<unsigned char>(signal_lut[src[c]] + sigma_lut[src[c]] * z[c]);
+          }
+        }
       }
-    }
+    });
   }
 };
 
@@ -352,17 +382,10 @@ StereoFrame StereoRenderer::Render(const mjModel* model, mjData* data, std::uint
   cv::Mat* depth[2] = {&frame.left_depth, &frame.right_depth};
   cv::Mat* labels[2] = {&frame.left_labels, &frame.right_labels};
   for (int cam = 0; cam < 2; ++cam) {
-    auto t0 = std::chrono::steady_clock::now();
-    auto lap = [&t0]() { auto t1 = std::chrono::steady_clock::now(); double r = std::chrono::duration<double, std::milli>(t1 - t0).count(); t0 = t1; return r; };
     s.RenderCamera(model, data, cam);
-    double a = lap();
     s.ConvertDepth(*depth[cam]);
-    double b = lap();
     s.ConvertRgb(MixSeed(MixSeed(noise_seed) + static_cast<std::uint64_t>(cam)), *rgb[cam]);
-    double c = lap();
     if (s.settings.render_labels) s.RenderLabels(model, *labels[cam]);
-    double e = lap();
-    if (getenv("TBPROF")) fprintf(stderr, "render %.2f depth %.2f rgb %.2f labels %.2f\n", a, b, c, e);
   }
   return frame;
 }

@@ -54,7 +54,9 @@ class StereoRenderer {
  public:
   /// Creates the GL context and MuJoCo's render context for `model`, whose cameras named
   /// "left" and "right" are used. Throws std::runtime_error when they are missing or the
-  /// model's off-screen buffer is smaller than the camera images.
+  /// model's off-screen buffer is smaller than the camera images, or when labels are asked
+  /// for and the model has multisampling (offsamples > 0); std::invalid_argument on
+  /// negative or non-finite settings. light_scale applies to every light, the headlight too.
   StereoRenderer(const mjModel* model, const RenderSettings& settings);
   ~StereoRenderer();
   StereoRenderer(const StereoRenderer&) = delete;

@@ -15,8 +15,8 @@ Eigen::Isometry3d BodyLocalPose(const mjModel* m, int body) {
   const mjtNum* q = m->body_quat + 4 * body;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix();
-  T.translation() = Eigen::Vector3d(m->body_pos[3 * body], m->body_pos[3 * body + 1],
-                                    m->body_pos[3 * body + 2]);
+  T.translation() =
+      Eigen::Vector3d(m->body_pos[3 * body], m->body_pos[3 * body + 1], m->body_pos[3 * body + 2]);
   return T;
 }
 
@@ -240,7 +240,8 @@ HeldPose Twin::Hold(const RobotConfiguration& commanded, std::mt19937& rng) {
 
   const mjData* d = data_.get();
   h.T_world_tcp_true = PoseFromMj(d->site_xpos + 3 * tcp_site_, d->site_xmat + 9 * tcp_site_);
-  h.T_world_sensor_true = PoseFromMj(d->site_xpos + 3 * sensor_site_, d->site_xmat + 9 * sensor_site_);
+  h.T_world_sensor_true =
+      PoseFromMj(d->site_xpos + 3 * sensor_site_, d->site_xmat + 9 * sensor_site_);
   h.T_sensor_tcp_true = h.T_world_sensor_true.inverse() * h.T_world_tcp_true;
   const RobotFrames fk = ComputeFrames(nominal_, h.nominal_estimate);
   h.T_world_tcp_fk = fk.T_world_tcp;
@@ -282,8 +283,8 @@ RobotConfiguration CommandedConfiguration(const Scenario& scenario, int pose_ind
     std::ostringstream msg;
     msg << scenario.path << ": poses[" << pose_index
         << "].tcp_in_sensor: the arm cannot reach this TCP pose (IK left "
-        << ik.position_error * 1e3 << " mm / " << ik.rotation_error * 180.0 / M_PI
-        << " deg after " << ik.starts << " starts)";
+        << ik.position_error * 1e3 << " mm / " << ik.rotation_error * 180.0 / M_PI << " deg after "
+        << ik.starts << " starts)";
     throw std::runtime_error(msg.str());
   }
   c.arm = ik.q;

@@ -53,9 +53,9 @@ class Twin {
  public:
   /// Loads the MJCF, checks that it matches `nominal` (the same bodies and cameras) and
   /// writes the true geometry (nominal + errors) into the MuJoCo model.
-  Twin(const std::string& mjcf_path, const RobotKinematics& nominal,
-       const KinematicErrors& errors, const JointStiffness& stiffness,
-       const SensorNoiseConfig& sensor_noise, const EquilibriumSettings& settings = {});
+  Twin(const std::string& mjcf_path, const RobotKinematics& nominal, const KinematicErrors& errors,
+       const JointStiffness& stiffness, const SensorNoiseConfig& sensor_noise,
+       const EquilibriumSettings& settings = {});
 
   /// Holds `commanded` under gravity; leaves the MuJoCo state at the held pose, ready to
   /// render. Sensor noise is drawn from `rng`. Throws std::invalid_argument for commanded

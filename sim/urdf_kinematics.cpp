@@ -1,7 +1,8 @@
 #include "sim/urdf_kinematics.hpp"
 
-#include <stdexcept>
 #include <urdf_parser/urdf_parser.h>
+
+#include <stdexcept>
 
 namespace twinbench {
 
@@ -93,9 +94,8 @@ RobotKinematics NominalKinematicsFromUrdf(const UrdfKinematics& urdf) {
   for (int i = 0; i < kArmDof; ++i) {
     const std::string name = "arm" + std::to_string(i + 1);
     if (!Near(urdf.JointOrigin(name), DhFixedPart(kin.arm_dh[i]), 1e-9)) {
-      throw std::runtime_error(urdf.path() + ": joint '" + name +
-                               "' does not match row " + std::to_string(i + 1) +
-                               " of the DH table (Table 4.1)");
+      throw std::runtime_error(urdf.path() + ": joint '" + name + "' does not match row " +
+                               std::to_string(i + 1) + " of the DH table (Table 4.1)");
     }
     std::tie(kin.arm_lower[i], kin.arm_upper[i]) = urdf.JointLimits(name);
   }

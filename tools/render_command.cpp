@@ -35,8 +35,8 @@ int RunRender(const RenderOptions& options) {
   StereoRenderer renderer(twin.model(), settings);
   const CameraIntrinsics k = renderer.intrinsics();
 
-  const std::filesystem::path out = options.out_dir.empty() ? DefaultOutDir(options.scenario)
-                                                            : options.out_dir;
+  const std::filesystem::path out =
+      options.out_dir.empty() ? DefaultOutDir(options.scenario) : options.out_dir;
   std::filesystem::create_directories(out);
   const int n = static_cast<int>(scenario.poses.size());
   if (options.pose >= n) {
@@ -52,8 +52,8 @@ int RunRender(const RenderOptions& options) {
     std::seed_seq seq{scenario.seed, static_cast<unsigned>(i), 2u};
     std::mt19937 rng(seq);
     const HeldPose held = twin.Hold(commanded, rng);
-    const std::uint64_t noise_seed = (static_cast<std::uint64_t>(scenario.seed) << 32) |
-                                     static_cast<std::uint32_t>(i);
+    const std::uint64_t noise_seed =
+        (static_cast<std::uint64_t>(scenario.seed) << 32) | static_cast<std::uint32_t>(i);
     const StereoFrame frame = renderer.Render(twin.model(), twin.data(), noise_seed);
 
     char stem[32];

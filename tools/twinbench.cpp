@@ -15,9 +15,12 @@ int main(int argc, char** argv) {
 
   twinbench::RenderOptions render;
   auto* r = app.add_subcommand(
-      "render", "Render the twin's stereo pair for the scenario's poses; write left/right PNG, "
-                "depth, labels and JSON; print the true vs nominal TCP error");
-  r->add_option("scenario", render.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+      "render",
+      "Render the twin's stereo pair for the scenario's poses; write left/right PNG, "
+      "depth, labels and JSON; print the true vs nominal TCP error");
+  r->add_option("scenario", render.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   r->add_option("--out", render.out_dir, "Output folder (default: out/<scenario name>)");
   r->add_option("--pose", render.pose, "Render only this pose index (default: all)")
       ->check(CLI::NonNegativeNumber);
@@ -25,7 +28,9 @@ int main(int argc, char** argv) {
 
   twinbench::BenchOptions bench;
   auto* b = app.add_subcommand("bench", "Per-stage timings: stereo rendering, equilibrium, IK");
-  b->add_option("scenario", bench.scenario, "Scenario YAML file")->required()->check(CLI::ExistingFile);
+  b->add_option("scenario", bench.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
   b->add_option("--repeats", bench.render_repeats, "Rendered stereo pairs per setting")
       ->check(CLI::PositiveNumber);
   b->add_option("--ik-poses", bench.ik_poses, "Random reachable IK targets")

@@ -26,9 +26,8 @@ Vector6d TaskError(const Eigen::Isometry3d& target, const Eigen::Isometry3d& cur
 
 }  // namespace
 
-IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
-                    std::mt19937& rng, const IkSettings& settings,
-                    const std::optional<ArmVector>& preferred) {
+IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target, std::mt19937& rng,
+                    const IkSettings& settings, const std::optional<ArmVector>& preferred) {
   if (!target.matrix().allFinite()) {
     throw std::invalid_argument("SolveArmIk: target pose has non-finite entries");
   }

@@ -16,13 +16,13 @@
 namespace twinbench {
 
 struct IkSettings {
-  int max_iterations = 300;            ///< per start
-  int max_starts = 40;                 ///< random starts before giving up
-  double position_tolerance = 1e-10;   ///< m
-  double rotation_tolerance = 1e-10;   ///< rad
-  double max_step = 0.3;               ///< largest joint step per iteration (rad)
-  double null_space_gain = 0.3;        ///< pull toward the preferred configuration
-  double limit_margin = 1e-6;          ///< solutions stay this far inside the limits (rad)
+  int max_iterations = 300;           ///< per start
+  int max_starts = 40;                ///< random starts before giving up
+  double position_tolerance = 1e-10;  ///< m
+  double rotation_tolerance = 1e-10;  ///< rad
+  double max_step = 0.3;              ///< largest joint step per iteration (rad)
+  double null_space_gain = 0.3;       ///< pull toward the preferred configuration
+  double limit_margin = 1e-6;         ///< solutions stay this far inside the limits (rad)
 };
 
 struct IkResult {

@@ -59,7 +59,7 @@ Eigen::Isometry3d TorsoFk(double yaw);
 struct RobotFrames {
   Eigen::Isometry3d T_world_torso, T_world_head, T_world_sensor, T_world_sensor_right,
       T_world_armbase, T_world_tcp;
-  Eigen::Isometry3d T_sensor_tcp;  ///< the TCP as the stereo sensor sees it (Eq. 4.10)
+  Eigen::Isometry3d T_sensor_tcp;    ///< the TCP as the stereo sensor sees it (Eq. 4.10)
   Eigen::Isometry3d T_head_armbase;  ///< (Th)^-1 D (Eq. 4.7)
 };
 RobotFrames ComputeFrames(const RobotKinematics& kin, const RobotConfiguration& config);

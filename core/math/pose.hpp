@@ -10,9 +10,9 @@ namespace twinbench {
 /// The error tuple between an estimated and a forward-kinematics pose of the same frame.
 struct PoseError {
   Eigen::Isometry3d dT = Eigen::Isometry3d::Identity();  ///< dT = T_est^-1 * T_fk
-  double e_t = 0.0;      ///< |translation of dT| (m)
-  double e_theta = 0.0;  ///< rotation angle of dT (rad), in [0, pi]
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< rotation axis of dT (unit)
+  double e_t = 0.0;                                      ///< |translation of dT| (m)
+  double e_theta = 0.0;                                  ///< rotation angle of dT (rad), in [0, pi]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();       ///< rotation axis of dT (unit)
 };
 
 /// dT = T_est^-1 T_fk; e_t = |t(dT)|, e_theta = angle of R(dT) (Eq. 5.46, 6.4).

@@ -66,18 +66,20 @@ TEST(KinematicsAgreement, DhUrdfAndMujocoAgreeOn1000RandomConfigurations) {
     mj_vs_dh.Update(PoseFromMj(d->site_xpos + 3 * tcp, d->site_xmat + 9 * tcp), dh.T_world_tcp);
     mj_vs_dh.Update(PoseFromMj(d->site_xpos + 3 * sensor, d->site_xmat + 9 * sensor),
                     dh.T_world_sensor);
-    cam_vs_dh.Update(PoseFromMj(d->cam_xpos + 3 * cam_left, d->cam_xmat + 9 * cam_left) * mj_to_optical,
-                     dh.T_world_sensor);
+    cam_vs_dh.Update(
+        PoseFromMj(d->cam_xpos + 3 * cam_left, d->cam_xmat + 9 * cam_left) * mj_to_optical,
+        dh.T_world_sensor);
     cam_vs_dh.Update(
         PoseFromMj(d->cam_xpos + 3 * cam_right, d->cam_xmat + 9 * cam_right) * mj_to_optical,
         dh.T_world_sensor_right);
   }
   RecordProperty("urdf_vs_dh_m", std::to_string(urdf_vs_dh.position));
   RecordProperty("mujoco_vs_dh_m", std::to_string(mj_vs_dh.position));
-  std::printf("max deviation over 1000 configurations: URDF-DH %.3g m %.3g rad; MuJoCo-DH %.3g m "
-              "%.3g rad; cameras-DH %.3g m %.3g rad\n",
-              urdf_vs_dh.position, urdf_vs_dh.rotation, mj_vs_dh.position, mj_vs_dh.rotation,
-              cam_vs_dh.position, cam_vs_dh.rotation);
+  std::printf(
+      "max deviation over 1000 configurations: URDF-DH %.3g m %.3g rad; MuJoCo-DH %.3g m "
+      "%.3g rad; cameras-DH %.3g m %.3g rad\n",
+      urdf_vs_dh.position, urdf_vs_dh.rotation, mj_vs_dh.position, mj_vs_dh.rotation,
+      cam_vs_dh.position, cam_vs_dh.rotation);
   EXPECT_LT(urdf_vs_dh.position, 1e-9);
   EXPECT_LT(urdf_vs_dh.rotation, 1e-9);
   EXPECT_LT(mj_vs_dh.position, 1e-9);

@@ -60,7 +60,7 @@ TEST(Scenario, DefaultParsesToSiUnits) {
             std::filesystem::path(test::TwinUrdf()).lexically_normal());
   EXPECT_EQ(s.environment.background, Background::kSemiCluttered);
   EXPECT_DOUBLE_EQ(s.environment.exposure_ms, 30.0);
-  EXPECT_TRUE(s.environment.shadows);
+  EXPECT_FALSE(s.environment.shadows);
 
   // deg -> rad and mm -> m.
   EXPECT_DOUBLE_EQ(s.errors.joint_offsets[0], 0.15 * kRadPerDeg);

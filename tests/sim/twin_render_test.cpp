@@ -68,8 +68,8 @@ TEST(TwinRender, InjectedExtrinsicErrorMovesTheImage) {
     StereoRenderer renderer(twin.model(), settings);
     std::mt19937 rng(1);
     const HeldPose h = twin.Hold(CommandedConfiguration(scenario, 0, twin.nominal()), rng);
-    EXPECT_NEAR(h.T_sensor_tcp_true.translation().x() - h.T_sensor_tcp_fk.translation().x(),
-                -shift, 1e-6);
+    EXPECT_NEAR(h.T_sensor_tcp_true.translation().x() - h.T_sensor_tcp_fk.translation().x(), -shift,
+                1e-6);
     depths.push_back(renderer.Render(twin.model(), twin.data(), 1).left_depth.clone());
   }
   EXPECT_GT(cv::norm(depths[0], depths[1], cv::NORM_L1), 1.0);

@@ -55,8 +55,7 @@ TEST(Twin, EquilibriumSatisfiesEq46WithTrueStiffness) {
   const HeldPose h = twin.Hold(Pose(1.0, 1.2), rng);
   ASSERT_TRUE(h.equilibrium_converged);
   // theta = delta + tau / K_true, with tau the gravity load at theta.
-  const ArmVector residual =
-      h.truth.arm - (h.motor_angles + h.torques.cwiseQuotient(k.k_true));
+  const ArmVector residual = h.truth.arm - (h.motor_angles + h.torques.cwiseQuotient(k.k_true));
   EXPECT_LT(residual.cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((twin.GravityTorques() - h.torques).cwiseAbs().maxCoeff(), 1e-9);
   // The nominal estimate (Eq. 4.6 with K_nom, no sensor noise) is the commanded angle.

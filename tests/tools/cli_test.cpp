@@ -1,13 +1,13 @@
 // The twinbench program as a user runs it: outputs on the default scenario, exit codes on
 // bad input.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <sys/wait.h>
 
 #include "test_paths.hpp"
 
@@ -22,8 +22,8 @@ int RunTwinbench(const std::string& args) {
 TEST(Cli, RenderWritesEveryOutput) {
   const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "cli_render";
   std::filesystem::remove_all(out);
-  ASSERT_EQ(RunTwinbench("render " + twinbench::test::SourcePath("scenarios/default.yaml") + " --out " +
-                out.string()),
+  ASSERT_EQ(RunTwinbench("render " + twinbench::test::SourcePath("scenarios/default.yaml") +
+                         " --out " + out.string()),
             0);
   for (const char* f : {"pose_000_left.png", "pose_000_right.png", "pose_000_depth_left.png",
                         "pose_000_depth_right.png", "pose_000_labels_left.png",

@@ -29,8 +29,7 @@ TEST(ArmJacobian, MatchesFiniteDifferences) {
       ArmVector qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const Vector6d fd =
-          PoseDifference(ArmTcpFk(kin, qm), ArmTcpFk(kin, qp)) / (2 * h);
+      const Vector6d fd = PoseDifference(ArmTcpFk(kin, qm), ArmTcpFk(kin, qp)) / (2 * h);
       EXPECT_LT((fd - J.col(i)).norm(), 1e-6) << "joint " << i + 1;
     }
   }

@@ -17,7 +17,8 @@ TEST(PoseError, KnownTranslationAndRotation) {
   const Eigen::Isometry3d T_fk = PoseFromXyzRpy({0.3, -0.1, 0.5}, {0.2, -0.4, 1.0});
   Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
   delta.translation() = Eigen::Vector3d(0.003, -0.004, 0.0);  // 5 mm
-  delta.linear() = Eigen::AngleAxisd(0.01, Eigen::Vector3d(1, 2, 2).normalized()).toRotationMatrix();
+  delta.linear() =
+      Eigen::AngleAxisd(0.01, Eigen::Vector3d(1, 2, 2).normalized()).toRotationMatrix();
   // T_fk = T_est * dT  =>  T_est = T_fk * dT^-1.
   const Eigen::Isometry3d T_est = T_fk * delta.inverse();
   const PoseError e = ComputePoseError(T_est, T_fk);
