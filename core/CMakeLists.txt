@@ -5,7 +5,9 @@ add_library(twinbench_core STATIC
   kinematics/robot_kinematics.cpp
   kinematics/robot_errors.cpp
   kinematics/ik.cpp
+  perception/point_cloud.cpp
+  perception/camera.cpp
 )
 target_include_directories(twinbench_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(twinbench_core PUBLIC Eigen3::Eigen)
+target_link_libraries(twinbench_core PUBLIC Eigen3::Eigen opencv_core)
 twinbench_warnings(twinbench_core)

@@ -8,17 +8,14 @@
 #include <memory>
 #include <opencv2/core.hpp>
 
+#include "core/perception/camera.hpp"
 #include "sim/scenario.hpp"
 
 namespace twinbench {
 
-/// Pinhole intrinsics of both (identical, rectified) cameras, in pixels.
-struct CameraIntrinsics {
-  int width = 780;
-  int height = 580;
-  double fx = 732.5, fy = 732.5;  ///< MuJoCo has square pixels: fx = fy (models/README.md)
-  double cx = 389.5, cy = 289.5;
-};
+/// Pinhole intrinsics of both (identical, rectified) cameras, in pixels. MuJoCo has square
+/// pixels: fx = fy (models/README.md).
+using CameraIntrinsics = PinholeCamera;
 
 struct RenderSettings {
   Background background = Background::kSemiCluttered;

@@ -1,11 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test data made by the twin (rendered hand clouds), shared by the suites.
+add_library(twinbench_test_support STATIC support/rendered_hand.cpp)
+target_link_libraries(twinbench_test_support PUBLIC twinbench_sim twinbench_core)
+target_compile_definitions(twinbench_test_support PRIVATE TWINBENCH_SOURCE_DIR="${TWINBENCH_SOURCE_DIR}")
+target_include_directories(twinbench_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+twinbench_warnings(twinbench_test_support)
+
 # One executable per test file; tests find data through TWINBENCH_SOURCE_DIR, never the
 # working directory.
 function(twinbench_test name source)
   add_executable(${name} ${source} test_paths.hpp)
-  target_link_libraries(${name} PRIVATE twinbench_sim twinbench_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE twinbench_test_support twinbench_sim twinbench_core
+                        GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TWINBENCH_SOURCE_DIR="${TWINBENCH_SOURCE_DIR}")
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   twinbench_warnings(${name})
@@ -23,3 +31,4 @@ twinbench_test(cli_test tools/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(cli_test twinbench)
+twinbench_test(camera_test core/perception/camera_test.cpp)

@@ -1,0 +1,41 @@
+#pragma once
+// The bench's own point cloud: plain vectors, no PCL in public headers. Points are in
+// metres in the frame the owner names (e.g. `cloud_sensor`, `model_tcp`).
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+namespace twinbench {
+
+using Rgb = Eigen::Matrix<std::uint8_t, 3, 1>;
+
+struct PointCloud {
+  std::vector<Eigen::Vector3f> points;   ///< m
+  std::vector<Rgb> colors;               ///< empty, or one per point
+  std::vector<Eigen::Vector3f> normals;  ///< empty, or one unit normal per point
+  /// Empty, or per point the image pixel it came from (row * width + col). Kept by filters
+  /// that select points, dropped by those that merge them (voxel grid).
+  std::vector<int> pixels;
+
+  std::size_t size() const { return points.size(); }
+  bool empty() const { return points.empty(); }
+  bool has_colors() const { return !colors.empty(); }
+  bool has_normals() const { return !normals.empty(); }
+  bool has_pixels() const { return !pixels.empty(); }
+};
+
+/// Throws std::invalid_argument (naming `what`) when the attribute vectors' sizes disagree
+/// with the point count or a point is not finite.
+void CheckCloud(const PointCloud& cloud, const char* what);
+
+/// The cloud with points (and normals) mapped by T: p' = T p.
+PointCloud Transformed(const PointCloud& cloud, const Eigen::Isometry3d& T);
+
+/// The points at `indices`, with every attribute the cloud has.
+PointCloud Subset(const PointCloud& cloud, const std::vector<int>& indices);
+
+/// Appends `other` (which must carry the same attributes) to `cloud`.
+void Append(PointCloud& cloud, const PointCloud& other);
+
+}  // namespace twinbench

@@ -1,0 +1,62 @@
+#pragma once
+// Fine registration: one ICP loop with pluggable residuals (Alg. 1; Eq. 3.5; Eq. 3.6-3.7):
+// point-to-point, point-to-plane and generalized ICP share correspondence search,
+// convergence test and bookkeeping; only the residual and its linearization differ.
+
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "core/perception/point_cloud.hpp"
+#include "core/registration/registration_result.hpp"
+
+namespace twinbench {
+
+enum class FineResidual { kPointToPoint, kPointToPlane, kGeneralized };
+
+struct FineRegistrationSettings {
+  FineResidual residual = FineResidual::kPointToPoint;
+  double max_correspondence_distance = 1.0;  ///< m (the thesis's d_max, Sec. 3.2)
+  int max_iterations = 100;
+  /// Converged when one iteration moves the source by less than both (explicit criteria;
+  /// PCL's GICP defaults stop 3.8 deg short on a 5 deg problem).
+  double translation_tolerance = 1e-7;  ///< m
+  double rotation_tolerance = 1e-7;     ///< rad
+  double gicp_epsilon = 1e-4;           ///< Eq. 3.7: uncertainty along the normal
+  int covariance_neighbors = 20;        ///< k for normals / covariances (plane, GICP)
+  int num_threads = 1;
+};
+
+/// A target cloud prepared once (search index, normals / covariances as the residual
+/// needs) and reused for many sources, e.g. the hand model against every pose's cloud.
+class FineRegistrationTarget {
+ public:
+  FineRegistrationTarget(const PointCloud& target, const FineRegistrationSettings& settings);
+  ~FineRegistrationTarget();
+  FineRegistrationTarget(FineRegistrationTarget&&) noexcept;
+  FineRegistrationTarget& operator=(FineRegistrationTarget&&) noexcept;
+  const PointCloud& cloud() const;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Registers `source` to the prepared target starting from `initial_T_target_source`.
+/// Throws std::invalid_argument on an empty / non-finite source or too few points (< 3);
+/// a residual needing normals computes them. Non-convergence is reported, not thrown.
+RegistrationResult RegisterFine(const PointCloud& source, const FineRegistrationTarget& target,
+                                const Eigen::Isometry3d& initial_T_target_source,
+                                const FineRegistrationSettings& settings);
+
+/// Convenience: prepares the target and registers.
+RegistrationResult RegisterFine(const PointCloud& source, const PointCloud& target,
+                                const Eigen::Isometry3d& initial_T_target_source,
+                                const FineRegistrationSettings& settings);
+
+/// The fitness score of RegistrationResult for a given transform.
+double FitnessScore(const PointCloud& source, const FineRegistrationTarget& target,
+                    const Eigen::Isometry3d& T_target_source, double max_distance);
+
+}  // namespace twinbench
