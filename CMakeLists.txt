@@ -26,7 +26,10 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 # Name PCL's components: pcl_visualization would bring VTK and libGL, which clash with OSMesa.
-find_package(PCL 1.13 REQUIRED COMPONENTS common)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters features keypoints registration
+             search kdtree sample_consensus)
+find_package(nanoflann REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)

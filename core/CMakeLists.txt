@@ -1,4 +1,5 @@
 # twinbench_core: pure algorithms on Eigen / OpenCV / PCL data. No MuJoCo, GL, YAML or files.
+# PCL stays inside .cpp files (never in public headers) and in few translation units.
 add_library(twinbench_core STATIC
   math/pose.cpp
   kinematics/dh.cpp
@@ -8,6 +9,14 @@ add_library(twinbench_core STATIC
   perception/point_cloud.cpp
   perception/camera.cpp
 )
+# Each area lists its own sources.
+include(perception/sources.cmake)
+include(registration/fine_sources.cmake)
+include(registration/coarse_sources.cmake)
 target_include_directories(twinbench_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(twinbench_core PUBLIC Eigen3::Eigen opencv_core)
+target_link_libraries(twinbench_core
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_calib3d ${PCL_LIBRARIES} nanoflann::nanoflann OpenMP::OpenMP_CXX)
+target_include_directories(twinbench_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(twinbench_core PRIVATE ${PCL_DEFINITIONS})
 twinbench_warnings(twinbench_core)

@@ -32,3 +32,8 @@ target_compile_definitions(cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinben
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(cli_test twinbench)
 twinbench_test(camera_test core/perception/camera_test.cpp)
+
+# Each area registers its own suites.
+include(perception_tests.cmake)
+include(fine_registration_tests.cmake)
+include(coarse_registration_tests.cmake)

@@ -10,7 +10,7 @@ build="${BUILD_DIR:-$root/build}"
 
 packages=(
   build-essential cmake pkg-config git python3
-  libeigen3-dev libopencv-dev libpcl-dev
+  libeigen3-dev libopencv-dev libpcl-dev libnanoflann-dev
   libmujoco-dev libosmesa6-dev
   liburdfdom-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev

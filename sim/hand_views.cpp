@@ -1,0 +1,73 @@
+#include "sim/hand_views.hpp"
+
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/math/pose.hpp"
+
+namespace twinbench {
+
+cv::Mat HandMask(const mjModel* model, const cv::Mat& labels) {
+  std::vector<std::uint8_t> is_hand(model->nbody, 0);
+  for (int b = 0; b < model->nbody; ++b) {
+    const char* name = mj_id2name(model, mjOBJ_BODY, b);
+    const std::string n = name ? name : "";
+    is_hand[b] = (n == "hand" || n.rfind("finger_", 0) == 0) ? 255 : 0;
+  }
+  cv::Mat mask(labels.size(), CV_8UC1, cv::Scalar(0));
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* m = mask.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) m[c] = l[c] >= 0 ? is_hand[l[c]] : 0;
+  }
+  return mask;
+}
+
+namespace {
+RenderSettings SettingsFor(const Scenario& s, bool noise) {
+  RenderSettings r;
+  r.background = s.environment.background;
+  r.exposure_ms = s.environment.exposure_ms;
+  r.light_scale = s.environment.light_scale;
+  r.shadows = s.environment.shadows;
+  r.noise = s.camera_noise;
+  if (!noise) r.noise.read_sigma = r.noise.shot_gain = 0.0;
+  r.render_labels = true;
+  return r;
+}
+}  // namespace
+
+HandViewRenderer::HandViewRenderer(const Scenario& scenario, bool camera_noise)
+    : scenario_(scenario),
+      twin_(MakeTwin(scenario)),
+      renderer_(
+          std::make_unique<StereoRenderer>(twin_.model(), SettingsFor(scenario, camera_noise))) {}
+
+HandView HandViewRenderer::Render(int pose_index, double tcp_z_rotation_deg,
+                                  std::uint64_t noise_seed) {
+  Scenario s = scenario_;
+  PoseConfig& pose = s.poses.at(pose_index);
+  if (tcp_z_rotation_deg != 0.0) {
+    if (!pose.T_sensor_tcp) {
+      throw std::invalid_argument("HandViewRenderer: pose " + std::to_string(pose_index) +
+                                  " is given by joint angles and cannot be turned about the TCP");
+    }
+    pose.T_sensor_tcp = *pose.T_sensor_tcp *
+                        PoseFromXyzRpy(Eigen::Vector3d::Zero(),
+                                       Eigen::Vector3d(0, 0, tcp_z_rotation_deg * M_PI / 180.0));
+  }
+  const RobotConfiguration commanded = CommandedConfiguration(s, pose_index, twin_.nominal());
+  std::seed_seq seq{s.seed, static_cast<unsigned>(pose_index), 2u};
+  std::mt19937 rng(seq);
+  HandView v;
+  v.held = twin_.Hold(commanded, rng);
+  v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed);
+  v.camera = renderer_->intrinsics();
+  v.baseline = twin_.true_kinematics().baseline;
+  v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
+  return v;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,44 @@
+#pragma once
+// Views of the twin's hand: a scenario pose, optionally with the hand turned about its TCP
+// z axis (the thesis's view sequences, Sec. 4.1), held, rendered, with the hand's pixels
+// known from the label image. Test data, benchmark data and datasets come from here.
+
+#include <memory>
+#include <opencv2/core.hpp>
+
+#include "sim/scenario.hpp"
+#include "sim/stereo_renderer.hpp"
+#include "sim/twin.hpp"
+
+namespace twinbench {
+
+struct HandView {
+  CameraIntrinsics camera;
+  double baseline = 0.05;  ///< m, the true rig's
+  StereoFrame frame;       ///< left / right RGB, depth, labels
+  cv::Mat hand_mask;       ///< CV_8UC1, 255 where the left label is the hand (palm or finger)
+  HeldPose held;           ///< joint data, true and FK poses
+};
+
+/// CV_8UC1 mask of the pixels whose label is a hand body ("hand" or "finger_*").
+cv::Mat HandMask(const mjModel* model, const cv::Mat& labels);
+
+/// Holds one twin and one renderer for many views of the same scenario.
+class HandViewRenderer {
+ public:
+  /// camera_noise = false renders noise-free images (exact test data).
+  HandViewRenderer(const Scenario& scenario, bool camera_noise = true);
+  /// Renders scenario pose `pose_index`; for a TCP-target pose the target is first turned
+  /// by `tcp_z_rotation_deg` about its own z (joint-angle poses ignore the rotation and
+  /// throw std::invalid_argument if it is non-zero). Deterministic in (pose, angle, seed).
+  HandView Render(int pose_index, double tcp_z_rotation_deg = 0.0, std::uint64_t noise_seed = 1);
+
+  Twin& twin() { return twin_; }
+
+ private:
+  Scenario scenario_;
+  Twin twin_;
+  std::unique_ptr<StereoRenderer> renderer_;
+};
+
+}  // namespace twinbench
