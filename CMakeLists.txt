@@ -30,6 +30,8 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io filters features keypoints r
              search kdtree sample_consensus)
 find_package(nanoflann REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# NLopt's C++ interface has its own config package (plain NLopt finds only the C library).
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)

@@ -13,10 +13,12 @@ add_library(twinbench_core STATIC
 include(perception/sources.cmake)
 include(registration/fine_sources.cmake)
 include(registration/coarse_sources.cmake)
+include(calibration/sources.cmake)
 target_include_directories(twinbench_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_calib3d ${PCL_LIBRARIES} nanoflann::nanoflann OpenMP::OpenMP_CXX)
+  PRIVATE opencv_imgproc opencv_calib3d ${PCL_LIBRARIES} nanoflann::nanoflann OpenMP::OpenMP_CXX
+          NLopt::nlopt_cxx)
 target_include_directories(twinbench_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(twinbench_core PRIVATE ${PCL_DEFINITIONS})
 twinbench_warnings(twinbench_core)

@@ -1,0 +1,3 @@
+# Sources of this area, added to twinbench_core (see core/CMakeLists.txt).
+target_sources(twinbench_core PRIVATE
+)

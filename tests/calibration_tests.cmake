@@ -1,0 +1,1 @@
+# Suites of this area (twinbench_test(name source)).
