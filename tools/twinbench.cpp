@@ -27,19 +27,21 @@ int main(int argc, char** argv) {
   r->add_flag("!--no-labels", render.labels, "Skip the label images");
 
   twinbench::BenchOptions bench;
-  auto* b = app.add_subcommand("bench", "Per-stage timings: stereo rendering, equilibrium, IK");
-  b->add_option("scenario", bench.scenario, "Scenario YAML file")
+  auto* b = app.add_subcommand("bench", "Benchmarks that print per-stage times");
+  b->require_subcommand(1);
+  auto* bf = b->add_subcommand("foundation", "Stereo rendering, equilibrium and IK timings");
+  bf->add_option("scenario", bench.scenario, "Scenario YAML file")
       ->required()
       ->check(CLI::ExistingFile);
-  b->add_option("--repeats", bench.render_repeats, "Rendered stereo pairs per setting")
+  bf->add_option("--repeats", bench.render_repeats, "Rendered stereo pairs per setting")
       ->check(CLI::PositiveNumber);
-  b->add_option("--ik-poses", bench.ik_poses, "Random reachable IK targets")
+  bf->add_option("--ik-poses", bench.ik_poses, "Random reachable IK targets")
       ->check(CLI::PositiveNumber);
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
-    if (*b) return twinbench::RunBench(bench);
+    if (*bf) return twinbench::RunBench(bench);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

@@ -1,0 +1,77 @@
+#include "tools/plot.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+namespace twinbench {
+
+namespace {
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+void Plot(const std::string& stem, const PlotSpec& spec) {
+  // One data block per series, separated by two blank lines (gnuplot's "index").
+  const std::string dat = stem + ".dat", gp = stem + ".gp";
+  {
+    std::ofstream f(dat);
+    if (!f) throw std::runtime_error(dat + ": could not open for writing");
+    f << std::setprecision(10);
+    for (const auto& s : spec.series) {
+      f << "# " << s.title << "\n";
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) f << s.x[i] << ' ' << s.y[i] << '\n';
+      f << "\n\n";
+    }
+  }
+  std::ofstream f(gp);
+  if (!f) throw std::runtime_error(gp + ": could not open for writing");
+  auto body = [&](std::ostream& o) {
+    o << "set title " << Quote(spec.title) << "\nset xlabel " << Quote(spec.xlabel)
+      << "\nset ylabel " << Quote(spec.ylabel) << "\nset grid\nset key outside right\n";
+    for (const auto& e : spec.extra) o << e << '\n';
+    o << "plot ";
+    for (std::size_t i = 0; i < spec.series.size(); ++i) {
+      o << (i ? ", \\\n     " : "") << Quote(dat) << " index " << i << " using 1:2 with "
+        << spec.series[i].style << " title " << Quote(spec.series[i].title);
+    }
+    o << '\n';
+  };
+  f << "set terminal pngcairo size 1000,600 font \"sans,10\"\nset output " << Quote(stem + ".png")
+    << '\n';
+  body(f);
+  f << "set terminal svg size 1000,600 dynamic\nset output " << Quote(stem + ".svg") << '\n';
+  f << "replot\nunset output\n";
+  f.close();
+  const std::string cmd = "gnuplot " + Quote(gp) + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) throw std::runtime_error(gp + ": could not start gnuplot (is gnuplot-nox installed?)");
+  std::string output;
+  char buf[256];
+  while (fgets(buf, sizeof(buf), p)) output += buf;
+  const int status = pclose(p);
+  if (status != 0) throw std::runtime_error(gp + ": gnuplot failed: " + output);
+}
+
+void WriteCsv(const std::string& path, const std::vector<std::string>& header,
+              const std::vector<std::vector<double>>& rows) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": could not open for writing");
+  for (std::size_t i = 0; i < header.size(); ++i) f << (i ? "," : "") << header[i];
+  f << '\n' << std::setprecision(10);
+  for (const auto& r : rows) {
+    for (std::size_t i = 0; i < r.size(); ++i) f << (i ? "," : "") << r[i];
+    f << '\n';
+  }
+  if (!f) throw std::runtime_error(path + ": could not write");
+}
+
+}  // namespace twinbench
