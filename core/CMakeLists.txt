@@ -8,6 +8,8 @@ add_library(twinbench_core STATIC
   kinematics/ik.cpp
   perception/point_cloud.cpp
   perception/camera.cpp
+  registration/pipeline.cpp
+  registration/pipeline_settings.cpp
 )
 # Each area lists its own sources.
 include(perception/sources.cmake)

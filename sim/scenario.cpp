@@ -137,6 +137,18 @@ class Field {
     return static_cast<unsigned>(x);
   }
 
+  int Int(int lo, int hi) const {
+    long long x = 0;
+    if (!node_.IsScalar() || IsQuoted() || !YAML::convert<long long>::decode(node_, x)) {
+      Fail("expected an integer, got " + Describe());
+    }
+    if (x < lo || x > hi) {
+      Fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+           Describe());
+    }
+    return static_cast<int>(x);
+  }
+
   bool Bool() const {
     bool b = false;
     if (!node_.IsScalar() || IsQuoted() || !YAML::convert<bool>::decode(node_, b)) {
@@ -360,6 +372,76 @@ void ReadErrors(const Field& f, KinematicErrors& e, JointStiffness& k) {
   });
 }
 
+void ReadFine(const Field& f, FineRegistrationSettings& fine) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("residual")) {
+      const std::string r = v->String();
+      if (r == "point-to-point") {
+        fine.residual = FineResidual::kPointToPoint;
+      } else if (r == "point-to-plane") {
+        fine.residual = FineResidual::kPointToPlane;
+      } else if (r == "gicp") {
+        fine.residual = FineResidual::kGeneralized;
+      } else {
+        v->Fail("expected one of point-to-point, point-to-plane, gicp, got " + v->Describe());
+      }
+    }
+    if (auto v = m.Optional("max_correspondence_distance_m")) {
+      fine.max_correspondence_distance = v->Number(OpenClosed(0, 10));
+    }
+    if (auto v = m.Optional("max_iterations")) fine.max_iterations = v->Int(1, 100000);
+    if (auto v = m.Optional("translation_tolerance_m")) {
+      fine.translation_tolerance = v->Number(OpenClosed(0, 0.01));
+    }
+    if (auto v = m.Optional("rotation_tolerance_deg")) {
+      fine.rotation_tolerance = kRadPerDeg * v->Number(OpenClosed(0, 1));
+    }
+    if (auto v = m.Optional("gicp_epsilon")) fine.gicp_epsilon = v->Number(OpenClosed(0, 1));
+    if (auto v = m.Optional("covariance_neighbors")) fine.covariance_neighbors = v->Int(3, 200);
+  });
+}
+
+void ReadSift(const Field& f, SiftSettings& sift) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("min_scale_m")) sift.min_scale = v->Number(OpenClosed(0, 0.1));
+    if (auto v = m.Optional("octaves")) sift.octaves = v->Int(1, 10);
+    if (auto v = m.Optional("scales_per_octave")) sift.scales_per_octave = v->Int(1, 20);
+    if (auto v = m.Optional("min_contrast")) sift.min_contrast = v->Number(Closed(0, 255));
+    if (auto v = m.Optional("max_correspondence_distance_m")) {
+      sift.max_correspondence_distance = v->Number(OpenClosed(0, 10));
+    }
+    if (auto v = m.Optional("max_iterations")) sift.max_iterations = v->Int(1, 100000);
+  });
+}
+
+void ReadCoarse(const Field& f, CoarseRegistrationSettings& c) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("normal_radius_m")) c.normal_radius = v->Number(OpenClosed(0, 0.2));
+    if (auto v = m.Optional("feature_radius_m")) c.feature_radius = v->Number(OpenClosed(0, 0.2));
+    if (auto v = m.Optional("sac_samples")) c.sac_samples = v->Int(3, 10);
+    if (auto v = m.Optional("min_sample_distance_m")) {
+      c.min_sample_distance = v->Number(Closed(0, 0.5));
+    }
+    if (auto v = m.Optional("correspondence_randomness")) {
+      c.correspondence_randomness = v->Int(1, 100);
+    }
+    if (auto v = m.Optional("max_iterations")) c.max_iterations = v->Int(1, 1000000);
+    if (auto v = m.Optional("max_correspondence_distance_m")) {
+      c.max_correspondence_distance = v->Number(OpenClosed(0, 10));
+    }
+  });
+}
+
+void ReadRegistration(const Field& f, RegistrationPipelineSettings& r) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("fine")) ReadFine(*v, r.fine);
+    if (auto v = m.Optional("sift")) ReadSift(*v, r.sift);
+    if (auto v = m.Optional("fpfh")) ReadCoarse(*v, r.fpfh);
+    if (auto v = m.Optional("shot")) ReadCoarse(*v, r.shot);
+    if (auto v = m.Optional("cshot")) ReadCoarse(*v, r.cshot);
+  });
+}
+
 PoseConfig ReadPoseConfig(const Field& f) {
   PoseConfig pose;
   const Range arm_deg = AbsAtMost(210);
@@ -421,6 +503,7 @@ Scenario LoadScenario(const std::string& path) {
     if (auto v = m.Optional("camera_noise")) ReadCameraNoise(*v, s.camera_noise);
     if (auto v = m.Optional("sensor_noise")) ReadSensorNoise(*v, s.sensor_noise);
     if (auto v = m.Optional("errors")) ReadErrors(*v, s.errors, s.stiffness);
+    if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

@@ -12,6 +12,7 @@
 
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
+#include "core/registration/pipeline.hpp"
 
 namespace twinbench {
 
@@ -65,6 +66,9 @@ struct Scenario {
   KinematicErrors errors;         ///< YAML: errors.{joint_offsets_deg, link_d_errors_mm, ...}
   JointStiffness stiffness;       ///< YAML: errors.{stiffness_nominal, stiffness_true, ...}
   std::vector<PoseConfig> poses;  ///< at least one
+  /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
+  /// the defaults are the thesis's.
+  RegistrationPipelineSettings registration;
 };
 
 /// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and

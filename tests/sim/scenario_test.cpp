@@ -198,7 +198,7 @@ TEST(ScenarioError, MalformedYaml) {
 TEST(ScenarioError, UnknownTopLevelKey) {
   ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
               "unknown key; allowed keys: seed, model, environment, camera_noise, "
-              "sensor_noise, errors, poses");
+              "sensor_noise, errors, registration, poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {
@@ -283,6 +283,49 @@ TEST(ScenarioError, MissingModelFile) {
 TEST(ScenarioError, EmptyPosesList) {
   ExpectError("empty_poses.yaml", Model() + "poses: []\n", "poses",
               "expected at least one pose, got an empty list");
+}
+
+}  // namespace
+}  // namespace twinbench
+
+namespace twinbench {
+namespace {
+
+TEST(Scenario, RegistrationSettingsDefaultToTheThesisAndCanBeSet) {
+  const Scenario d = LoadScenario(WriteScenario("reg_default.yaml", Model() + kArmPose));
+  EXPECT_EQ(d.registration.fine.residual, FineResidual::kPointToPoint);
+  EXPECT_DOUBLE_EQ(d.registration.fine.max_correspondence_distance, 1.0);  // Sec. 3.2
+  EXPECT_DOUBLE_EQ(d.registration.fpfh.feature_radius, 0.02);              // Sec. 3.1.2
+  EXPECT_DOUBLE_EQ(d.registration.shot.feature_radius, 0.03);
+  EXPECT_EQ(d.registration.cshot.descriptor, Descriptor::kCshot);
+  EXPECT_EQ(d.registration.sift.octaves, 4);  // Table 3.1
+  EXPECT_DOUBLE_EQ(d.registration.sift.min_contrast, 5.0);
+
+  const Scenario s = LoadScenario(WriteScenario(
+      "reg_set.yaml", Model() + kArmPose +
+                          "registration:\n"
+                          "  fine: {residual: gicp, max_correspondence_distance_m: 0.05,\n"
+                          "         rotation_tolerance_deg: 0.001, gicp_epsilon: 0.001}\n"
+                          "  sift: {octaves: 3, min_contrast: 2.5}\n"
+                          "  shot: {feature_radius_m: 0.04, max_iterations: 200}\n"));
+  EXPECT_EQ(s.registration.fine.residual, FineResidual::kGeneralized);
+  EXPECT_DOUBLE_EQ(s.registration.fine.max_correspondence_distance, 0.05);
+  EXPECT_DOUBLE_EQ(s.registration.fine.rotation_tolerance, 0.001 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(s.registration.fine.gicp_epsilon, 0.001);
+  EXPECT_EQ(s.registration.sift.octaves, 3);
+  EXPECT_DOUBLE_EQ(s.registration.shot.feature_radius, 0.04);
+  EXPECT_EQ(s.registration.shot.max_iterations, 200);
+  EXPECT_DOUBLE_EQ(s.registration.fpfh.feature_radius, 0.02);  // untouched
+}
+
+TEST(ScenarioError, RegistrationKeys) {
+  ExpectError("reg_residual.yaml", Model() + kArmPose + "registration:\n  fine: {residual: icp}\n",
+              "registration.fine.residual",
+              "expected one of point-to-point, point-to-plane, gicp, got 'icp'");
+  ExpectError("reg_int.yaml", Model() + kArmPose + "registration:\n  sift: {octaves: 2.5}\n",
+              "registration.sift.octaves", "expected an integer, got '2.5'");
+  ExpectError("reg_unknown.yaml", Model() + kArmPose + "registration:\n  ndt: {}\n",
+              "registration.ndt", "unknown key; allowed keys: fine, sift, fpfh, shot, cshot");
 }
 
 }  // namespace
