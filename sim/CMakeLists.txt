@@ -6,6 +6,7 @@ add_library(twinbench_sim STATIC
   urdf_kinematics.cpp
   twin.cpp
   hand_views.cpp
+  tracker.cpp
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim

@@ -1,0 +1,76 @@
+#pragma once
+// A simulated IR marker tracker (Ch. 5, ART-like): rigid marker targets on the robot's head
+// and hand with mounting transforms the calibration must not read, six room cameras of
+// which some may be disabled, visibility by ray casts against the robot's own geometry,
+// 6-DOF noise, and 100 Hz timestamps.
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <array>
+#include <random>
+#include <vector>
+
+namespace twinbench {
+
+inline constexpr int kTrackerCameras = 6;
+
+struct TrackerConfig {
+  /// The thesis's lab had 4 of its 6 cameras working.
+  std::array<bool, kTrackerCameras> camera_enabled = {true, true, true, true, false, false};
+  double translation_sigma = 0.2e-3;           ///< m, per axis (YAML: translation_sigma_mm)
+  double rotation_sigma = 0.1 * M_PI / 180.0;  ///< rad, per axis (YAML: rotation_sigma_deg)
+  double rate_hz = 100.0;
+  int min_cameras = 2;  ///< a pose is reported when at least this many see the target
+  int min_markers = 3;  ///< a camera sees a target when it sees this many markers
+  double max_view_angle = 75.0 * M_PI / 180.0;  ///< marker visible up to this from its normal
+  /// The tracker's own base frame in the world (unknown to the bench).
+  Eigen::Isometry3d T_world_tracker = Eigen::Isometry3d::Identity();
+  /// Mounting of the targets (truth; YAML: tracker.head_target / tracker.hand_target).
+  Eigen::Isometry3d T_head_target = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_tcp_target = Eigen::Isometry3d::Identity();
+
+  /// The twin's default mounting: head target on top of the head, hand target on the back
+  /// of the hand, tracker base offset and turned in the room.
+  static TrackerConfig Default();
+};
+
+enum class TrackerTarget { kHead, kHand };
+
+struct TrackerMeasurement {
+  double timestamp = 0.0;  ///< s, frame index / rate
+  bool valid = false;      ///< false when fewer than min_cameras cameras see the target
+  int cameras_seeing = 0;
+  Eigen::Isometry3d T_tracker_target = Eigen::Isometry3d::Identity();  ///< noisy
+};
+
+class TrackerSim {
+ public:
+  /// `model` must be the twin's (bodies "head" and the tcp site's body). Throws
+  /// std::invalid_argument on a bad configuration.
+  TrackerSim(const mjModel* model, const TrackerConfig& config);
+
+  /// Measures a target at the state in `data` (positions computed) for frame `frame`.
+  TrackerMeasurement Measure(const mjData* data, TrackerTarget target, long frame,
+                             std::mt19937& rng) const;
+
+  /// The true pose of a target in the tracker frame (no noise, no occlusion).
+  Eigen::Isometry3d TrueTargetPose(const mjData* data, TrackerTarget target) const;
+
+  /// World positions of the six tracker cameras.
+  const std::array<Eigen::Vector3d, kTrackerCameras>& camera_positions() const { return cameras_; }
+  const TrackerConfig& config() const { return config_; }
+
+ private:
+  Eigen::Isometry3d TargetInWorld(const mjData* data, TrackerTarget target) const;
+  int CamerasSeeing(const mjData* data, const Eigen::Isometry3d& T_world_target,
+                    int exclude_body) const;
+
+  const mjModel* model_;
+  TrackerConfig config_;
+  std::array<Eigen::Vector3d, kTrackerCameras> cameras_;
+  std::vector<Eigen::Vector3d> markers_target_;  ///< marker centres in the target frame
+  int head_body_ = -1, tcp_site_ = -1;
+};
+
+}  // namespace twinbench
