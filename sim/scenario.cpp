@@ -442,6 +442,35 @@ void ReadRegistration(const Field& f, RegistrationPipelineSettings& r) {
   });
 }
 
+void ReadTracker(const Field& f, TrackerConfig& t) {
+  const Range offset_mm = AbsAtMost(500);
+  const std::array<Range, 3> offset_xyz = {offset_mm, offset_mm, offset_mm};
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("cameras_enabled")) {
+      const std::vector<Field> list = v->List();
+      if (list.size() != kTrackerCameras) {
+        v->Fail("expected a list of " + std::to_string(kTrackerCameras) + " booleans, got " +
+                std::to_string(list.size()));
+      }
+      for (int i = 0; i < kTrackerCameras; ++i) t.camera_enabled[i] = list[i].Bool();
+    }
+    if (auto v = m.Optional("translation_sigma_mm")) {
+      t.translation_sigma = kMetrePerMm * v->Number(Closed(0, 20));
+    }
+    if (auto v = m.Optional("rotation_sigma_deg")) {
+      t.rotation_sigma = kRadPerDeg * v->Number(Closed(0, 10));
+    }
+    if (auto v = m.Optional("rate_hz")) t.rate_hz = v->Number(OpenClosed(0, 10000));
+    if (auto v = m.Optional("min_cameras")) t.min_cameras = v->Int(1, kTrackerCameras);
+    if (auto v = m.Optional("head_target")) {
+      t.T_head_target = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, Closed(-180, 180), true);
+    }
+    if (auto v = m.Optional("hand_target")) {
+      t.T_tcp_target = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, Closed(-180, 180), true);
+    }
+  });
+}
+
 PoseConfig ReadPoseConfig(const Field& f) {
   PoseConfig pose;
   const Range arm_deg = AbsAtMost(210);
@@ -504,6 +533,7 @@ Scenario LoadScenario(const std::string& path) {
     if (auto v = m.Optional("sensor_noise")) ReadSensorNoise(*v, s.sensor_noise);
     if (auto v = m.Optional("errors")) ReadErrors(*v, s.errors, s.stiffness);
     if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
+    if (auto v = m.Optional("tracker")) ReadTracker(*v, s.tracker);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

@@ -13,6 +13,7 @@
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
 #include "core/registration/pipeline.hpp"
+#include "sim/tracker.hpp"
 
 namespace twinbench {
 
@@ -69,6 +70,8 @@ struct Scenario {
   /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
   /// the defaults are the thesis's.
   RegistrationPipelineSettings registration;
+  /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
+  TrackerConfig tracker = TrackerConfig::Default();
 };
 
 /// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and

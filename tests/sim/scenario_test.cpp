@@ -198,7 +198,7 @@ TEST(ScenarioError, MalformedYaml) {
 TEST(ScenarioError, UnknownTopLevelKey) {
   ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
               "unknown key; allowed keys: seed, model, environment, camera_noise, "
-              "sensor_noise, errors, registration, poses");
+              "sensor_noise, errors, registration, tracker, poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {
@@ -326,6 +326,29 @@ TEST(ScenarioError, RegistrationKeys) {
               "registration.sift.octaves", "expected an integer, got '2.5'");
   ExpectError("reg_unknown.yaml", Model() + kArmPose + "registration:\n  ndt: {}\n",
               "registration.ndt", "unknown key; allowed keys: fine, sift, fpfh, shot, cshot");
+}
+
+}  // namespace
+}  // namespace twinbench
+
+namespace twinbench {
+namespace {
+
+TEST(Scenario, TrackerKeys) {
+  const Scenario s = LoadScenario(WriteScenario(
+      "tracker.yaml", Model() + kArmPose +
+                          "tracker:\n"
+                          "  cameras_enabled: [true, false, true, false, true, false]\n"
+                          "  translation_sigma_mm: 2.5\n  rotation_sigma_deg: 2\n"
+                          "  hand_target: {xyz_mm: [40, 0, -50], rpy_deg: [0, 90, 0]}\n"));
+  EXPECT_FALSE(s.tracker.camera_enabled[1]);
+  EXPECT_TRUE(s.tracker.camera_enabled[4]);
+  EXPECT_DOUBLE_EQ(s.tracker.translation_sigma, 2.5e-3);
+  EXPECT_DOUBLE_EQ(s.tracker.rotation_sigma, 2.0 * kRadPerDeg);
+  EXPECT_TRUE(s.tracker.T_tcp_target.translation().isApprox(Eigen::Vector3d(0.04, 0, -0.05)));
+  ExpectError("tracker_cams.yaml",
+              Model() + kArmPose + "tracker:\n  cameras_enabled: [true, true]\n",
+              "tracker.cameras_enabled", "expected a list of 6 booleans, got 2");
 }
 
 }  // namespace
