@@ -42,3 +42,9 @@ poses:
     tcp_in_sensor:
       xyz_m: [0.0, 0.03, 0.45]
       rpy_deg: [30, -70, 0]
+
+# Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast: the
+# twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1.
+registration:
+  sift:
+    min_contrast: 1.0

@@ -1,1 +1,4 @@
 # Suites of this area (twinbench_test(name source)).
+twinbench_test(stereo_test core/perception/stereo_test.cpp)
+twinbench_test(filters_test core/perception/filters_test.cpp)
+twinbench_test(hand_segmentation_test core/perception/hand_segmentation_test.cpp)

@@ -2,6 +2,7 @@
 // The verbs of the twinbench command line; main() in twinbench.cpp only parses arguments.
 
 #include <string>
+#include <vector>
 
 namespace twinbench {
 
@@ -23,5 +24,43 @@ struct BenchOptions {
 };
 /// Per-stage timings of the foundation: stereo render, equilibrium, IK.
 int RunBench(const BenchOptions& options);
+
+struct RegistrationBenchOptions {
+  std::string scenario;
+  int repeats = 5;  ///< timed runs per method and thread count (median)
+  std::vector<int> threads{1, 2};
+  bool peers = true;  ///< also PCL's stock ICP / GICP (and Open3D if built)
+};
+/// Every registration method on a rendered stereo cloud of the hand against a model built
+/// from exact views, from the same FK pre-guess: time and final error against the truth,
+/// beside PCL's stock classes, Open3D (when built with it) and the thesis's times.
+int RunRegistrationBench(const RegistrationBenchOptions& options);
+
+struct FeatureEvalOptions {
+  std::string scenario;
+  std::string out_dir;              ///< empty = out/<scenario name>/feature_eval
+  double keypoint_spacing = 0.004;  ///< m, evaluate one original point per cube (speed)
+  int threads = 2;
+  bool quick = false;  ///< 3 leaf sizes x 3 radii instead of 6 x 5
+};
+/// The feature evaluation framework (Sec. 3.1, Fig. 3.4-3.8): CSV per curve, gnuplot plots.
+int RunFeatureEval(const FeatureEvalOptions& options);
+
+struct PerceptionEvalOptions {
+  std::string scenario;
+  std::string out_dir;  ///< empty = out/<scenario name>/perception_eval
+  int repeats = 10;     ///< timed runs of the perception chain (median)
+};
+/// Stereo depth error by range vs Eq. 2.7, invalid pixels, Table 2.2, segmentation
+/// precision / recall, per-stage times.
+int RunPerceptionEval(const PerceptionEvalOptions& options);
+
+struct CalibStudyOptions {
+  std::string out_dir;  ///< empty = out/calib_study
+  int trials = 50;      ///< seeded trials per study cell
+  unsigned seed = 1;
+};
+/// The calibration simulation study (Sec. 5.2, Fig. 5.9-5.21).
+int RunCalibStudy(const CalibStudyOptions& options);
 
 }  // namespace twinbench

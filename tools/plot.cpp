@@ -28,7 +28,8 @@ void Plot(const std::string& stem, const PlotSpec& spec) {
     f << std::setprecision(10);
     for (const auto& s : spec.series) {
       f << "# " << s.title << "\n";
-      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) f << s.x[i] << ' ' << s.y[i] << '\n';
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        f << s.x[i] << ' ' << s.y[i] << '\n';
       f << "\n\n";
     }
   }

@@ -38,10 +38,63 @@ int main(int argc, char** argv) {
   bf->add_option("--ik-poses", bench.ik_poses, "Random reachable IK targets")
       ->check(CLI::PositiveNumber);
 
+  twinbench::RegistrationBenchOptions reg_bench;
+  auto* br = b->add_subcommand(
+      "registration",
+      "Every registration method on a rendered stereo hand cloud against a model, beside PCL's "
+      "stock ICP/GICP and Open3D: median time and error against the truth at 1 and 2 threads");
+  br->add_option("scenario", reg_bench.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  br->add_option("--repeats", reg_bench.repeats, "Timed runs per method (median)")
+      ->check(CLI::PositiveNumber);
+  br->add_option("--threads", reg_bench.threads, "Thread counts to run")
+      ->check(CLI::PositiveNumber);
+  br->add_flag("!--no-peers", reg_bench.peers, "Skip PCL's stock classes and Open3D");
+
+  twinbench::FeatureEvalOptions feature;
+  auto* fe = app.add_subcommand(
+      "feature-eval",
+      "Feature evaluation framework (Sec. 3.1): matching percentage vs correspondence threshold "
+      "for SIFT, FPFH, SHOT, CSHOT over leaf sizes, radii and noise; CSV and gnuplot plots");
+  fe->add_option("scenario", feature.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  fe->add_option("--out", feature.out_dir, "Output folder (default: out/<scenario>/feature_eval)");
+  fe->add_option("--keypoint-spacing", feature.keypoint_spacing,
+                 "Evaluate one point per cube of this edge (m); 0 = every point");
+  fe->add_option("--threads", feature.threads, "Threads")->check(CLI::PositiveNumber);
+  fe->add_flag("--quick", feature.quick, "3 leaf sizes x 3 radii instead of 6 x 5");
+
+  twinbench::PerceptionEvalOptions perception;
+  auto* pe = app.add_subcommand(
+      "perception-eval",
+      "Stereo depth error by range (vs Eq. 2.7), invalid pixels, Table 2.2, hand segmentation "
+      "precision/recall against the labels, per-stage times");
+  pe->add_option("scenario", perception.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  pe->add_option("--out", perception.out_dir, "Output folder");
+  pe->add_option("--repeats", perception.repeats, "Timed runs (median)")
+      ->check(CLI::PositiveNumber);
+
+  twinbench::CalibStudyOptions calib;
+  auto* cs = app.add_subcommand(
+      "calib-study",
+      "Simulation study of the tracker-target calibration (Sec. 5.2): CoR, AoR and frame "
+      "errors vs measurements and noise, beside the thesis's figures; CSV and plots");
+  cs->add_option("--out", calib.out_dir, "Output folder (default: out/calib_study)");
+  cs->add_option("--trials", calib.trials, "Seeded trials per cell")->check(CLI::PositiveNumber);
+  cs->add_option("--seed", calib.seed, "Seed");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
     if (*bf) return twinbench::RunBench(bench);
+    if (*br) return twinbench::RunRegistrationBench(reg_bench);
+    if (*fe) return twinbench::RunFeatureEval(feature);
+    if (*pe) return twinbench::RunPerceptionEval(perception);
+    if (*cs) return twinbench::RunCalibStudy(calib);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

@@ -15,7 +15,7 @@ struct PointCloud {
   std::vector<Rgb> colors;               ///< empty, or one per point
   std::vector<Eigen::Vector3f> normals;  ///< empty, or one unit normal per point
   /// Empty, or per point the image pixel it came from (row * width + col). Kept by filters
-  /// that select points, dropped by those that merge them (voxel grid).
+  /// that select points; the voxel grid keeps the pixel of the member nearest the centroid.
   std::vector<int> pixels;
 
   std::size_t size() const { return points.size(); }

@@ -1,3 +1,7 @@
 # Sources of this area, added to twinbench_core (see core/CMakeLists.txt).
 target_sources(twinbench_core PRIVATE
+  perception/stereo.cpp
+  perception/depth_evaluation.cpp
+  perception/filters.cpp
+  perception/hand_segmentation.cpp
 )

@@ -17,12 +17,23 @@ struct FineRegistrationSettings {
   FineResidual residual = FineResidual::kPointToPoint;
   double max_correspondence_distance = 1.0;  ///< m (the thesis's d_max, Sec. 3.2)
   int max_iterations = 100;
-  /// Converged when one iteration moves the source by less than both (explicit criteria;
-  /// PCL's GICP defaults stop 3.8 deg short on a 5 deg problem).
+  /// Converged when one iteration moves the source by less than both: its rotation angle and
+  /// the displacement of the source's centroid (explicit criteria; PCL's GICP defaults stop
+  /// 3.8 deg short on a 5 deg problem).
   double translation_tolerance = 1e-7;  ///< m
   double rotation_tolerance = 1e-7;     ///< rad
   double gicp_epsilon = 1e-4;           ///< Eq. 3.7: uncertainty along the normal
   int covariance_neighbors = 20;        ///< k for normals / covariances (plane, GICP)
+  /// Anderson acceleration of the ICP fixed-point iteration: how many past updates the next
+  /// iterate mixes (0 = plain Alg. 1). An accelerated iterate that would raise the energy is
+  /// replaced by the plain one; the result is still a point where Alg. 1's own step is below
+  /// the tolerances, reached in fewer iterations.
+  int anderson_depth = 5;
+  /// Warm-up: the loop first runs on about this many evenly strided source points (0 = off)
+  /// to 100x the tolerances, then on all of them from there; convergence is always tested on
+  /// the whole source with the tolerances above. RegistrationResult::iterations counts the
+  /// whole-source iterations.
+  int warm_up_points = 1000;
   int num_threads = 1;
 };
 

@@ -1,0 +1,500 @@
+#include "core/perception/stereo.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace twinbench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+[[noreturn]] void Invalid(const std::string& what) {
+  throw std::invalid_argument("ComputeDisparity: " + what);
+}
+
+void CheckImage(const cv::Mat& image, const char* name, const PinholeCamera& camera) {
+  if (image.empty()) Invalid(std::string(name) + " image is empty");
+  if (image.type() != CV_8UC3) {
+    Invalid(std::string(name) + " image must be CV_8UC3 (RGB), got type " +
+            std::to_string(image.type()));
+  }
+  if (image.cols != camera.width || image.rows != camera.height) {
+    Invalid(std::string(name) + " image is " + std::to_string(image.cols) + "x" +
+            std::to_string(image.rows) + ", the camera " + std::to_string(camera.width) + "x" +
+            std::to_string(camera.height));
+  }
+}
+
+void CheckSettings(const StereoMatcherSettings& s) {
+  auto field = [](const char* name, double v, const char* expect) {
+    Invalid(std::string("settings.") + name + " = " + std::to_string(v) + ", expected " + expect);
+  };
+  if (!(s.min_depth > 0.0) || !std::isfinite(s.min_depth)) field("min_depth", s.min_depth, "> 0");
+  if (!(s.max_depth > s.min_depth) || !std::isfinite(s.max_depth)) {
+    field("max_depth", s.max_depth, "> min_depth and finite");
+  }
+  if (s.mode == StereoMode::kCensusSgm) {
+    if (s.block_size < 3 || s.block_size > 7 || s.block_size % 2 == 0) {
+      field("block_size", s.block_size, "3, 5 or 7 for the census window");
+    }
+    if (s.census_aggregation < 1 || s.census_aggregation > 7 || s.census_aggregation % 2 == 0) {
+      field("census_aggregation", s.census_aggregation, "1, 3, 5 or 7");
+    }
+    // Five paths of at most 49 * 48 + P2 each must fit the 16-bit sums.
+    if (s.p1 > 2000) field("p1", s.p1, "<= 2000 for census");
+    if (s.p2 > 2000) field("p2", s.p2, "<= 2000 for census");
+  } else if (s.block_size < 1 || s.block_size > 11 || s.block_size % 2 == 0) {
+    field("block_size", s.block_size, "odd in [1, 11]");
+  }
+  if (s.p1 < 0) field("p1", s.p1, ">= 0");
+  if (s.p2 < 0) field("p2", s.p2, ">= 0");
+  if (s.p1 > 0 && s.p2 > 0 && s.p2 <= s.p1) field("p2", s.p2, "> p1");
+  if (s.uniqueness_ratio < 0 || s.uniqueness_ratio > 100) {
+    field("uniqueness_ratio", s.uniqueness_ratio, "in [0, 100] %");
+  }
+  if (s.speckle_window_size < 0) field("speckle_window_size", s.speckle_window_size, ">= 0");
+  if (s.speckle_range < 0) field("speckle_range", s.speckle_range, ">= 0");
+  if (!(s.discontinuity_jump >= 0.0) || !std::isfinite(s.discontinuity_jump)) {
+    field("discontinuity_jump", s.discontinuity_jump, ">= 0 px");
+  }
+  if (s.discontinuity_radius < 1 || s.discontinuity_radius > 10) {
+    field("discontinuity_radius", s.discontinuity_radius, "in [1, 10] px");
+  }
+  if (s.pre_filter_cap < 1 || s.pre_filter_cap > 63) {
+    field("pre_filter_cap", s.pre_filter_cap, "in [1, 63]");
+  }
+}
+
+// Census SGM's default penalties, in bits of Hamming distance summed over the 5x5
+// aggregation box (a 5x5 census has 24 bits). Chosen on the twin's default hand view
+// (tests/core/perception/stereo_test.cpp): without the box, 7 / 80 gave a median depth
+// error of 0.69 mm on the hand and 1.26 mm plane noise at 0.5 m; the box with 40 / 500
+// gives 0.39 mm and 0.4 mm. Larger penalties smooth more but fatten the fingers into the
+// background (hand segmentation precision 0.81 at 40 / 500, 0.71 at 100 / 1000).
+constexpr int kCensusP1 = 40;
+constexpr int kCensusP2 = 500;
+
+struct DisparityRange {
+  int min = 0;
+  int num = 0;
+};
+
+// d = f b / z (Eq. 2.6) at both ends of the depth range, rounded outward to whole pixels,
+// the count rounded up to a multiple of 16 (OpenCV's requirement, kept for every mode).
+DisparityRange RangeFor(const PinholeCamera& camera, double baseline,
+                        const StereoMatcherSettings& s) {
+  const double fb = camera.fx * baseline;
+  DisparityRange r;
+  r.min = static_cast<int>(std::floor(fb / s.max_depth));
+  const int max = static_cast<int>(std::ceil(fb / s.min_depth));
+  r.num = (max - r.min + 1 + 15) / 16 * 16;
+  if (r.min + r.num >= camera.width) {
+    Invalid("the depth range " + std::to_string(s.min_depth) + "-" + std::to_string(s.max_depth) +
+            " m needs disparities up to " + std::to_string(r.min + r.num) +
+            " px, not below the image width " + std::to_string(camera.width));
+  }
+  return r;
+}
+
+// Integer disparity image scaled by 16 (OpenCV's fixed point), invalid = (min - 1) * 16,
+// to CV_32F pixels with invalid = -1.
+cv::Mat FixedToFloat(const cv::Mat& disp16, int min_disparity) {
+  cv::Mat out(disp16.size(), CV_32FC1);
+  const int invalid = (min_disparity - 1) * cv::StereoMatcher::DISP_SCALE;
+  for (int r = 0; r < disp16.rows; ++r) {
+    const std::int16_t* in = disp16.ptr<std::int16_t>(r);
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < disp16.cols; ++c) {
+      o[c] = in[c] <= invalid ? -1.0f : in[c] / static_cast<float>(cv::StereoMatcher::DISP_SCALE);
+    }
+  }
+  return out;
+}
+
+cv::Mat SgbmDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb, DisparityRange range,
+                      const StereoMatcherSettings& s) {
+  cv::Mat left = left_rgb, right = right_rgb;
+  if (!s.use_color) {
+    cv::cvtColor(left_rgb, left, cv::COLOR_RGB2GRAY);
+    cv::cvtColor(right_rgb, right, cv::COLOR_RGB2GRAY);
+  }
+  const int channels = left.channels();
+  const int area = s.block_size * s.block_size;
+  const int p1 = s.p1 > 0 ? s.p1 : 8 * channels * area;
+  const int p2 = s.p2 > 0 ? s.p2 : 32 * channels * area;
+  int mode = cv::StereoSGBM::MODE_SGBM_3WAY;
+  if (s.mode == StereoMode::kSgbm) mode = cv::StereoSGBM::MODE_SGBM;
+  if (s.mode == StereoMode::kHh) mode = cv::StereoSGBM::MODE_HH;
+  auto sgbm = cv::StereoSGBM::create(range.min, range.num, s.block_size, p1, p2, s.disp12_max_diff,
+                                     s.pre_filter_cap, s.uniqueness_ratio, s.speckle_window_size,
+                                     s.speckle_range, mode);
+  cv::Mat disp16;
+  sgbm->compute(left, right, disp16);
+  return FixedToFloat(disp16, range.min);
+}
+
+// Invalidates (sets to -1) the pixels whose disparity differs by more than `jump` from a
+// valid disparity within `radius` px: a max and a min filter over the window.
+void RemoveDiscontinuities(cv::Mat& disparity, double jump, int radius) {
+  const cv::Mat valid = disparity > 0.0f;
+  cv::Mat for_min = disparity.clone();
+  for_min.setTo(std::numeric_limits<float>::max(), ~valid);
+  const cv::Mat window =
+      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1));
+  cv::Mat hi, lo;
+  cv::dilate(disparity, hi, window);  // invalid (-1) never wins the max
+  cv::erode(for_min, lo, window);
+  disparity.setTo(-1.0f, valid & (((hi - disparity) > jump) | ((disparity - lo) > jump)));
+}
+
+// ---------------------------------------------------------------------------------------
+// Census SGM: census transform of both grey images, Hamming-distance costs, SGM
+// aggregation (Hirschmueller 2008) along the five paths one top-down pass can follow
+// (left to right, right to left, and from the upper-left, upper and upper-right
+// neighbours, as OpenCV's MODE_SGBM), winner-takes-all with uniqueness, sub-pixel
+// equiangular fit, left-right check and speckle filter. Everything lives in row buffers:
+// no cost volume is stored (fresh memory is slow to fault in). The image is cut into one
+// horizontal stripe per thread; a stripe starts its paths kWarmupRows above its first
+// output row.
+// ---------------------------------------------------------------------------------------
+
+using Cost = std::uint16_t;  // Hamming distance summed over the aggregation window
+using Acc = std::int16_t;
+constexpr Acc kSentinel = 16000;  // L at d = -1 and d = D: never the minimum, no overflow
+constexpr int kWarmupRows = 32;
+
+struct CensusSgmProblem {
+  const cv::Mat& grey_l;
+  const cv::Mat& grey_r;
+  int D, d_min, radius, aggregation;
+  Acc P1, P2;
+  int uniqueness_ratio, disp12_max_diff;
+};
+
+// Census of row y of a grey image: bit set where a window neighbour is darker than the
+// centre. Columns closer than the window radius to a border get 0. Loops over the
+// offsets outside, the columns inside, so the compiler can vectorize them.
+__attribute__((always_inline)) inline void CensusRow(const cv::Mat& grey, int y, int r,
+                                                     std::uint64_t* __restrict out) {
+  const int W = grey.cols;
+  std::fill(out, out + W, std::uint64_t{0});
+  const std::uint8_t* centre = grey.ptr<std::uint8_t>(y);
+  for (int dy = -r; dy <= r; ++dy) {
+    const std::uint8_t* row = grey.ptr<std::uint8_t>(y + dy);
+    for (int dx = -r; dx <= r; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      for (int x = r; x < W - r; ++x) {
+        out[x] = (out[x] << 1) | static_cast<std::uint64_t>(row[x + dx] < centre[x]);
+      }
+    }
+  }
+}
+
+// One step of one path (Hirschmueller 2008, Eq. 13):
+// L(p, d) = C(p, d) + min(L(p-r, d), L(p-r, d -+ 1) + P1, min_k L(p-r, k) + P2) - min_k L(p-r, k).
+// `prev` and `out` hold D + 2 values with sentinels at both ends; L is added to `sum`
+// (written when kFirst). Returns min_k L(p, k).
+template <bool kFirst>
+__attribute__((always_inline)) inline Acc PathStep(const Cost* __restrict c,
+                                                   const Acc* __restrict prev, Acc prev_min,
+                                                   Acc* __restrict out, Acc* __restrict sum, int D,
+                                                   Acc P1, Acc P2) {
+  const Acc jump = static_cast<Acc>(prev_min + P2);
+  Acc best = kSentinel;
+  for (int k = 0; k < D; ++k) {
+    Acc v = std::min(prev[k + 1], jump);
+    v = std::min(v, static_cast<Acc>(std::min(prev[k], prev[k + 2]) + P1));
+    const Acc l = static_cast<Acc>(c[k] + v - prev_min);
+    out[k + 1] = l;
+    sum[k] = kFirst ? l : static_cast<Acc>(sum[k] + l);
+    best = std::min(best, l);
+  }
+  return best;
+}
+
+// Per column D + 2 path values (sentinels at both ends) and their minimum.
+struct PathRow {
+  std::vector<Acc> L;
+  std::vector<Acc> min;
+  int stride;
+  PathRow(int W, int D) : L(static_cast<std::size_t>(W) * (D + 2), 0), min(W, 0), stride(D + 2) {
+    for (int x = 0; x < W; ++x) L[x * stride] = L[x * stride + stride - 1] = kSentinel;
+  }
+  Acc* at(int x) { return L.data() + static_cast<std::size_t>(x) * stride; }
+};
+
+// Rows [y_out, y_end) of the fixed-point disparity (x16), the paths started kWarmupRows
+// above y_out (or at the first row whose census and aggregation windows fit the image).
+__attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProblem& p, int y_out,
+                                                             int y_end, cv::Mat& disp16) {
+  const int H = p.grey_l.rows, W = p.grey_l.cols, D = p.D, d_min = p.d_min, r = p.radius;
+  const int a = p.aggregation;  // radius of the box summing Hamming costs
+  const int taps = 2 * a + 1;
+  const std::uint8_t off_image = static_cast<std::uint8_t>(((2 * r + 1) * (2 * r + 1) - 1) / 2);
+  std::vector<std::uint64_t> census_l(W), census_r(W);
+  // Ring of the Hamming-cost rows y - a .. y + a, their column sums, and the box sums.
+  std::vector<std::vector<std::uint8_t>> hamming(
+      taps, std::vector<std::uint8_t>(static_cast<std::size_t>(W) * D));
+  std::vector<Cost> column(static_cast<std::size_t>(W) * D);
+  std::vector<Cost> cost(static_cast<std::size_t>(W) * D);
+  std::vector<Acc> sum(static_cast<std::size_t>(W) * D);
+  PathRow up_prev(W, D), up_cur(W, D), ul_prev(W, D), ul_cur(W, D), ur_prev(W, D), ur_cur(W, D);
+  std::vector<Acc> h_a(D + 2), h_b(D + 2);
+  std::vector<Acc> zero(D + 2, 0);
+  zero[0] = zero[D + 1] = kSentinel;
+  std::vector<std::int32_t> right_best(W);
+  std::vector<int> left_d(W);
+  const int x_first = d_min + D - 1 + r + a;  // leftmost column whose every match is on-image
+  const int invalid16 = (d_min - 1) * cv::StereoMatcher::DISP_SCALE;
+
+  // Hamming costs of image row yy; half the bits where the match would leave the image.
+  auto hamming_row = [&](int yy, std::uint8_t* out) {
+    CensusRow(p.grey_l, yy, r, census_l.data());
+    CensusRow(p.grey_r, yy, r, census_r.data());
+    for (int x = 0; x < W; ++x) {
+      std::uint8_t* c = out + static_cast<std::size_t>(x) * D;
+      const int k_on = std::clamp(x - d_min + 1, 0, D);  // k < k_on: x - d_min - k >= 0
+      const std::uint64_t cl = census_l[x];
+      const std::uint64_t* cr = census_r.data() + (x - d_min);
+      for (int k = 0; k < k_on; ++k) {
+        c[k] = static_cast<std::uint8_t>(__builtin_popcountll(cl ^ cr[-k]));
+      }
+      for (int k = k_on; k < D; ++k) c[k] = off_image;
+    }
+  };
+
+  const int y_begin = std::max(r + a, y_out - kWarmupRows);
+  const int y_stop = std::min(y_end, H - r - a);
+  for (int y = y_begin; y < y_stop; ++y) {
+    const bool first = y == y_begin;
+    // Box sum of the Hamming costs over (2a + 1)^2 pixels.
+    for (int yy = first ? y - a : y + a; yy <= y + a; ++yy)
+      hamming_row(yy, hamming[yy % taps].data());
+    std::fill(column.begin(), column.end(), Cost{0});
+    for (int t = 0; t < taps; ++t) {
+      const std::uint8_t* h = hamming[t].data();
+      for (std::size_t i = 0; i < column.size(); ++i)
+        column[i] = static_cast<Cost>(column[i] + h[i]);
+    }
+    for (int x = 0; x < W; ++x) {
+      Cost* c = cost.data() + static_cast<std::size_t>(x) * D;
+      std::fill(c, c + D, Cost{0});
+      for (int dx = -a; dx <= a; ++dx) {
+        const Cost* col =
+            column.data() + static_cast<std::size_t>(std::clamp(x + dx, 0, W - 1)) * D;
+        for (int k = 0; k < D; ++k) c[k] = static_cast<Cost>(c[k] + col[k]);
+      }
+    }
+    // Paths from the row above: straight up (writes the sum), upper-left, upper-right.
+    for (int x = 0; x < W; ++x) {
+      const Cost* c = cost.data() + static_cast<std::size_t>(x) * D;
+      Acc* s = sum.data() + static_cast<std::size_t>(x) * D;
+      up_cur.min[x] =
+          PathStep<true>(c, first ? zero.data() : up_prev.at(x), first ? Acc{0} : up_prev.min[x],
+                         up_cur.at(x), s, D, p.P1, p.P2);
+      const bool ul_starts = first || x == 0;
+      ul_cur.min[x] =
+          PathStep<false>(c, ul_starts ? zero.data() : ul_prev.at(x - 1),
+                          ul_starts ? Acc{0} : ul_prev.min[x - 1], ul_cur.at(x), s, D, p.P1, p.P2);
+      const bool ur_starts = first || x == W - 1;
+      ur_cur.min[x] =
+          PathStep<false>(c, ur_starts ? zero.data() : ur_prev.at(x + 1),
+                          ur_starts ? Acc{0} : ur_prev.min[x + 1], ur_cur.at(x), s, D, p.P1, p.P2);
+    }
+    std::swap(up_prev, up_cur);
+    std::swap(ul_prev, ul_cur);
+    std::swap(ur_prev, ur_cur);
+    // Paths along the row, both ways.
+    for (int dir = 0; dir < 2; ++dir) {
+      Acc* prev = h_a.data();
+      Acc* cur = h_b.data();
+      std::copy(zero.begin(), zero.end(), prev);
+      cur[0] = cur[D + 1] = kSentinel;
+      Acc prev_min = 0;
+      for (int j = 0; j < W; ++j) {
+        const int x = dir == 0 ? j : W - 1 - j;
+        prev_min =
+            PathStep<false>(cost.data() + static_cast<std::size_t>(x) * D, prev, prev_min, cur,
+                            sum.data() + static_cast<std::size_t>(x) * D, D, p.P1, p.P2);
+        std::swap(prev, cur);
+      }
+    }
+    if (y < y_out) continue;
+
+    // Winner-takes-all for the left image and, for the left-right check, the right image.
+    // A cost and its disparity index packed as (cost << 8) | k: one min finds both.
+    std::fill(right_best.begin(), right_best.end(), std::numeric_limits<std::int32_t>::max());
+    std::fill(left_d.begin(), left_d.end(), -1);
+    std::int16_t* out = disp16.ptr<std::int16_t>(y);
+    for (int x = 0; x < W - r; ++x) {
+      const Acc* s = sum.data() + static_cast<std::size_t>(x) * D;
+      const int k_on = std::clamp(x - d_min + 1, 0, D);
+      std::int32_t* rb = right_best.data() + (x - d_min);  // rb[-k]: right pixel x - d_min - k
+      for (int k = 0; k < k_on; ++k) rb[-k] = std::min(rb[-k], (std::int32_t{s[k]} << 8) | k);
+      if (x < x_first) continue;
+      std::int32_t packed = std::numeric_limits<std::int32_t>::max();
+      for (int k = 0; k < D; ++k) packed = std::min(packed, (std::int32_t{s[k]} << 8) | k);
+      const int best = packed & 0xff;
+      const int best_cost = packed >> 8;
+      // Uniqueness: the best cost more than one disparity away must be clearly worse.
+      Acc rival = kSentinel;
+      for (int k = 0; k < best - 1; ++k) rival = std::min(rival, s[k]);
+      for (int k = best + 2; k < D; ++k) rival = std::min(rival, s[k]);
+      if (rival * (100 - p.uniqueness_ratio) <= best_cost * 100) continue;
+      left_d[x] = best;
+      // Sub-pixel: equiangular (V) fit, which suits the V-shaped minimum of Hamming costs
+      // (a parabola pulls the estimate toward whole pixels).
+      double sub = best;
+      if (best > 0 && best < D - 1) {
+        const int lo = s[best - 1] - best_cost, hi = s[best + 1] - best_cost;
+        const int steeper = std::max(lo, hi);
+        if (steeper > 0) sub += 0.5 * (lo - hi) / steeper;
+      }
+      out[x] =
+          static_cast<std::int16_t>(std::lround((d_min + sub) * cv::StereoMatcher::DISP_SCALE));
+    }
+    if (p.disp12_max_diff < 0) continue;
+    for (int x = x_first; x < W - r; ++x) {
+      if (left_d[x] < 0) continue;
+      const int xr = x - d_min - left_d[x];
+      if (right_best[xr] == std::numeric_limits<std::int32_t>::max() ||
+          std::abs((right_best[xr] & 0xff) - left_d[x]) > p.disp12_max_diff) {
+        out[x] = static_cast<std::int16_t>(invalid16);
+      }
+    }
+  }
+}
+
+// The kernel compiled twice: for CPUs with AVX2 and POPCNT (picked at run time; 16 lanes of
+// int16 and a one-instruction Hamming distance) and for baseline x86-64.
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx2,popcnt"))) void CensusSgmRowsAvx2(const CensusSgmProblem& p, int y_out,
+                                                              int y_end, cv::Mat& disp16) {
+  CensusSgmRowsBody(p, y_out, y_end, disp16);
+}
+#endif
+void CensusSgmRows(const CensusSgmProblem& p, int y_out, int y_end, cv::Mat& disp16) {
+#if defined(__x86_64__) || defined(__i386__)
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt")) {
+    CensusSgmRowsAvx2(p, y_out, y_end, disp16);
+    return;
+  }
+#endif
+  CensusSgmRowsBody(p, y_out, y_end, disp16);
+}
+
+cv::Mat CensusSgmDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb, DisparityRange range,
+                           const StereoMatcherSettings& s) {
+  cv::Mat grey_l, grey_r;
+  cv::cvtColor(left_rgb, grey_l, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(right_rgb, grey_r, cv::COLOR_RGB2GRAY);
+  const CensusSgmProblem p{grey_l,
+                           grey_r,
+                           range.num,
+                           range.min,
+                           s.block_size / 2,
+                           s.census_aggregation / 2,
+                           static_cast<Acc>(s.p1 > 0 ? s.p1 : kCensusP1),
+                           static_cast<Acc>(s.p2 > 0 ? s.p2 : kCensusP2),
+                           s.uniqueness_ratio,
+                           s.disp12_max_diff};
+  const int invalid16 = (range.min - 1) * cv::StereoMatcher::DISP_SCALE;
+  cv::Mat disp16(grey_l.size(), CV_16SC1, cv::Scalar(invalid16));
+  constexpr int kStripes = 2;
+  const int H = grey_l.rows;
+#pragma omp parallel for num_threads(kStripes) schedule(static, 1)
+  for (int i = 0; i < kStripes; ++i) {
+    CensusSgmRows(p, H * i / kStripes, H * (i + 1) / kStripes, disp16);
+  }
+  if (s.speckle_window_size > 0) {
+    cv::filterSpeckles(disp16, invalid16, s.speckle_window_size,
+                       s.speckle_range * cv::StereoMatcher::DISP_SCALE);
+  }
+  return FixedToFloat(disp16, range.min);
+}
+
+}  // namespace
+
+StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                              const PinholeCamera& camera, double baseline,
+                              const StereoMatcherSettings& settings) {
+  const auto t0 = Clock::now();
+  CheckImage(left_rgb, "left", camera);
+  CheckImage(right_rgb, "right", camera);
+  if (!(baseline > 0.0) || !std::isfinite(baseline)) {
+    Invalid("baseline = " + std::to_string(baseline) + " m, expected > 0");
+  }
+  if (!(camera.fx > 0.0) || !std::isfinite(camera.fx)) {
+    Invalid("camera.fx = " + std::to_string(camera.fx) + " px, expected > 0");
+  }
+  CheckSettings(settings);
+  const DisparityRange range = RangeFor(camera, baseline, settings);
+  if (settings.mode == StereoMode::kCensusSgm && range.num > 256) {
+    Invalid("the depth range " + std::to_string(settings.min_depth) + "-" +
+            std::to_string(settings.max_depth) + " m needs " + std::to_string(range.num) +
+            " disparities; census SGM searches at most 256");
+  }
+
+  StereoResult result;
+  result.min_disparity = range.min;
+  result.num_disparities = range.num;
+  const double fb = camera.fx * baseline;
+  result.max_depth = range.min > 0 ? fb / range.min : std::numeric_limits<double>::infinity();
+  result.min_depth = fb / (range.min + range.num - 1);
+  result.disparity = settings.mode == StereoMode::kCensusSgm
+                         ? CensusSgmDisparity(left_rgb, right_rgb, range, settings)
+                         : SgbmDisparity(left_rgb, right_rgb, range, settings);
+  if (settings.discontinuity_jump > 0.0) {
+    RemoveDiscontinuities(result.disparity, settings.discontinuity_jump,
+                          settings.discontinuity_radius);
+  }
+  result.ms = MsSince(t0);
+  return result;
+}
+
+cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline) {
+  if (disparity.type() != CV_32FC1) {
+    throw std::invalid_argument("DepthFromDisparity: disparity must be CV_32FC1 (px), got type " +
+                                std::to_string(disparity.type()));
+  }
+  if (!(baseline > 0.0) || !(camera.fx > 0.0)) {
+    throw std::invalid_argument("DepthFromDisparity: baseline = " + std::to_string(baseline) +
+                                " m and fx = " + std::to_string(camera.fx) + " px must be > 0");
+  }
+  const float fb = static_cast<float>(camera.fx * baseline);
+  cv::Mat depth(disparity.size(), CV_32FC1);
+  for (int r = 0; r < disparity.rows; ++r) {
+    const float* d = disparity.ptr<float>(r);
+    float* z = depth.ptr<float>(r);
+    for (int c = 0; c < disparity.cols; ++c) {
+      z[c] = std::isfinite(d[c]) && d[c] > 0.0f ? fb / d[c] : 0.0f;  // Eq. 2.6
+    }
+  }
+  return depth;
+}
+
+StereoCloudResult StereoCloud(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                              const PinholeCamera& camera, double baseline,
+                              const StereoMatcherSettings& settings) {
+  const auto t0 = Clock::now();
+  StereoCloudResult out;
+  out.stereo = ComputeDisparity(left_rgb, right_rgb, camera, baseline, settings);
+  out.depth = DepthFromDisparity(out.stereo.disparity, camera, baseline);
+  out.cloud = CloudFromDepth(out.depth, left_rgb, camera);
+  out.ms = MsSince(t0);
+  return out;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,84 @@
+#pragma once
+// Dense stereo on a rectified pair: semi-global matching (Sec. 2.1), disparity to depth
+// z = f b / d (Eq. 2.6), and the depth image to a coloured cloud (Eq. 2.8-2.10).
+
+#include <opencv2/core.hpp>
+
+#include "core/perception/camera.hpp"
+#include "core/perception/point_cloud.hpp"
+
+namespace twinbench {
+
+/// The matcher. The three OpenCV StereoSGBM modes use a Birchfield-Tomasi intensity cost;
+/// kCensusSgm is the thesis's variant (SGM with a census cost, Sec. 2.1), our own code.
+enum class StereoMode {
+  kSgbm3Way,   ///< OpenCV SGBM, 3 paths per pass, parallel over rows (uses every core)
+  kSgbm,       ///< OpenCV SGBM, 5 paths, single-threaded
+  kHh,         ///< OpenCV SGBM, full 8 paths (Hirschmueller), single-threaded, slow
+  kCensusSgm,  ///< census cost summed over a box, 5 SGM paths in one pass, left-right check
+};
+
+struct StereoMatcherSettings {
+  /// Depth range to match (m): the disparity range is [f b / max_depth, f b / min_depth]
+  /// rounded outward, its width a multiple of 16. 0.29-0.76 m gives minDisparity 48,
+  /// numDisparities 80 at f = 732.5 px, b = 0.05 m.
+  double min_depth = 0.29;  ///< m
+  double max_depth = 0.76;  ///< m
+  StereoMode mode = StereoMode::kSgbm3Way;
+  int block_size = 5;  ///< px, odd: SGBM's matching window / the census window (5 or 7)
+  /// SGM smoothness penalties for a disparity change of 1 px / more than 1 px. For the
+  /// SGBM modes in OpenCV's units (0: 8 and 32 * channels * block_size^2); for census in
+  /// bits of Hamming distance summed over the aggregation box (0: 40 and 500).
+  int p1 = 0;
+  int p2 = 0;
+  int uniqueness_ratio = 10;      ///< %: the best cost must beat the second best by this
+  int speckle_window_size = 100;  ///< px: connected blobs smaller than this are invalid
+  int speckle_range = 2;          ///< px: disparity step that separates blobs
+  int disp12_max_diff = 1;        ///< px: left-right consistency (< 0 disables)
+  int pre_filter_cap = 63;        ///< SGBM modes: clip of the x-derivative prefilter
+  bool use_color = false;         ///< SGBM modes: match RGB instead of grey
+  /// Mixed pixels at depth discontinuities (Sec. 2.2, the "phantom points" between a
+  /// finger and the background): > 0 invalidates every pixel whose disparity differs by
+  /// more than this (px) from a valid disparity within discontinuity_radius px. 0: off.
+  double discontinuity_jump = 0.0;
+  int discontinuity_radius = 2;  ///< px
+  /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
+  /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.
+  int census_aggregation = 5;
+};
+
+struct StereoResult {
+  /// CV_32FC1, disparity of the left image in px (sub-pixel); <= 0 where invalid.
+  cv::Mat disparity;
+  int min_disparity = 0;    ///< px, smallest disparity searched
+  int num_disparities = 0;  ///< count searched (a multiple of 16)
+  double min_depth = 0.0;   ///< m, depth of the largest disparity searched
+  double max_depth = 0.0;   ///< m, depth of the smallest disparity searched
+  double ms = 0.0;          ///< wall time
+};
+
+/// Disparity of the left image of a rectified pair (identical intrinsics, the right
+/// camera `baseline` metres along the left camera's +x). Images are RGB CV_8UC3 of the
+/// camera's size, row 0 on top. The leftmost min_disparity + num_disparities columns have
+/// no match. Throws std::invalid_argument on wrong image types or sizes, a non-positive
+/// baseline or focal length, or settings out of range (naming the field and value).
+StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                              const PinholeCamera& camera, double baseline,
+                              const StereoMatcherSettings& settings = {});
+
+/// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
+cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);
+
+struct StereoCloudResult {
+  StereoResult stereo;
+  cv::Mat depth;     ///< CV_32FC1 (m), 0 where invalid
+  PointCloud cloud;  ///< left camera's optical frame, with colours and pixel indices
+  double ms = 0.0;   ///< wall time, matching included
+};
+
+/// Convenience: disparity, depth and the cloud of every valid pixel (CloudFromDepth).
+StereoCloudResult StereoCloud(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                              const PinholeCamera& camera, double baseline,
+                              const StereoMatcherSettings& settings = {});
+
+}  // namespace twinbench

@@ -1,0 +1,656 @@
+#include "core/registration/fine_registration.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/math/pose.hpp"
+#include "core/registration/kdtree.hpp"
+
+namespace twinbench {
+
+namespace {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Source points are processed in fixed blocks whose partial sums are added in block order,
+// so every sum (and so the result) is the same for any number of threads.
+constexpr int kBlockSize = 256;
+
+// The warm-up stops at this multiple of the tolerances; the full source then converges.
+constexpr double kWarmUpToleranceScale = 100.0;
+// Below this multiple of the tolerances a step that raises the energy is damped.
+constexpr double kDampingStepScale = 1000.0;
+
+int NumBlocks(std::size_t n) { return static_cast<int>((n + kBlockSize - 1) / kBlockSize); }
+
+bool NeedsNormals(FineResidual r) { return r != FineResidual::kPointToPoint; }
+
+const char* ResidualName(FineResidual r) {
+  switch (r) {
+    case FineResidual::kPointToPoint:
+      return "point-to-point";
+    case FineResidual::kPointToPlane:
+      return "point-to-plane";
+    case FineResidual::kGeneralized:
+      return "generalized ICP";
+  }
+  return "?";
+}
+
+void CheckSettings(const FineRegistrationSettings& s, const char* what) {
+  auto fail = [&](const std::string& field, double value, const char* expected) {
+    std::ostringstream os;
+    os << what << ": settings." << field << " is " << value << ", expected " << expected;
+    throw std::invalid_argument(os.str());
+  };
+  if (!(s.max_correspondence_distance > 0.0) || !std::isfinite(s.max_correspondence_distance))
+    fail("max_correspondence_distance", s.max_correspondence_distance, "a finite value > 0 m");
+  if (s.max_iterations < 1) fail("max_iterations", s.max_iterations, ">= 1");
+  if (!(s.translation_tolerance >= 0.0))
+    fail("translation_tolerance", s.translation_tolerance, ">= 0 m");
+  if (!(s.rotation_tolerance >= 0.0)) fail("rotation_tolerance", s.rotation_tolerance, ">= 0 rad");
+  if (!(s.gicp_epsilon > 0.0 && s.gicp_epsilon <= 1.0))
+    fail("gicp_epsilon", s.gicp_epsilon, "in (0, 1]");
+  if (s.covariance_neighbors < 3) fail("covariance_neighbors", s.covariance_neighbors, ">= 3");
+  if (s.num_threads < 1) fail("num_threads", s.num_threads, ">= 1");
+  if (s.anderson_depth < 0) fail("anderson_depth", s.anderson_depth, ">= 0");
+  if (s.warm_up_points < 0) fail("warm_up_points", s.warm_up_points, ">= 0");
+}
+
+void CheckInputCloud(const PointCloud& cloud, const char* what) {
+  if (cloud.empty()) throw std::invalid_argument(std::string(what) + ": the cloud is empty");
+  if (cloud.size() < 3) {
+    throw std::invalid_argument(std::string(what) + ": the cloud has " +
+                                std::to_string(cloud.size()) + " points, expected at least 3");
+  }
+  CheckCloud(cloud, what);
+}
+
+// Surface normals by PCA of the k nearest neighbours (the eigenvector of the smallest
+// eigenvalue of their covariance); they define the point-to-plane residual (Eq. 3.5) and
+// the GICP covariances R diag(eps, 1, 1) R^T = I - (1 - eps) n n^T (Eq. 3.7).
+std::vector<Eigen::Vector3f> PcaNormals(const KdTree& tree, int k, int num_threads) {
+  const auto& points = tree.points();
+  const int n = static_cast<int>(points.size());
+  std::vector<Eigen::Vector3f> normals(points.size());
+#pragma omp parallel num_threads(num_threads)
+  {
+    std::vector<Neighbor> nbrs;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      tree.KNearest(points[i], k, nbrs);
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& nb : nbrs) mean += points[nb.index].cast<double>();
+      mean /= static_cast<double>(nbrs.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& nb : nbrs) {
+        const Eigen::Vector3d d = points[nb.index].cast<double>() - mean;
+        cov += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+      eig.computeDirect(cov);
+      const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+      // Coincident neighbours have no plane; any unit vector is as good as another.
+      normals[i] =
+          normal.allFinite() ? Eigen::Vector3f(normal.cast<float>()) : Eigen::Vector3f::UnitZ();
+    }
+  }
+  return normals;
+}
+
+// Sums of one block of source points (and of all of them, once reduced).
+struct Partial {
+  Matrix6d H = Matrix6d::Zero();  // J^T W J
+  Vector6d b = Vector6d::Zero();  // J^T W r
+  double cost = 0.0;              // sum of the residual's cost r^T W r over inliers
+  double sq_distance = 0.0;       // sum of |T s - q|^2 over inliers
+  int inliers = 0;
+
+  void Add(const Partial& o) {
+    H += o.H;
+    b += o.b;
+    cost += o.cost;
+    sq_distance += o.sq_distance;
+    inliers += o.inliers;
+  }
+};
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+// The pluggable residuals. Each linearizes one correspondence (source point i moved to
+// p = T s_i, target point j = q, r = p - q) in the increment xi = [w; v]: the source is
+// rotated by exp(w) about its current centroid c and then translated by v, so
+// p(xi) ~ p + w x (p - c) + v and dp/dxi = [-[l]x, I] with the lever l = p - c.
+
+// Alg. 1: |q - T s|^2.
+struct PointToPointResidual {
+  static constexpr int kMinInliers = 3;
+
+  void Begin(const Eigen::Isometry3d&) {}
+  double OutlierCost(double max_distance) const { return max_distance * max_distance; }
+  // J = [-[l]x, I] makes J^T J a function of sum l l^T, sum l and the count alone: those
+  // raw moments are summed here (upper triangle and column 3 of H; this runs for every
+  // point and pass) and turned into J^T J by Finish.
+  void Linearize(int, int, const Eigen::Vector3d& r, const Eigen::Vector3d& l, Partial& acc) const {
+    acc.H(0, 0) += l.x() * l.x();
+    acc.H(0, 1) += l.x() * l.y();
+    acc.H(0, 2) += l.x() * l.z();
+    acc.H(1, 1) += l.y() * l.y();
+    acc.H(1, 2) += l.y() * l.z();
+    acc.H(2, 2) += l.z() * l.z();
+    acc.H(0, 3) += l.x();
+    acc.H(1, 3) += l.y();
+    acc.H(2, 3) += l.z();
+    acc.b.head<3>() += l.cross(r);
+    acc.b.tail<3>() += r;
+    acc.cost += r.squaredNorm();
+  }
+  static void Finish(Partial& total) {
+    Eigen::Matrix3d L = total.H.topLeftCorner<3, 3>().selfadjointView<Eigen::Upper>();
+    const Eigen::Vector3d sum_l = total.H.block<3, 1>(0, 3);
+    total.H.topLeftCorner<3, 3>() = L.trace() * Eigen::Matrix3d::Identity() - L;
+    total.H.topRightCorner<3, 3>() = Skew(sum_l);
+    total.H.bottomLeftCorner<3, 3>() = -Skew(sum_l);
+    total.H.bottomRightCorner<3, 3>() = total.inliers * Eigen::Matrix3d::Identity();
+  }
+};
+
+// Eq. 3.5: (n_j . (q_j - T s_i))^2 with target normals n_j.
+struct PointToPlaneResidual {
+  static constexpr int kMinInliers = 6;
+  const std::vector<Eigen::Vector3f>& target_normals;
+
+  void Begin(const Eigen::Isometry3d&) {}
+  double OutlierCost(double max_distance) const { return max_distance * max_distance; }
+  static void Finish(Partial&) {}
+  void Linearize(int, int j, const Eigen::Vector3d& d, const Eigen::Vector3d& lever,
+                 Partial& acc) const {
+    const Eigen::Vector3d n = target_normals[j].cast<double>();
+    const double r = n.dot(d);
+    Vector6d J;
+    J << lever.cross(n), n;
+    acc.H.noalias() += J * J.transpose();
+    acc.b.noalias() += J * r;
+    acc.cost += r * r;
+  }
+};
+
+// Eq. 3.6-3.7: d^T (C_Q + R C_P R^T)^-1 d, d = q - T s, C = I - (1 - eps) n n^T; the
+// weight is held fixed while linearizing (Gauss-Newton, as Segal's GICP does).
+struct GeneralizedResidual {
+  static constexpr int kMinInliers = 3;
+  const std::vector<Eigen::Vector3f>& target_normals;
+  const std::vector<Eigen::Vector3f>& source_normals;
+  double epsilon;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+
+  void Begin(const Eigen::Isometry3d& T) { R = T.linear(); }
+  double OutlierCost(double max_distance) const {
+    return max_distance * max_distance / (2.0 * epsilon);
+  }
+  static void Finish(Partial&) {}
+  void Linearize(int i, int j, const Eigen::Vector3d& r, const Eigen::Vector3d& lever,
+                 Partial& acc) const {
+    const Eigen::Vector3d nq = target_normals[j].cast<double>();
+    const Eigen::Vector3d np = R * source_normals[i].cast<double>();
+    const Eigen::Matrix3d C = 2.0 * Eigen::Matrix3d::Identity() -
+                              (1.0 - epsilon) * (nq * nq.transpose() + np * np.transpose());
+    const Eigen::Matrix3d W = C.inverse();
+    Eigen::Matrix<double, 3, 6> J;
+    J << -Skew(lever), Eigen::Matrix3d::Identity();
+    const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
+    acc.H.noalias() += JtW * J;
+    acc.b.noalias() += JtW * r;
+    acc.cost += r.dot(W * r);
+  }
+};
+
+// A source point's match and where it was searched from. Its nearest target point q0 was
+// at d0 and every other one at least d1 away, so while the point stays within
+// (d1 - d0) / 2 of `at` its nearest neighbour cannot change: the pass skips the search
+// (an exact early exit, which makes the many small steps near convergence cheap).
+struct Match {
+  int index = -1;
+  int second = -1;      // the second nearest then, -1 if none within d_max
+  float margin = 0.0f;  // m
+  Eigen::Vector3f at = Eigen::Vector3f::Zero();
+  Eigen::Vector3f q = Eigen::Vector3f::Zero();  // the nearest point (read sequentially)
+};
+
+// One correspondence pass: moves every source point by T, finds its nearest target point
+// within d_max and lets `linearize(i, j, p, p - q, partial)` add to the block's sums.
+// Returns the reduced sums.
+template <class Fn>
+Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdTree& tree,
+                           const Eigen::Isometry3d& T, float max_distance, int num_threads,
+                           std::vector<Match>& matches, std::vector<Partial>& partials,
+                           const Fn& linearize) {
+  const int n = static_cast<int>(source.size());
+  const int blocks = NumBlocks(source.size());
+  partials.assign(blocks, Partial());
+  const auto& target = tree.points();
+  const float max_sq_distance = max_distance * max_distance;
+  // Small passes (the warm-up's) run on one thread: forking would cost more than it saves.
+#pragma omp parallel num_threads(num_threads) if (blocks >= 8)
+  {
+    std::vector<Neighbor> nearest;
+#pragma omp for schedule(dynamic, 4)
+    for (int blk = 0; blk < blocks; ++blk) {
+      Partial acc;  // local, so that the compiler may keep it in registers
+      const int end = std::min(n, (blk + 1) * kBlockSize);
+      for (int i = blk * kBlockSize; i < end; ++i) {
+        const Eigen::Vector3d p = T * source[i].cast<double>();
+        const Eigen::Vector3f pf = p.cast<float>();
+        Match& m = matches[i];
+        if (m.index < 0 || !((pf - m.at).squaredNorm() < m.margin * m.margin)) {
+          // The last pass's two matches bound the new second-nearest distance: a much
+          // narrower search, with the same (exact) answer.
+          float bound = max_distance;
+          if (m.second >= 0) {
+            bound = std::min(bound,
+                             1.0001f * std::sqrt(std::max((pf - target[m.index]).squaredNorm(),
+                                                          (pf - target[m.second]).squaredNorm())));
+          }
+          tree.KNearest(pf, 2, nearest, bound);
+          m.at = pf;
+          m.index = nearest.empty() ? -1 : nearest[0].index;
+          m.second = nearest.size() > 1 ? nearest[1].index : -1;
+          if (m.index >= 0) {
+            m.q = target[m.index];
+            // No second one within the bound: every other point is farther than the bound.
+            const float d1 = nearest.size() > 1 ? std::sqrt(nearest[1].sq_distance) : bound;
+            m.margin = 0.4999f * (d1 - std::sqrt(nearest[0].sq_distance));
+          }
+        }
+        if (m.index < 0 || (pf - m.q).squaredNorm() > max_sq_distance) continue;
+        const Eigen::Vector3d r(p.x() - m.q.x(), p.y() - m.q.y(), p.z() - m.q.z());
+        acc.sq_distance += r.squaredNorm();
+        ++acc.inliers;
+        linearize(i, m.index, p, r, acc);
+      }
+      partials[blk] = acc;
+    }
+  }
+  Partial total;
+  for (const auto& part : partials) total.Add(part);
+  return total;
+}
+
+struct LoopOutcome {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  bool converged = false;
+  int iterations = 0;
+  Partial last;  // sums of the last accepted iteration's correspondences
+  std::string message;
+};
+
+// Anderson acceleration of the ICP fixed-point map x -> G(x) (Pavlov et al. 2018, Zhang et
+// al. 2021): the next iterate mixes the last `depth` updates. x holds the source centroid's
+// position in the target frame and r * log(R_ref^T R), r the source's RMS radius, so both
+// halves are in metres. The loop keeps a step only if it lowers the energy.
+class Anderson {
+ public:
+  Anderson(int depth, const Eigen::Vector3d& centroid_source, double radius)
+      : depth_(depth), c_(centroid_source), r_(radius) {}
+
+  bool enabled() const { return depth_ > 0; }
+  void Reset() { g_.clear(), f_.clear(); }
+
+  // Given the current iterate T and its plain update T_g = G(T), the accelerated iterate
+  // (none until there is history: then T_g is next).
+  std::optional<Eigen::Isometry3d> Next(const Eigen::Isometry3d& T, const Eigen::Isometry3d& T_g) {
+    if (g_.empty()) R_ref_ = T.linear();
+    const Vector6d x = ToX(T), g = ToX(T_g);
+    if (x.head<3>().norm() > 0.5 * r_) {  // far from the reference rotation: restart
+      Reset();
+      return std::nullopt;
+    }
+    g_.push_back(g);
+    f_.push_back(g - x);
+    if (static_cast<int>(g_.size()) > depth_ + 1) {
+      g_.erase(g_.begin());
+      f_.erase(f_.begin());
+    }
+    const int m = static_cast<int>(g_.size()) - 1;
+    if (m == 0) return std::nullopt;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> dF(6, m), dG(6, m);
+    for (int k = 0; k < m; ++k) {
+      dF.col(k) = f_[k + 1] - f_[k];
+      dG.col(k) = g_[k + 1] - g_[k];
+    }
+    const Eigen::VectorXd theta = dF.colPivHouseholderQr().solve(f_.back());
+    const Vector6d x_next = g - dG * theta;
+    if (!x_next.allFinite()) {
+      Reset();
+      return std::nullopt;
+    }
+    return FromX(x_next);
+  }
+
+ private:
+  Vector6d ToX(const Eigen::Isometry3d& T) const {
+    Vector6d x;
+    x << r_ * RotationLog(R_ref_.transpose() * T.linear()), T * c_;
+    return x;
+  }
+  Eigen::Isometry3d FromX(const Vector6d& x) const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R_ref_ * RotationExp(x.head<3>() / r_);
+    T.translation() = x.tail<3>() - T.linear() * c_;
+    return T;
+  }
+
+  int depth_;
+  Eigen::Vector3d c_;
+  double r_;
+  Eigen::Matrix3d R_ref_ = Eigen::Matrix3d::Identity();
+  std::vector<Vector6d> g_, f_;
+};
+
+// Alg. 1's loop, shared by all residuals: correspondences, a Gauss-Newton step on the
+// residual, explicit convergence test on the step. The energy (the residual's cost with
+// nearest-neighbour correspondences) guards two things: an accelerated iterate that does
+// not lower it is replaced by the plain step; and near convergence (steps below 1000 times
+// the tolerances) a plain step that raises it is damped (Levenberg-Marquardt) until it is
+// short enough to end the loop. Point-to-plane and GICP need the latter: their cost is not
+// what the Euclidean nearest neighbour minimizes, so they can fall into a 2-cycle of tiny
+// steps. Far from convergence that energy is too rugged to judge steps by, and plain steps
+// stand, as in Alg. 1.
+template <class Residual>
+LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tree,
+                   const Eigen::Isometry3d& initial, const FineRegistrationSettings& s,
+                   double tolerance_scale, Residual residual, std::vector<Match>& matches) {
+  const double rotation_tolerance = tolerance_scale * s.rotation_tolerance;
+  const double translation_tolerance = tolerance_scale * s.translation_tolerance;
+  Eigen::Vector3d centroid_source = Eigen::Vector3d::Zero();
+  for (const auto& p : source) centroid_source += p.cast<double>();
+  centroid_source /= static_cast<double>(source.size());
+  double sq_radius = 0.0;
+  for (const auto& p : source) sq_radius += (p.cast<double>() - centroid_source).squaredNorm();
+  const double radius = std::max(std::sqrt(sq_radius / source.size()), 1e-6);
+  Anderson anderson(s.anderson_depth, centroid_source, radius);
+
+  const float max_distance = static_cast<float>(s.max_correspondence_distance);
+  const double outlier_cost = residual.OutlierCost(s.max_correspondence_distance);
+  std::vector<Partial> partials;
+
+  LoopOutcome out;  // out.T: the accepted iterate, out.last: its sums
+  out.T = initial;
+  enum class Kind { kInitial, kPlain, kAccelerated };
+  Kind kind = Kind::kInitial;
+  Eigen::Isometry3d T = initial;  // the iterate evaluated next
+  double accepted_energy = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d c_accepted = Eigen::Vector3d::Zero();
+  double lambda = 0.0;  // Levenberg-Marquardt damping
+  double last_angle = 0.0, last_shift = 0.0;
+  for (int iter = 1; iter <= s.max_iterations; ++iter) {
+    out.iterations = iter;
+    const Eigen::Vector3d c = T * centroid_source;
+    residual.Begin(T);
+    Partial sums =
+        CorrespondencePass(source, tree, T, max_distance, s.num_threads, matches, partials,
+                           [&](int i, int j, const Eigen::Vector3d& p, const Eigen::Vector3d& r,
+                               Partial& acc) { residual.Linearize(i, j, r, p - c, acc); });
+    Residual::Finish(sums);
+    const double energy =
+        sums.cost + outlier_cost * static_cast<double>(source.size() - sums.inliers);
+
+    // Keep the iterate if it lowers the energy or came from a long plain step; otherwise
+    // fall back to the plain step or damp it.
+    const bool long_step = last_angle >= kDampingStepScale * s.rotation_tolerance ||
+                           last_shift >= kDampingStepScale * s.translation_tolerance;
+    const bool accept =
+        kind == Kind::kInitial || energy < accepted_energy || (kind == Kind::kPlain && long_step);
+    if (accept) {
+      out.T = T;
+      out.last = sums;
+      accepted_energy = energy;
+      c_accepted = c;
+      lambda = lambda >= 1e-3 ? 0.1 * lambda : 0.0;
+
+      // Enough correspondences, and do they fix all six degrees of freedom?
+      std::ostringstream why;
+      if (sums.inliers == 0) {
+        why << "iteration " << iter << ": no source point has a target point within "
+            << "max_correspondence_distance = " << s.max_correspondence_distance << " m";
+        out.message = why.str();
+        return out;
+      }
+      if (sums.inliers < Residual::kMinInliers) {
+        why << "iteration " << iter << ": only " << sums.inliers
+            << " correspondences within max_correspondence_distance = "
+            << s.max_correspondence_distance << " m; the " << ResidualName(s.residual)
+            << " residual needs at least " << Residual::kMinInliers;
+        out.message = why.str();
+        return out;
+      }
+      const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sums.H, Eigen::EigenvaluesOnly);
+      const double lmax = eig.eigenvalues()(5), lmin = eig.eigenvalues()(0);
+      if (!std::isfinite(lmax) || !(lmin > 1e-12 * lmax)) {
+        why << "iteration " << iter << ": the " << sums.inliers
+            << " correspondences do not constrain all 6 degrees of freedom (normal equations "
+            << "eigenvalues " << lmin << " .. " << lmax << ")";
+        out.message = why.str();
+        return out;
+      }
+    } else if (kind == Kind::kAccelerated) {
+      anderson.Reset();
+    } else {
+      lambda = lambda > 0.0 ? 10.0 * lambda : 1e-4;
+    }
+
+    // (Damped) Gauss-Newton step from the accepted iterate, a rigid motion about its
+    // centroid.
+    Matrix6d H = out.last.H;
+    H.diagonal() *= 1.0 + lambda;
+    const Vector6d xi = -H.ldlt().solve(out.last.b);
+    if (!xi.allFinite()) {
+      out.message = "iteration " + std::to_string(iter) + ": the Gauss-Newton step is not finite";
+      return out;
+    }
+    const Eigen::Vector3d w = xi.head<3>(), v = xi.tail<3>();
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.linear() = RotationExp(w);
+    step.translation() = c_accepted + v - step.linear() * c_accepted;
+    const Eigen::Isometry3d T_plain = step * out.T;
+    last_angle = w.norm();
+    last_shift = v.norm();
+
+    // Explicit convergence: the step would move the source by less than both tolerances.
+    if (last_angle < rotation_tolerance && last_shift < translation_tolerance) {
+      out.converged = true;
+      return out;
+    }
+    const auto T_next = accept && anderson.enabled() ? anderson.Next(out.T, T_plain) : std::nullopt;
+    kind = T_next ? Kind::kAccelerated : Kind::kPlain;
+    T = T_next ? *T_next : T_plain;
+  }
+  std::ostringstream why;
+  why << "not converged after max_iterations = " << s.max_iterations
+      << " iterations: the last step rotated the source by " << last_angle
+      << " rad and moved its centroid by " << last_shift << " m (tolerances " << rotation_tolerance
+      << " rad, " << translation_tolerance << " m)";
+  out.message = why.str();
+  return out;
+}
+
+// Fitness (RegistrationResult::fitness): mean squared NN distance over the source points
+// whose nearest target point lies within max_distance; also returns the count.
+std::pair<double, std::size_t> Fitness(const std::vector<Eigen::Vector3f>& source,
+                                       const KdTree& tree, const Eigen::Isometry3d& T,
+                                       double max_distance, int num_threads,
+                                       std::vector<Match>& matches) {
+  std::vector<Partial> partials;
+  const Partial total = CorrespondencePass(
+      source, tree, T, static_cast<float>(max_distance), num_threads, matches, partials,
+      [](int, int, const Eigen::Vector3d&, const Eigen::Vector3d&, Partial&) {});
+  if (total.inliers == 0) return {std::numeric_limits<double>::infinity(), 0};
+  return {total.sq_distance / total.inliers, static_cast<std::size_t>(total.inliers)};
+}
+
+}  // namespace
+
+struct FineRegistrationTarget::Impl {
+  Impl(const PointCloud& target, const FineRegistrationSettings& settings)
+      : cloud(target), tree(target.points), neighbors(settings.covariance_neighbors) {}
+
+  // PCA normals of the target, computed on first need (thread-safe); returns the time
+  // spent here in ms (0 when they were there already).
+  double EnsureNormals(int num_threads) const {
+    double ms = 0.0;
+    std::call_once(normals_once, [&] {
+      const auto start = Clock::now();
+      normals = PcaNormals(tree, neighbors, num_threads);
+      ms = MsSince(start);
+    });
+    return ms;
+  }
+
+  PointCloud cloud;
+  KdTree tree;
+  int neighbors;
+  mutable std::once_flag normals_once;
+  mutable std::vector<Eigen::Vector3f> normals;
+};
+
+FineRegistrationTarget::FineRegistrationTarget(const PointCloud& target,
+                                               const FineRegistrationSettings& settings) {
+  CheckSettings(settings, "FineRegistrationTarget");
+  CheckInputCloud(target, "FineRegistrationTarget target");
+  impl_ = std::make_unique<Impl>(target, settings);
+  if (NeedsNormals(settings.residual)) impl_->EnsureNormals(settings.num_threads);
+}
+
+FineRegistrationTarget::~FineRegistrationTarget() = default;
+FineRegistrationTarget::FineRegistrationTarget(FineRegistrationTarget&&) noexcept = default;
+FineRegistrationTarget& FineRegistrationTarget::operator=(FineRegistrationTarget&&) noexcept =
+    default;
+const PointCloud& FineRegistrationTarget::cloud() const { return impl_->cloud; }
+
+RegistrationResult RegisterFine(const PointCloud& source, const FineRegistrationTarget& target,
+                                const Eigen::Isometry3d& initial_T_target_source,
+                                const FineRegistrationSettings& settings) {
+  CheckSettings(settings, "RegisterFine");
+  CheckInputCloud(source, "RegisterFine source");
+  if (!initial_T_target_source.matrix().allFinite()) {
+    throw std::invalid_argument("RegisterFine: initial_T_target_source is not finite");
+  }
+  const auto& t = target.impl();
+  RegistrationResult result;
+
+  // Surface information the residual needs: target normals (once per target), source
+  // normals for the GICP covariances (per call).
+  if (NeedsNormals(settings.residual)) {
+    const double ms = t.EnsureNormals(settings.num_threads);
+    if (ms > 0.0) result.times.push_back({"normals", ms});
+  }
+  std::vector<Eigen::Vector3f> source_normals;
+  if (settings.residual == FineResidual::kGeneralized) {
+    const auto start = Clock::now();
+    const KdTree source_tree(source.points);
+    source_normals = PcaNormals(source_tree, settings.covariance_neighbors, settings.num_threads);
+    result.times.push_back({"covariances", MsSince(start)});
+  }
+
+  // The ICP loop with the chosen residual, first on an evenly strided subset of the source
+  // (cheap large steps), then on all of it (the answer).
+  const auto start = Clock::now();
+  auto run = [&](const std::vector<Eigen::Vector3f>& points,
+                 const std::vector<Eigen::Vector3f>& normals, const Eigen::Isometry3d& initial,
+                 double tolerance_scale, std::vector<Match>& m) {
+    const auto& s = settings;
+    m.assign(points.size(), Match());
+    switch (s.residual) {
+      case FineResidual::kPointToPoint:
+        return RunIcp(points, t.tree, initial, s, tolerance_scale, PointToPointResidual{}, m);
+      case FineResidual::kPointToPlane:
+        return RunIcp(points, t.tree, initial, s, tolerance_scale, PointToPlaneResidual{t.normals},
+                      m);
+      case FineResidual::kGeneralized:
+        break;
+    }
+    return RunIcp(points, t.tree, initial, s, tolerance_scale,
+                  GeneralizedResidual{t.normals, normals, s.gicp_epsilon}, m);
+  };
+  Eigen::Isometry3d T_start = initial_T_target_source;
+  const std::size_t stride = settings.warm_up_points > 0
+                                 ? source.size() / static_cast<std::size_t>(settings.warm_up_points)
+                                 : 1;
+  if (stride >= 2) {
+    std::vector<Eigen::Vector3f> points, normals;
+    for (std::size_t i = 0; i < source.size(); i += stride) {
+      points.push_back(source.points[i]);
+      if (!source_normals.empty()) normals.push_back(source_normals[i]);
+    }
+    std::vector<Match> warm_matches;
+    const LoopOutcome warm = run(points, normals, T_start, kWarmUpToleranceScale, warm_matches);
+    if (warm.converged) T_start = warm.T;
+  }
+  std::vector<Match> matches;
+  const LoopOutcome out = run(source.points, source_normals, T_start, 1.0, matches);
+  const auto [fitness, fitness_count] =
+      Fitness(source.points, t.tree, out.T, settings.max_correspondence_distance,
+              settings.num_threads, matches);
+  result.times.push_back({"icp", MsSince(start)});
+
+  result.T_target_source = out.T;
+  result.converged = out.converged;
+  result.iterations = out.iterations;
+  result.fitness = fitness;
+  result.num_inliers = static_cast<std::size_t>(out.last.inliers);
+  if (out.last.inliers > 0) result.inlier_rmse = std::sqrt(out.last.sq_distance / out.last.inliers);
+  result.message = out.message;
+  if (result.converged && fitness_count == 0) {
+    result.converged = false;
+    result.message =
+        "after the last step no source point has a target point within "
+        "max_correspondence_distance";
+  }
+  return result;
+}
+
+RegistrationResult RegisterFine(const PointCloud& source, const PointCloud& target,
+                                const Eigen::Isometry3d& initial_T_target_source,
+                                const FineRegistrationSettings& settings) {
+  CheckSettings(settings, "RegisterFine");
+  CheckInputCloud(source, "RegisterFine source");
+  const auto start = Clock::now();
+  const FineRegistrationTarget prepared(target, settings);
+  const double prepare_ms = MsSince(start);
+  RegistrationResult result = RegisterFine(source, prepared, initial_T_target_source, settings);
+  result.times.insert(result.times.begin(), StageTime{"prepare-target", prepare_ms});
+  return result;
+}
+
+double FitnessScore(const PointCloud& source, const FineRegistrationTarget& target,
+                    const Eigen::Isometry3d& T_target_source, double max_distance) {
+  CheckInputCloud(source, "FitnessScore source");
+  if (!(max_distance > 0.0)) {
+    throw std::invalid_argument("FitnessScore: max_distance is " + std::to_string(max_distance) +
+                                ", expected > 0 m");
+  }
+  std::vector<Match> matches(source.size());
+  return Fitness(source.points, target.impl().tree, T_target_source, max_distance, 1, matches)
+      .first;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,484 @@
+// Dense stereo against the renderer's exact depth: a textured plane of known distance
+// rendered by an inline MJCF model, and the twin's hand (default scenario), each against the
+// stereo depth resolution of Eq. 2.7 (Table 2.1).
+//
+// Set TWINBENCH_PERCEPTION_DUMP_DIR to a directory to also write the disparity and the
+// depth-error maps of the hand view as PNGs there (for looking at, not checked).
+#include "core/perception/stereo.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "core/perception/depth_evaluation.hpp"
+#include "sim/mujoco_handles.hpp"
+#include "sim/stereo_renderer.hpp"
+#include "support/rendered_hand.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Two cameras 0.05 m apart at height 1 m looking along +y (f = 732.5 px at 780x580: fovy
+// 43.197665 deg), a box whose front face is the plane y = 0.5 m, textured with random marks.
+// No multisampling: exact depth.
+std::string PlaneMjcf() {
+  return R"(<mujoco model="stereo_plane_test">
+  <visual>
+    <global offwidth="780" offheight="580"/>
+    <quality offsamples="0"/>
+    <map znear="0.01" zfar="50"/>
+  </visual>
+  <statistic extent="1" center="0 0.5 1"/>
+  <asset>
+    <texture name="marks" type="cube" builtin="checker" mark="random" random="0.3"
+             rgb1="0.75 0.75 0.75" rgb2="0.35 0.35 0.35" markrgb="0.95 0.95 0.95"
+             width="512" height="512"/>
+    <material name="marks" texture="marks"/>
+  </asset>
+  <worldbody>
+    <light pos="0 0 2" dir="0 0.3 -1" diffuse="0.7 0.7 0.7"/>
+    <camera name="left" pos="-0.025 0 1" xyaxes="1 0 0 0 0 1" fovy="43.197665"/>
+    <camera name="right" pos="0.025 0 1" xyaxes="1 0 0 0 0 1" fovy="43.197665"/>
+    <body name="plane" pos="0 0.55 1">
+      <geom name="face" type="box" size="0.2 0.05 0.15" material="marks"/>
+    </body>
+  </worldbody>
+</mujoco>
+)";
+}
+
+struct RenderedPlane {
+  CameraIntrinsics camera;
+  StereoFrame frame;
+  cv::Mat face;  ///< CV_8UC1: the box's pixels, 8 px away from its outline
+};
+
+const RenderedPlane& RenderPlane() {
+  static const RenderedPlane plane = [] {
+    const std::string path = ::testing::TempDir() + "/stereo_plane_test.xml";
+    std::ofstream(path) << PlaneMjcf();
+    MjModelPtr model = LoadMjcf(path);
+    MjDataPtr data = MakeData(model.get());
+    mj_forward(model.get(), data.get());
+    RenderSettings settings;  // default camera noise
+    settings.shadows = false;
+    StereoRenderer renderer(model.get(), settings);
+    RenderedPlane p;
+    p.camera = renderer.intrinsics();
+    p.frame = renderer.Render(model.get(), data.get(), 3);
+    for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(data->warning[i].number, 0) << "warning " << i;
+    const int body = RequireId(model.get(), mjOBJ_BODY, "plane");
+    const cv::Mat on_box = p.frame.left_labels == body;
+    cv::erode(on_box, p.face, cv::Mat(), cv::Point(-1, -1), 8);
+    return p;
+  }();
+  return plane;
+}
+
+struct PlaneFit {
+  Eigen::Vector3d normal;  ///< unit, pointing away from the camera
+  double distance = 0.0;   ///< m, from the camera's origin
+  double rms = 0.0;        ///< m, of the point-to-plane residuals
+};
+
+// Least-squares plane: through the centroid, normal along the covariance's smallest
+// eigenvector.
+PlaneFit FitPlane(const PointCloud& cloud) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : cloud.points) c += p.cast<double>();
+  c /= static_cast<double>(cloud.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : cloud.points) {
+    const Eigen::Vector3d d = p.cast<double>() - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  PlaneFit fit;
+  fit.normal = eig.eigenvectors().col(0);
+  if (fit.normal.z() < 0) fit.normal = -fit.normal;
+  fit.distance = fit.normal.dot(c);
+  double sq = 0.0;
+  for (const auto& p : cloud.points) {
+    const double r = fit.normal.dot(p.cast<double>() - c);
+    sq += r * r;
+  }
+  fit.rms = std::sqrt(sq / static_cast<double>(cloud.size()));
+  return fit;
+}
+
+const char* ModeName(StereoMode mode) {
+  switch (mode) {
+    case StereoMode::kSgbm3Way:
+      return "SGBM_3WAY";
+    case StereoMode::kSgbm:
+      return "SGBM";
+    case StereoMode::kHh:
+      return "HH";
+    case StereoMode::kCensusSgm:
+      return "census SGM";
+  }
+  return "?";
+}
+
+// Fraction of the `mask` pixels that the right camera cannot see (occluded or out of its
+// view), from the exact depths of both cameras: no matcher can find them.
+double OccludedFraction(const test::RenderedHand& h, const cv::Mat& mask) {
+  int occluded = 0, total = 0;
+  const double fb = h.camera.fx * h.baseline;
+  for (int r = 0; r < mask.rows; ++r) {
+    for (int c = 0; c < mask.cols; ++c) {
+      if (!mask.at<std::uint8_t>(r, c)) continue;
+      ++total;
+      const float z = h.left_depth.at<float>(r, c);
+      const int c_right = static_cast<int>(std::lround(c - fb / z));
+      occluded += c_right < 0 || h.right_depth.at<float>(r, c_right) < z - 0.002f;
+    }
+  }
+  return total > 0 ? static_cast<double>(occluded) / total : 0.0;
+}
+
+void DumpPngs(const test::RenderedHand& h, const StereoResult& stereo, const cv::Mat& depth,
+              const std::string& tag) {
+  const char* dir = std::getenv("TWINBENCH_PERCEPTION_DUMP_DIR");
+  if (!dir) return;
+  // Disparity over the searched range, black where invalid.
+  cv::Mat disp8;
+  stereo.disparity.convertTo(disp8, CV_8U, 255.0 / stereo.num_disparities,
+                             -255.0 * stereo.min_disparity / stereo.num_disparities);
+  disp8.setTo(0, stereo.disparity <= 0);
+  cv::Mat disp_color;
+  cv::applyColorMap(disp8, disp_color, cv::COLORMAP_JET);
+  cv::imwrite(std::string(dir) + "/disparity_" + tag + ".png", disp_color);
+  // |z - z_true| from 0 (blue) to 5 mm (red); without a match: magenta where the true
+  // depth is inside the matched range, grey (the scene) where it is not; the hand's outline
+  // white.
+  cv::Mat err8(depth.size(), CV_8UC1);
+  for (int i = 0; i < static_cast<int>(depth.total()); ++i) {
+    const float e = std::abs(depth.at<float>(i) - h.left_depth.at<float>(i));
+    err8.at<std::uint8_t>(i) = cv::saturate_cast<std::uint8_t>(e / 0.005 * 255.0);
+  }
+  cv::Mat err;
+  cv::applyColorMap(err8, err, cv::COLORMAP_JET);
+  cv::Mat outline;
+  cv::morphologyEx(h.hand_mask, outline, cv::MORPH_GRADIENT, cv::Mat());
+  for (int i = 0; i < static_cast<int>(depth.total()); ++i) {
+    const float t = h.left_depth.at<float>(i);
+    cv::Vec3b& px = err.at<cv::Vec3b>(i);
+    if (!(depth.at<float>(i) > 0.0f)) {
+      const std::uint8_t g = h.left_rgb.at<cv::Vec3b>(i)[1] / 3;
+      px = t < stereo.min_depth || t > stereo.max_depth ? cv::Vec3b(g, g, g)
+                                                        : cv::Vec3b(255, 0, 255);
+    }
+    if (outline.at<std::uint8_t>(i)) px = {255, 255, 255};
+  }
+  cv::imwrite(std::string(dir) + "/depth_error_" + tag + ".png", err);
+}
+
+// ---------------------------------------------------------------------------------------
+// The disparity range and Eq. 2.6.
+// ---------------------------------------------------------------------------------------
+TEST(Stereo, DefaultRangeIsTheMeasuredOne) {
+  // f = 732.5 px, b = 0.05 m, 0.29-0.76 m: minDisparity 48, numDisparities 80 (MEASURED.md).
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const StereoResult r = ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline);
+  EXPECT_EQ(r.min_disparity, 48);
+  EXPECT_EQ(r.num_disparities, 80);
+  EXPECT_LE(r.min_depth, 0.29);
+  EXPECT_GE(r.max_depth, 0.76);
+  EXPECT_NEAR(r.min_depth, 36.625 / 127, 1e-9);
+  EXPECT_NEAR(r.max_depth, 36.625 / 48, 1e-9);
+  ASSERT_EQ(r.disparity.type(), CV_32FC1);
+  // The leftmost min + num columns have no match; matched values lie in the range.
+  for (int row = 0; row < r.disparity.rows; ++row) {
+    for (int col = 0; col < r.disparity.cols; ++col) {
+      const float d = r.disparity.at<float>(row, col);
+      if (col < r.min_disparity + r.num_disparities - 1) {
+        ASSERT_LE(d, 0.0f) << row << "," << col;
+      } else if (d > 0.0f) {
+        ASSERT_GE(d, r.min_disparity - 1.0f);
+        ASSERT_LE(d, r.min_disparity + r.num_disparities);
+      }
+    }
+  }
+}
+
+TEST(Stereo, DepthFromDisparityIsEq2_6) {
+  PinholeCamera cam;
+  cam.width = 4;
+  cam.height = 2;
+  cam.fx = 700.0;
+  cv::Mat d = (cv::Mat_<float>(2, 4) << 70.0f, 35.0f, 0.0f, -1.0f, 140.0f, 1.0f,
+               std::numeric_limits<float>::quiet_NaN(), 56.0f);
+  const cv::Mat z = DepthFromDisparity(d, cam, 0.05);
+  ASSERT_EQ(z.type(), CV_32FC1);
+  EXPECT_FLOAT_EQ(z.at<float>(0, 0), 0.5f);
+  EXPECT_FLOAT_EQ(z.at<float>(0, 1), 1.0f);
+  EXPECT_EQ(z.at<float>(0, 2), 0.0f);
+  EXPECT_EQ(z.at<float>(0, 3), 0.0f);
+  EXPECT_FLOAT_EQ(z.at<float>(1, 0), 0.25f);
+  EXPECT_FLOAT_EQ(z.at<float>(1, 1), 35.0f);
+  EXPECT_EQ(z.at<float>(1, 2), 0.0f);
+  EXPECT_FLOAT_EQ(z.at<float>(1, 3), 0.625f);
+}
+
+TEST(Stereo, Eq2_7ReproducesTable2_1) {
+  // Table 2.1 (cm) for f = 732.5 px, b = 0.05 m, dd = 0.5 px. Eq. 2.7 gives 0.341 cm at
+  // 0.5 m and 1.365 at 1 m where the table prints 0.33 and 1.35: the table rounds down by
+  // up to 0.015 cm; the other entries agree to 0.005.
+  const double f = 732.5, b = 0.05;
+  EXPECT_NEAR(StereoDepthResolution(0.3, f, b) * 100, 0.12, 0.005);
+  EXPECT_NEAR(StereoDepthResolution(0.5, f, b) * 100, 0.33, 0.015);
+  EXPECT_NEAR(StereoDepthResolution(0.6, f, b) * 100, 0.49, 0.005);
+  EXPECT_NEAR(StereoDepthResolution(1.0, f, b) * 100, 1.35, 0.02);
+  EXPECT_NEAR(StereoDepthResolution(1.5, f, b) * 100, 3.05, 0.03);
+}
+
+// ---------------------------------------------------------------------------------------
+// A rendered plane at 0.5 m: plane fit residual and distance within Eq. 2.7 (3.3 mm).
+// ---------------------------------------------------------------------------------------
+class StereoPlane : public ::testing::TestWithParam<StereoMode> {};
+
+TEST_P(StereoPlane, RecoversThePlaneWithinEq2_7) {
+  const RenderedPlane& p = RenderPlane();
+  StereoMatcherSettings settings;
+  settings.mode = GetParam();
+  const StereoCloudResult s =
+      StereoCloud(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, settings);
+  // The face's pixels with a match, as a cloud.
+  cv::Mat depth_on_face(s.depth.size(), CV_32FC1, cv::Scalar(0));
+  s.depth.copyTo(depth_on_face, p.face);
+  const PointCloud face = CloudFromDepth(depth_on_face, cv::Mat(), p.camera);
+  // Columns left of min + num disparities cannot match; the rest of the face must.
+  cv::Mat matchable = p.face.clone();
+  matchable.colRange(0, s.stereo.min_disparity + s.stereo.num_disparities).setTo(0);
+  const double valid_fraction =
+      static_cast<double>(face.size()) / static_cast<double>(cv::countNonZero(matchable));
+  ASSERT_GT(face.size(), 50000u);
+
+  const PlaneFit fit = FitPlane(face);
+  const double tolerance = 3.3e-3;  // Table 2.1 at 0.5 m (Eq. 2.7 gives 3.41 mm)
+  const double tilt_deg = std::acos(std::min(1.0, fit.normal.z())) * 180.0 / kPi;
+  std::printf(
+      "%s plane: %zu points (%.1f %% of the matchable face), distance %.2f mm off, "
+      "residual RMS %.3f mm, tilt %.3f deg, Table 2.1: %.2f mm, %.1f ms\n",
+      ModeName(GetParam()), face.size(), 100 * valid_fraction, (fit.distance - 0.5) * 1e3,
+      fit.rms * 1e3, tilt_deg, tolerance * 1e3, s.stereo.ms);
+  EXPECT_NEAR(fit.distance, 0.5, tolerance);
+  EXPECT_LT(fit.rms, tolerance);
+  // Measured: RMS 0.30 mm (SGBM) and 0.43 mm (census), tilt < 0.01 deg, > 99.9 % matched,
+  // distance 0.45-0.8 mm too far (a disparity bias of -0.07 to -0.11 px).
+  EXPECT_LT(fit.rms, 0.6e-3);
+  EXPECT_LT(tilt_deg, 0.5);
+  EXPECT_GT(valid_fraction, 0.97);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, StereoPlane,
+                         ::testing::Values(StereoMode::kSgbm3Way, StereoMode::kSgbm,
+                                           StereoMode::kCensusSgm),
+                         [](const auto& param_info) {
+                           switch (param_info.param) {
+                             case StereoMode::kSgbm3Way:
+                               return std::string("Sgbm3Way");
+                             case StereoMode::kSgbm:
+                               return std::string("Sgbm");
+                             case StereoMode::kHh:
+                               return std::string("Hh");
+                             case StereoMode::kCensusSgm:
+                               return std::string("CensusSgm");
+                           }
+                           return std::string("Unknown");
+                         });
+
+// ---------------------------------------------------------------------------------------
+// The twin's hand: stereo depth against the true depth inside the hand mask.
+// ---------------------------------------------------------------------------------------
+struct HandBounds {
+  StereoMode mode;
+  double extra_invalid;  ///< allowed invalid fraction beyond the occluded one
+};
+
+class StereoHand : public ::testing::TestWithParam<HandBounds> {};
+
+TEST_P(StereoHand, MedianErrorBelowEq2_7PerDepthBin) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  StereoMatcherSettings settings;
+  settings.mode = GetParam().mode;
+  const StereoResult stereo =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  const cv::Mat depth = DepthFromDisparity(stereo.disparity, h.camera, h.baseline);
+  const DepthEvaluation e =
+      EvaluateDepth(depth, h.left_depth, h.hand_mask, h.camera.fx, h.baseline);
+  DumpPngs(h, stereo, depth, settings.mode == StereoMode::kCensusSgm ? "census" : "sgbm");
+
+  std::printf("%s on the hand (%.1f ms): |z - z_true| in mm\n", ModeName(settings.mode), stereo.ms);
+  std::printf("  bin (m)      pixels  invalid  median    mean     RMS     p95   bias  Eq.2.7\n");
+  for (const DepthErrorStats& b : e.bins) {
+    if (b.pixels == 0) continue;
+    std::printf("  %.2f-%.2f %8zu  %6.1f%%  %6.2f  %6.2f  %6.2f  %6.2f  %5.2f  %6.2f\n", b.z_min,
+                b.z_max, b.pixels, 100 * b.invalid_fraction, b.median_abs * 1e3, b.mean_abs * 1e3,
+                b.rms * 1e3, b.p95_abs * 1e3, b.mean_signed * 1e3, b.predicted * 1e3);
+  }
+  const double occluded = OccludedFraction(h, h.hand_mask);
+  std::printf("  all       %8zu  %6.1f%%  %6.2f  %6.2f  %6.2f  %6.2f  %5.2f   (occluded %.1f%%)\n",
+              e.all.pixels, 100 * e.all.invalid_fraction, e.all.median_abs * 1e3,
+              e.all.mean_abs * 1e3, e.all.rms * 1e3, e.all.p95_abs * 1e3, e.all.mean_signed * 1e3,
+              100 * occluded);
+
+  // The hand lies at 0.35-0.50 m in this view.
+  ASSERT_GT(e.all.pixels, 40000u);
+  int bins_checked = 0;
+  for (const DepthErrorStats& b : e.bins) {
+    if (b.pixels < 1000) continue;
+    ++bins_checked;
+    EXPECT_LT(b.median_abs, b.predicted) << b.z_min << "-" << b.z_max << " m";
+    EXPECT_LT(std::abs(b.mean_signed), 0.5 * b.predicted) << "bias, " << b.z_min << " m";
+  }
+  EXPECT_GE(bins_checked, 2);
+  // Pixels the right camera cannot see (1.2 % of the hand) have no match; beyond those the
+  // matchers lose 0.7 % (SGBM) and 0.9 % (census) of the hand.
+  EXPECT_LT(e.all.invalid_fraction, occluded + GetParam().extra_invalid);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, StereoHand,
+                         ::testing::Values(HandBounds{StereoMode::kSgbm3Way, 0.02},
+                                           HandBounds{StereoMode::kCensusSgm, 0.02}),
+                         [](const auto& param_info) {
+                           return std::string(param_info.param.mode == StereoMode::kCensusSgm
+                                                  ? "CensusSgm"
+                                                  : "Sgbm3Way");
+                         });
+
+TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
+  // Around the hand (its mask grown by 10 px), pixels more than 1 cm off the true depth are
+  // phantoms (mixed pixels between the hand and the background, whatever the background's
+  // depth); the filter must remove most of them and few good pixels.
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  cv::Mat around;
+  cv::dilate(h.hand_mask, around, cv::Mat(), cv::Point(-1, -1), 10);
+  auto count = [&](const StereoMatcherSettings& s, int* good) {
+    const StereoResult r = ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, s);
+    const cv::Mat z = DepthFromDisparity(r.disparity, h.camera, h.baseline);
+    int phantoms = 0;
+    *good = 0;
+    for (int i = 0; i < static_cast<int>(z.total()); ++i) {
+      const float est = z.at<float>(i), truth = h.left_depth.at<float>(i);
+      if (!(est > 0.0f) || !around.at<std::uint8_t>(i)) continue;
+      (std::abs(est - truth) > 0.01f ? phantoms : *good) += 1;
+    }
+    return phantoms;
+  };
+  StereoMatcherSettings plain;
+  plain.mode = StereoMode::kCensusSgm;
+  StereoMatcherSettings filtered = plain;
+  filtered.discontinuity_jump = 1.0;
+  int good_plain = 0, good_filtered = 0;
+  const int phantoms_plain = count(plain, &good_plain);
+  const int phantoms_filtered = count(filtered, &good_filtered);
+  std::printf("phantom pixels (> 1 cm off): %d -> %d; good pixels %d -> %d\n", phantoms_plain,
+              phantoms_filtered, good_plain, good_filtered);
+  // Measured: 6068 -> 4167 phantoms, 48931 -> 46751 good pixels.
+  EXPECT_LT(phantoms_filtered, 0.8 * phantoms_plain);
+  EXPECT_GT(good_filtered, 0.9 * good_plain);
+}
+
+// ---------------------------------------------------------------------------------------
+// Input contracts.
+// ---------------------------------------------------------------------------------------
+TEST(Stereo, InputContracts) {
+  const PinholeCamera cam;
+  const cv::Mat rgb(580, 780, CV_8UC3, cv::Scalar(0, 0, 0));
+  auto throws = [&](const cv::Mat& l, const cv::Mat& r, double b, const StereoMatcherSettings& s,
+                    const std::string& word) {
+    try {
+      ComputeDisparity(l, r, cam, b, s);
+      ADD_FAILURE() << "no exception, expected one naming " << word;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+    }
+  };
+  const StereoMatcherSettings ok;
+  throws(cv::Mat(), rgb, 0.05, ok, "left");
+  throws(cv::Mat(580, 780, CV_8UC1), rgb, 0.05, ok, "left");
+  throws(rgb, cv::Mat(480, 640, CV_8UC3), 0.05, ok, "right");
+  throws(rgb, rgb, 0.0, ok, "baseline");
+  throws(rgb, rgb, std::numeric_limits<double>::quiet_NaN(), ok, "baseline");
+  StereoMatcherSettings s = ok;
+  s.block_size = 4;
+  throws(rgb, rgb, 0.05, s, "block_size");
+  s = ok;
+  s.min_depth = 0.8;
+  throws(rgb, rgb, 0.05, s, "max_depth");
+  s = ok;
+  s.min_depth = 0.02;  // 1831 px of disparity: wider than the image
+  throws(rgb, rgb, 0.05, s, "depth range");
+  s = ok;
+  s.uniqueness_ratio = 120;
+  throws(rgb, rgb, 0.05, s, "uniqueness_ratio");
+  s = ok;
+  s.mode = StereoMode::kCensusSgm;
+  s.block_size = 9;
+  throws(rgb, rgb, 0.05, s, "block_size");
+  s.block_size = 5;
+  s.p2 = 5000;
+  throws(rgb, rgb, 0.05, s, "p2");
+  s = ok;
+  s.discontinuity_jump = -1.0;
+  throws(rgb, rgb, 0.05, s, "discontinuity_jump");
+
+  EXPECT_THROW(DepthFromDisparity(cv::Mat(2, 2, CV_16SC1), cam, 0.05), std::invalid_argument);
+  EXPECT_THROW(DepthFromDisparity(cv::Mat(2, 2, CV_32FC1), cam, -0.05), std::invalid_argument);
+
+  const cv::Mat z(4, 4, CV_32FC1, cv::Scalar(0.5f));
+  const cv::Mat mask(4, 4, CV_8UC1, cv::Scalar(255));
+  EXPECT_THROW(EvaluateDepth(z, z, cv::Mat(4, 4, CV_32FC1), 700, 0.05), std::invalid_argument);
+  EXPECT_THROW(EvaluateDepth(z, cv::Mat(3, 4, CV_32FC1), mask, 700, 0.05), std::invalid_argument);
+  EXPECT_THROW(EvaluateDepth(cv::Mat(4, 4, CV_64FC1), z, mask, 700, 0.05), std::invalid_argument);
+  EXPECT_THROW(EvaluateDepth(z, z, mask, 0.0, 0.05), std::invalid_argument);
+  DepthEvaluationSettings bad_bins;
+  bad_bins.bin_edges = {0.4, 0.3};
+  EXPECT_THROW(EvaluateDepth(z, z, mask, 700, 0.05, bad_bins), std::invalid_argument);
+}
+
+TEST(DepthEvaluation, StatisticsOfAKnownErrorImage) {
+  // True depth 0.32 m (first bin) and 0.52 m (fifth); errors +1, -2, +3 mm and one invalid
+  // pixel in the first bin, +4 mm in the fifth; one pixel outside the mask.
+  cv::Mat truth(1, 6, CV_32FC1), est(1, 6, CV_32FC1);
+  const float t[6] = {0.32f, 0.32f, 0.32f, 0.32f, 0.52f, 0.32f};
+  const float e[6] = {0.321f, 0.318f, 0.323f, 0.0f, 0.524f, 0.4f};
+  for (int i = 0; i < 6; ++i) {
+    truth.at<float>(i) = t[i];
+    est.at<float>(i) = e[i];
+  }
+  cv::Mat mask(1, 6, CV_8UC1, cv::Scalar(255));
+  mask.at<std::uint8_t>(5) = 0;
+  const DepthEvaluation ev = EvaluateDepth(est, truth, mask, 732.5, 0.05);
+  ASSERT_EQ(ev.bins.size(), 8u);
+  const DepthErrorStats& b0 = ev.bins[0];
+  EXPECT_EQ(b0.pixels, 4u);
+  EXPECT_EQ(b0.valid, 3u);
+  EXPECT_DOUBLE_EQ(b0.invalid_fraction, 0.25);
+  EXPECT_NEAR(b0.mean_signed, 2e-3 / 3, 1e-6);
+  EXPECT_NEAR(b0.mean_abs, 2e-3, 1e-6);
+  EXPECT_NEAR(b0.median_abs, 2e-3, 1e-6);
+  EXPECT_NEAR(b0.rms, std::sqrt(14.0 / 3) * 1e-3, 1e-6);
+  EXPECT_NEAR(b0.p95_abs, 3e-3, 1e-6);
+  EXPECT_NEAR(b0.predicted, 0.325 * 0.325 / (0.05 * 732.5) * 0.5, 1e-12);
+  EXPECT_EQ(ev.bins[4].pixels, 1u);
+  EXPECT_NEAR(ev.bins[4].median_abs, 4e-3, 1e-6);
+  EXPECT_EQ(ev.bins[1].pixels, 0u);
+  EXPECT_EQ(ev.all.pixels, 5u);
+  EXPECT_EQ(ev.all.valid, 4u);
+}
+
+}  // namespace
+}  // namespace twinbench

@@ -1,0 +1,36 @@
+#pragma once
+// Benchmark data made by the twin: a hand model from exact views and a stereo cloud of
+// one pose, with the truth that relates them.
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "core/perception/point_cloud.hpp"
+#include "sim/scenario.hpp"
+
+namespace twinbench {
+
+struct RegistrationBenchData {
+  PointCloud model_tcp;      ///< merged exact views of the hand, TCP frame (~65k points)
+  PointCloud source_sensor;  ///< filtered, segmented stereo cloud of pose 0, sensor frame
+  Eigen::Isometry3d T_tcp_sensor_true;  ///< the truth: model <- source
+  Eigen::Isometry3d H_fk;               ///< the FK pre-guess (Eq. 6.5-6.6)
+  double stereo_ms = 0.0, filters_ms = 0.0;
+};
+
+/// Renders the views and the stereo pair of the scenario's first pose (a TCP target).
+RegistrationBenchData MakeRegistrationBenchData(const Scenario& scenario);
+
+/// The model part alone: exact views of the hand at `angles_deg` about the TCP z axis,
+/// merged in the TCP frame on a grid of `leaf` metres.
+PointCloud MakeExactHandModel(const Scenario& scenario, const std::vector<double>& angles_deg,
+                              double leaf);
+
+/// The source part alone: the stereo cloud of pose 0, pass-through, hand segmentation by
+/// the FK pose, voxel grid (`leaf` m) and statistical outlier removal (sensor frame).
+PointCloud MakeStereoHandCloud(const Scenario& scenario, double leaf,
+                               Eigen::Isometry3d* T_sensor_tcp_true = nullptr,
+                               Eigen::Isometry3d* T_sensor_tcp_fk = nullptr,
+                               double* stereo_ms = nullptr, double* filters_ms = nullptr);
+
+}  // namespace twinbench

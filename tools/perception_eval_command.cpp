@@ -1,0 +1,179 @@
+// twinbench perception-eval: stereo depth against the renderer's truth by range (beside
+// Eq. 2.7 / Table 2.1), invalid pixels, Table 2.2 (points vs leaf size), hand segmentation
+// precision / recall against the label image, and per-stage times.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/perception/depth_evaluation.hpp"
+#include "core/perception/filters.hpp"
+#include "core/perception/hand_segmentation.hpp"
+#include "core/perception/stereo.hpp"
+#include "sim/hand_views.hpp"
+#include "tools/commands.hpp"
+#include "tools/plot.hpp"
+
+namespace twinbench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+}  // namespace
+
+int RunPerceptionEval(const PerceptionEvalOptions& o) {
+  Scenario scenario = LoadScenario(o.scenario);
+  if (!scenario.poses.at(0).T_sensor_tcp) {
+    throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
+  }
+  const std::filesystem::path out =
+      o.out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() /
+                              "perception_eval"
+                        : std::filesystem::path(o.out_dir);
+  std::filesystem::create_directories(out);
+  std::printf("twinbench perception-eval %s -> %s\n", scenario.path.c_str(), out.string().c_str());
+
+  // Depth sweep: the first pose's TCP moved along its line of sight (Sec. 6.3's method).
+  const Eigen::Isometry3d T0 = *scenario.poses[0].T_sensor_tcp;
+  const Eigen::Vector3d ray = T0.translation().normalized();
+  std::vector<double> depths;
+  for (double z = 0.30; z <= 0.701; z += 0.05) depths.push_back(z);
+  struct Mode {
+    const char* name;
+    StereoMode mode;
+  };
+  const Mode modes[] = {{"sgbm-3way", StereoMode::kSgbm3Way},
+                        {"census-sgm", StereoMode::kCensusSgm}};
+  std::vector<cv::Mat> true_depths, masks;
+  CameraIntrinsics camera;
+  double baseline = 0.05;
+  std::vector<std::vector<cv::Mat>> est_depths(std::size(modes));
+  std::vector<std::vector<double>> seg_rows;
+  for (const double z : depths) {
+    Scenario s = scenario;
+    s.poses.resize(1);
+    s.poses[0].T_sensor_tcp->translation() = ray * (z / ray.z());
+    HandViewRenderer renderer(s, /*camera_noise=*/true);
+    HandView v;
+    try {
+      v = renderer.Render(0, 0.0, 100 + static_cast<int>(z * 100));
+    } catch (const std::exception& e) {
+      std::printf("  z = %.2f m: skipped (%s)\n", z, e.what());
+      continue;
+    }
+    camera = v.camera;
+    baseline = v.baseline;
+    true_depths.push_back(v.frame.left_depth);
+    masks.push_back(v.hand_mask);
+    for (std::size_t m = 0; m < std::size(modes); ++m) {
+      StereoMatcherSettings st;
+      st.mode = modes[m].mode;
+      const StereoCloudResult r =
+          StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, st);
+      est_depths[m].push_back(r.depth);
+      if (m == 0) {
+        const PointCloud near = PassThrough(r.cloud);
+        const HandSegmentationResult hand = SegmentHand(near, v.held.T_sensor_tcp_fk);
+        const SegmentationQuality q = EvaluateSegmentation(hand.cloud, near, v.hand_mask);
+        seg_rows.push_back({z, static_cast<double>(near.size()), static_cast<double>(q.kept),
+                            100 * q.precision, 100 * q.recall});
+      }
+    }
+  }
+  if (true_depths.empty()) throw std::runtime_error("perception-eval: no depth could be rendered");
+  cv::Mat truth, mask;
+  cv::vconcat(true_depths, truth);
+  cv::vconcat(masks, mask);
+  for (std::size_t m = 0; m < std::size(modes); ++m) {
+    cv::Mat est;
+    cv::vconcat(est_depths[m], est);
+    const DepthEvaluation e = EvaluateDepth(est, truth, mask, camera.fx, baseline);
+    std::printf("\nstereo depth error on the hand (%s), by true depth:\n", modes[m].name);
+    std::printf("  %-11s %8s %9s %9s %9s %9s %9s %11s\n", "z (m)", "pixels", "invalid", "bias mm",
+                "median mm", "RMS mm", "p95 mm", "Eq.2.7 mm");
+    std::vector<std::vector<double>> rows;
+    for (const auto& b : e.bins) {
+      if (b.pixels == 0) continue;
+      std::printf("  %.2f-%.2f %8zu %8.1f%% %9.2f %9.2f %9.2f %9.2f %11.2f\n", b.z_min, b.z_max,
+                  b.pixels, 100 * b.invalid_fraction, 1e3 * b.mean_signed, 1e3 * b.median_abs,
+                  1e3 * b.rms, 1e3 * b.p95_abs, 1e3 * b.predicted);
+      rows.push_back({b.z_min, b.z_max, double(b.pixels), b.invalid_fraction, b.mean_signed,
+                      b.median_abs, b.rms, b.p95_abs, b.predicted});
+    }
+    WriteCsv((out / (std::string("depth_error_") + modes[m].name + ".csv")).string(),
+             {"z_min_m", "z_max_m", "pixels", "invalid_fraction", "bias_m", "median_abs_m", "rms_m",
+              "p95_abs_m", "eq27_m"},
+             rows);
+  }
+  std::printf("\nhand segmentation (FK box + clustering) against the label image:\n");
+  std::printf("  %-6s %10s %8s %11s %8s\n", "z (m)", "in 0.7 m", "kept", "precision", "recall");
+  for (const auto& r : seg_rows) {
+    std::printf("  %.2f %10.0f %8.0f %10.1f%% %7.1f%%\n", r[0], r[1], r[2], r[3], r[4]);
+  }
+  WriteCsv((out / "segmentation.csv").string(),
+           {"z_m", "points_after_pass_through", "kept", "precision_percent", "recall_percent"},
+           seg_rows);
+
+  // Table 2.2 and per-stage times on the scenario's own first pose.
+  HandViewRenderer renderer(scenario, true);
+  const HandView v = renderer.Render(0, 0.0, 11);
+  std::vector<double> t_stereo, t_pass, t_seg, t_voxel, t_sor, t_total;
+  PointCloud hand_cloud;
+  for (int rep = 0; rep < o.repeats; ++rep) {
+    const auto a = Clock::now();
+    const StereoCloudResult r =
+        StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline);
+    const auto b = Clock::now();
+    const PointCloud near = PassThrough(r.cloud);
+    const auto c = Clock::now();
+    const PointCloud boxed = Subset(near, InHandBox(near, v.held.T_sensor_tcp_fk));
+    const PointCloud voxels = VoxelGrid(boxed);
+    const auto d = Clock::now();
+    const OutlierRemovalResult sor = RemoveStatisticalOutliers(voxels, {});
+    const auto e = Clock::now();
+    const HandSegmentationResult hand = SegmentHand(sor.cloud, v.held.T_sensor_tcp_fk);
+    const auto f = Clock::now();
+    t_stereo.push_back(Ms(a, b));
+    t_pass.push_back(Ms(b, c));
+    t_voxel.push_back(Ms(c, d));
+    t_sor.push_back(Ms(d, e));
+    t_seg.push_back(Ms(e, f));
+    t_total.push_back(Ms(a, f));
+    hand_cloud = Subset(near, SegmentHand(near, v.held.T_sensor_tcp_fk).kept);
+  }
+  std::printf("\nper stage (median of %d), stereo pair -> filtered hand cloud:\n", o.repeats);
+  std::printf("  stereo (SGBM 3-way + depth + cloud) %7.1f ms\n", Median(t_stereo));
+  std::printf("  pass-through 0.7 m                  %7.1f ms\n", Median(t_pass));
+  std::printf("  FK hand box + voxel grid 2 mm       %7.1f ms\n", Median(t_voxel));
+  std::printf("  statistical outlier removal         %7.1f ms\n", Median(t_sor));
+  std::printf("  hand segmentation (clustering)      %7.1f ms\n", Median(t_seg));
+  std::printf("  total                               %7.1f ms\n", Median(t_total));
+
+  const double thesis[] = {93914, 93914, 51140, 28150, 17780, 12250, 8987, 6834};
+  const double leaves[] = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5};
+  std::printf("\nTable 2.2, points vs voxel leaf size (segmented stereo hand cloud):\n");
+  std::printf("  %-10s %10s %10s %14s\n", "leaf (mm)", "twin", "thesis", "twin / thesis");
+  std::vector<std::vector<double>> rows;
+  for (int i = 0; i < 8; ++i) {
+    std::size_t n = hand_cloud.size();
+    if (leaves[i] > 0) {
+      VoxelGridSettings g;
+      g.leaf_size = leaves[i] * 1e-3;
+      n = VoxelGrid(hand_cloud, g).size();
+    }
+    std::printf("  %-10.1f %10zu %10.0f %14.2f\n", leaves[i], n, thesis[i], n / thesis[i]);
+    rows.push_back({leaves[i], double(n), thesis[i]});
+  }
+  WriteCsv((out / "table_2_2.csv").string(), {"leaf_mm", "points_twin", "points_thesis"}, rows);
+  return 0;
+}
+
+}  // namespace twinbench
