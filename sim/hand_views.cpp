@@ -27,12 +27,7 @@ cv::Mat HandMask(const mjModel* model, const cv::Mat& labels) {
 
 namespace {
 RenderSettings SettingsFor(const Scenario& s, bool noise) {
-  RenderSettings r;
-  r.background = s.environment.background;
-  r.exposure_ms = s.environment.exposure_ms;
-  r.light_scale = s.environment.light_scale;
-  r.shadows = s.environment.shadows;
-  r.noise = s.camera_noise;
+  RenderSettings r = RenderSettingsFor(s);
   if (!noise) r.noise.read_sigma = r.noise.shot_gain = 0.0;
   r.render_labels = true;
   return r;

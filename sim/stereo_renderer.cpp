@@ -403,4 +403,14 @@ CameraIntrinsics StereoRenderer::intrinsics() const {
   return k;
 }
 
+RenderSettings RenderSettingsFor(const Scenario& s) {
+  RenderSettings r;
+  r.background = s.environment.background;
+  r.exposure_ms = s.environment.exposure_ms;
+  r.light_scale = s.environment.light_scale;
+  r.shadows = s.environment.shadows;
+  r.noise = s.camera_noise;
+  return r;
+}
+
 }  // namespace twinbench

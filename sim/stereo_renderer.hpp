@@ -26,6 +26,9 @@ struct RenderSettings {
   bool render_labels = true;  ///< one extra segmentation pass per camera
 };
 
+/// The render settings a scenario asks for (environment and camera noise).
+RenderSettings RenderSettingsFor(const Scenario& scenario);
+
 struct StereoFrame {
   cv::Mat left_rgb, right_rgb;        ///< CV_8UC3, RGB channel order, row 0 at the top
   cv::Mat left_depth, right_depth;    ///< CV_32FC1, z along the optical axis (m)

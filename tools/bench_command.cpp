@@ -8,21 +8,11 @@
 #include "sim/stereo_renderer.hpp"
 #include "sim/twin.hpp"
 #include "tools/commands.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 void Print(const char* what, const std::vector<double>& ms) {
   std::printf("  %-44s median %8.3f ms   min %8.3f   max %8.3f   (n = %zu)\n", what, Median(ms),

@@ -6,14 +6,9 @@
 #include "core/perception/hand_segmentation.hpp"
 #include "core/perception/stereo.hpp"
 #include "sim/hand_views.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
-
-namespace {
-double Ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-}  // namespace
 
 PointCloud MakeExactHandModel(const Scenario& scenario, const std::vector<double>& angles_deg,
                               double leaf) {

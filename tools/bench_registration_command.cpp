@@ -10,15 +10,11 @@
 #include "tools/bench_data.hpp"
 #include "tools/commands.hpp"
 #include "tools/peers.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
 
 struct Row {
   std::string name;

@@ -12,19 +12,6 @@ namespace twinbench {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-const char* CorName(CorMethod m) {
-  switch (m) {
-    case CorMethod::kHotSpotSvd:
-      return "HSE";
-    case CorMethod::kHotSpotLeastSquares:
-      return "HSA";
-    case CorMethod::kSphereFitEigen:
-      return "SFE";
-    case CorMethod::kSphereFitCobyla:
-      return "SFA";
-  }
-  return "?";
-}
 }  // namespace
 
 int RunCalibStudy(const CalibStudyOptions& o) {
@@ -51,8 +38,8 @@ int RunCalibStudy(const CalibStudyOptions& o) {
       for (const CorMethod m : {CorMethod::kHotSpotSvd, CorMethod::kHotSpotLeastSquares,
                                 CorMethod::kSphereFitEigen, CorMethod::kSphereFitCobyla}) {
         PlotSeries series;
-        series.title = CorName(m);
-        std::printf("  %-3s %2d meas. %.1f mm:", CorName(m), nz * ni, st * 1e3);
+        series.title = CorMethodName(m);
+        std::printf("  %-3s %2d meas. %.1f mm:", CorMethodName(m), nz * ni, st * 1e3);
         for (int sr = 0; sr <= 5; ++sr) {
           CorStudySettings s;
           s.estimator.method = m;

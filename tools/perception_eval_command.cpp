@@ -13,21 +13,9 @@
 #include "sim/hand_views.hpp"
 #include "tools/commands.hpp"
 #include "tools/plot.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
-
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-}  // namespace
 
 int RunPerceptionEval(const PerceptionEvalOptions& o) {
   Scenario scenario = LoadScenario(o.scenario);

@@ -11,16 +11,6 @@ namespace twinbench {
 
 namespace {
 
-RenderSettings RenderSettingsFor(const Scenario& s) {
-  RenderSettings r;
-  r.background = s.environment.background;
-  r.exposure_ms = s.environment.exposure_ms;
-  r.light_scale = s.environment.light_scale;
-  r.shadows = s.environment.shadows;
-  r.noise = s.camera_noise;
-  return r;
-}
-
 std::string DefaultOutDir(const std::string& scenario_path) {
   return (std::filesystem::path("out") / std::filesystem::path(scenario_path).stem()).string();
 }
