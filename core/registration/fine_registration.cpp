@@ -32,7 +32,7 @@ double MsSince(Clock::time_point start) {
 constexpr int kBlockSize = 256;
 
 // The warm-up stops at this multiple of the tolerances; the full source then converges.
-constexpr double kWarmUpToleranceScale = 100.0;
+constexpr double kWarmUpToleranceScale = 10.0;
 // Below this multiple of the tolerances a step that raises the energy is damped.
 constexpr double kDampingStepScale = 1000.0;
 
@@ -249,11 +249,11 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
   partials.assign(blocks, Partial());
   const auto& target = tree.points();
   const float max_sq_distance = max_distance * max_distance;
-  // Small passes (the warm-up's) run on one thread: forking would cost more than it saves.
-#pragma omp parallel num_threads(num_threads) if (blocks >= 8)
+  // A single block runs on one thread.
+#pragma omp parallel num_threads(num_threads) if (blocks >= 2)
   {
     std::vector<Neighbor> nearest;
-#pragma omp for schedule(dynamic, 4)
+#pragma omp for schedule(dynamic, 1)
     for (int blk = 0; blk < blocks; ++blk) {
       Partial acc;  // local, so that the compiler may keep it in registers
       const int end = std::min(n, (blk + 1) * kBlockSize);

@@ -30,7 +30,7 @@ struct FineRegistrationSettings {
   /// the tolerances, reached in fewer iterations.
   int anderson_depth = 5;
   /// Warm-up: the loop first runs on about this many evenly strided source points (0 = off)
-  /// to 100x the tolerances, then on all of them from there; convergence is always tested on
+  /// to 10x the tolerances, then on all of them from there; convergence is always tested on
   /// the whole source with the tolerances above. RegistrationResult::iterations counts the
   /// whole-source iterations.
   int warm_up_points = 1000;

@@ -1,13 +1,15 @@
 #pragma once
 // Exact nearest-neighbour queries on a fixed set of 3D points: a small owner of a nanoflann
 // kd-tree over std::vector<Eigen::Vector3f> (float, squared Euclidean distance). Private to
-// twinbench_core (nanoflann is linked PRIVATE): include it from core .cpp files only.
+// twinbench_core (nanoflann is linked PRIVATE): include it from core .cpp files (and tests),
+// never from a public header.
 //
 // Every query is a pure function of the query arguments, so calling it from many threads
 // at once (OpenMP) is safe and gives the same answer for any thread count.
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>

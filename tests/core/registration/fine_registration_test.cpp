@@ -240,7 +240,8 @@ TEST(FineRegistration, ExactDataRecoversKnownMotion) {
 
 // ---------------------------------------------------------------------------------------
 // The rendered hand: 10 deg about a random axis through the centroid and 2 cm, 0.5 mm noise;
-// the target is prepared once per residual and reused (as for the hand model). The
+// the target is prepared once per residual and reused (as for the hand model); one thread
+// (the same answer as two, see below, and kinder to a parallel ctest). The
 // translation error is that of the sensor origin, 0.45 m away, so it includes the lever arm
 // of the rotation error.
 
@@ -250,7 +251,7 @@ TEST(FineRegistration, RenderedHandRecoversTenDegreesTwoCentimetres) {
   const Eigen::Vector3d c = Centroid(target);
   constexpr int kTrials = 10;
   for (FineResidual r : kAllResiduals) {
-    const FineRegistrationTarget prepared(target, Settings(r, 2));
+    const FineRegistrationTarget prepared(target, Settings(r));
     int successes = 0;
     double worst_deg = 0.0, worst_mm = 0.0;
     for (int trial = 0; trial < kTrials; ++trial) {
@@ -258,7 +259,7 @@ TEST(FineRegistration, RenderedHandRecoversTenDegreesTwoCentimetres) {
       const Eigen::Isometry3d T_source_target = RandomMotion(rng, c, 10.0 * kDeg, 0.02);
       const PointCloud source = MovedCopy(target, T_source_target, 0.0005, rng);
       const RegistrationResult res =
-          RegisterFine(source, prepared, Eigen::Isometry3d::Identity(), Settings(r, 2));
+          RegisterFine(source, prepared, Eigen::Isometry3d::Identity(), Settings(r));
       const PoseError e = ComputePoseError(res.T_target_source, T_source_target.inverse());
       const bool ok = res.converged && e.e_theta < 0.2 * kDeg && e.e_t < 0.0005;
       EXPECT_TRUE(ok) << Name(r) << " trial " << trial << ": " << e.e_theta / kDeg << " deg, "
