@@ -398,6 +398,91 @@ void ReadFine(const Field& f, FineRegistrationSettings& fine) {
     }
     if (auto v = m.Optional("gicp_epsilon")) fine.gicp_epsilon = v->Number(OpenClosed(0, 1));
     if (auto v = m.Optional("covariance_neighbors")) fine.covariance_neighbors = v->Int(3, 200);
+    if (auto v = m.Optional("anderson_depth")) fine.anderson_depth = v->Int(0, 20);
+    if (auto v = m.Optional("warm_up_points")) fine.warm_up_points = v->Int(0, 1000000);
+  });
+}
+
+void ReadStereo(const Field& f, StereoMatcherSettings& st) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("mode")) {
+      const std::string name = v->String();
+      std::string allowed;
+      bool found = false;
+      for (const StereoMode mode : kStereoModes) {
+        const std::string text = StereoModeName(mode);
+        if (name == text) {
+          st.mode = mode;
+          found = true;
+        }
+        allowed += (allowed.empty() ? "" : ", ") + text;
+      }
+      if (!found) v->Fail("expected one of " + allowed + ", got " + v->Describe());
+    }
+    if (auto v = m.Optional("min_depth_m")) st.min_depth = v->Number(OpenClosed(0, 10));
+    if (auto v = m.Optional("max_depth_m")) st.max_depth = v->Number(OpenClosed(0, 10));
+    if (st.min_depth >= st.max_depth) {
+      f.Fail("min_depth_m (" + FormatNumber(st.min_depth) + ") must be below max_depth_m (" +
+             FormatNumber(st.max_depth) + ")");
+    }
+    if (auto v = m.Optional("block_size")) {
+      st.block_size = v->Int(1, 21);
+      if (st.block_size % 2 == 0) v->Fail("expected an odd integer, got " + v->Describe());
+    }
+    if (auto v = m.Optional("p1")) st.p1 = v->Int(0, 100000);
+    if (auto v = m.Optional("p2")) st.p2 = v->Int(0, 1000000);
+    if (auto v = m.Optional("uniqueness_ratio")) st.uniqueness_ratio = v->Int(0, 100);
+    if (auto v = m.Optional("speckle_window_size")) st.speckle_window_size = v->Int(0, 100000);
+    if (auto v = m.Optional("speckle_range")) st.speckle_range = v->Int(0, 100);
+    if (auto v = m.Optional("disp12_max_diff")) st.disp12_max_diff = v->Int(-1, 100);
+    if (auto v = m.Optional("discontinuity_jump_px")) {
+      st.discontinuity_jump = v->Number(Closed(0, 100));
+    }
+    if (auto v = m.Optional("discontinuity_radius_px")) st.discontinuity_radius = v->Int(1, 20);
+    if (auto v = m.Optional("census_aggregation")) {
+      st.census_aggregation = v->Int(1, 21);
+      if (st.census_aggregation % 2 == 0) v->Fail("expected an odd integer, got " + v->Describe());
+    }
+  });
+}
+
+void ReadSegmentation(const Field& f, HandSegmentationSettings& seg) {
+  const Range box = AbsAtMost(1);
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("box_min_m")) seg.box_min = v->Numbers<3>(box);
+    if (auto v = m.Optional("box_max_m")) seg.box_max = v->Numbers<3>(box);
+    for (int i = 0; i < 3; ++i) {
+      if (seg.box_min[i] >= seg.box_max[i]) {
+        f.Fail("box_min_m must lie below box_max_m on every axis, not on axis " +
+               std::to_string(i));
+      }
+    }
+    if (auto v = m.Optional("cluster_tolerance_m")) {
+      seg.cluster_tolerance = v->Number(OpenClosed(0, 0.1));
+    }
+    if (auto v = m.Optional("min_cluster_size")) seg.min_cluster_size = v->Int(1, 1000000);
+    if (auto v = m.Optional("keep_radius_m")) seg.keep_radius = v->Number(OpenClosed(0, 1));
+  });
+}
+
+void ReadOutliers(const Field& f, HandCloudSettings& p) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("enabled")) p.remove_outliers = v->Bool();
+    if (auto v = m.Optional("k")) p.outliers.k = v->Int(1, 1000);
+    if (auto v = m.Optional("d_thres")) p.outliers.d_thres = v->Number(Closed(0, 100));
+    if (auto v = m.Optional("two_sided")) p.outliers.two_sided = v->Bool();
+  });
+}
+
+void ReadPerception(const Field& f, HandCloudSettings& p) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("stereo")) ReadStereo(*v, p.stereo);
+    if (auto v = m.Optional("pass_through_max_m")) {
+      p.pass_through.max = v->Number(OpenClosed(0, 10));
+    }
+    if (auto v = m.Optional("voxel_leaf_m")) p.voxel_leaf = v->Number(ZeroOr(Closed(1e-4, 0.05)));
+    if (auto v = m.Optional("outlier_removal")) ReadOutliers(*v, p);
+    if (auto v = m.Optional("segmentation")) ReadSegmentation(*v, p.segmentation);
   });
 }
 
@@ -532,6 +617,7 @@ Scenario LoadScenario(const std::string& path) {
     if (auto v = m.Optional("camera_noise")) ReadCameraNoise(*v, s.camera_noise);
     if (auto v = m.Optional("sensor_noise")) ReadSensorNoise(*v, s.sensor_noise);
     if (auto v = m.Optional("errors")) ReadErrors(*v, s.errors, s.stiffness);
+    if (auto v = m.Optional("perception")) ReadPerception(*v, s.perception);
     if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
     if (auto v = m.Optional("tracker")) ReadTracker(*v, s.tracker);
     const Field poses = m.Required("poses");

@@ -12,6 +12,7 @@
 
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
+#include "core/perception/hand_cloud.hpp"
 #include "core/registration/pipeline.hpp"
 #include "sim/tracker.hpp"
 
@@ -67,6 +68,9 @@ struct Scenario {
   KinematicErrors errors;         ///< YAML: errors.{joint_offsets_deg, link_d_errors_mm, ...}
   JointStiffness stiffness;       ///< YAML: errors.{stiffness_nominal, stiffness_true, ...}
   std::vector<PoseConfig> poses;  ///< at least one
+  /// The perception chain, stereo to the hand's points (YAML: perception.*); the defaults
+  /// are the thesis's where it gives them.
+  HandCloudSettings perception;
   /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
   /// the defaults are the thesis's.
   RegistrationPipelineSettings registration;

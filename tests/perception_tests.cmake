@@ -2,3 +2,4 @@
 twinbench_test(stereo_test core/perception/stereo_test.cpp)
 twinbench_test(filters_test core/perception/filters_test.cpp)
 twinbench_test(hand_segmentation_test core/perception/hand_segmentation_test.cpp)
+twinbench_test(hand_cloud_test core/perception/hand_cloud_test.cpp)

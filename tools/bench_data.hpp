@@ -15,6 +15,10 @@ struct RegistrationBenchData {
   PointCloud source_sensor;  ///< filtered, segmented stereo cloud of pose 0, sensor frame
   Eigen::Isometry3d T_tcp_sensor_true;  ///< the truth: model <- source
   Eigen::Isometry3d H_fk;               ///< the FK pre-guess (Eq. 6.5-6.6)
+  /// Diagnostics: source_sensor's points on the render's hand labels (what a perfect
+  /// segmentation would keep), and the hand's exact-depth points on the same grid.
+  PointCloud source_hand_labels;
+  PointCloud source_exact;
   double stereo_ms = 0.0, filters_ms = 0.0;
 };
 
@@ -31,6 +35,8 @@ PointCloud MakeExactHandModel(const Scenario& scenario, const std::vector<double
 PointCloud MakeStereoHandCloud(const Scenario& scenario, double leaf,
                                Eigen::Isometry3d* T_sensor_tcp_true = nullptr,
                                Eigen::Isometry3d* T_sensor_tcp_fk = nullptr,
-                               double* stereo_ms = nullptr, double* filters_ms = nullptr);
+                               double* stereo_ms = nullptr, double* filters_ms = nullptr,
+                               PointCloud* hand_labels_only = nullptr,
+                               PointCloud* exact_hand = nullptr);
 
 }  // namespace twinbench

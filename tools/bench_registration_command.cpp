@@ -129,6 +129,34 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
     }
   }
 
+  // Where the error of the fine stage comes from: the same loop (1 m, the thesis's) and a
+  // 1 cm correspondence limit, on the source as segmented, on its points that are truly the
+  // hand's (perfect segmentation), and on the exact hand (no stereo error at all).
+  std::printf(
+      "\n  where the error comes from (ours ICP point-to-point / GICP from H_fk, 1 thread):\n");
+  std::printf("  %-44s %7s  %10s  %11s\n", "source", "points", "|e_t|", "e_theta");
+  const std::pair<const char*, const PointCloud*> sources[] = {
+      {"as segmented", &data.source_sensor},
+      {"on hand labels only", &data.source_hand_labels},
+      {"exact depth, hand only", &data.source_exact}};
+  for (const auto residual : {FineResidual::kPointToPoint, FineResidual::kGeneralized}) {
+    for (const double d_max : {1.0, 0.01}) {
+      FineRegistrationSettings f = scenario.registration.fine;
+      f.residual = residual;
+      f.max_correspondence_distance = d_max;
+      const FineRegistrationTarget t(data.model_tcp, f);
+      for (const auto& [what, cloud] : sources) {
+        const RegistrationResult r = RegisterFine(*cloud, t, data.H_fk, f);
+        const PoseError e = ComputePoseError(r.T_target_source, data.T_tcp_sensor_true);
+        char name[96];
+        std::snprintf(name, sizeof(name), "%s, %s, d_max %g m",
+                      residual == FineResidual::kPointToPoint ? "p2p" : "GICP", what, d_max);
+        std::printf("  %-44s %7zu  %7.3f mm  %7.4f deg\n", name, cloud->size(), e.e_t * 1e3,
+                    e.e_theta * 180.0 / M_PI);
+      }
+    }
+  }
+
   if (o.peers) {
     std::printf("\n  peers (same data, same start):\n");
     std::vector<PeerResult> peers = RunPclPeers(data.source_sensor, data.model_tcp, data.H_fk);

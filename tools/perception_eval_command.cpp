@@ -8,6 +8,7 @@
 
 #include "core/perception/depth_evaluation.hpp"
 #include "core/perception/filters.hpp"
+#include "core/perception/hand_cloud.hpp"
 #include "core/perception/hand_segmentation.hpp"
 #include "core/perception/stereo.hpp"
 #include "sim/hand_views.hpp"
@@ -34,12 +35,8 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
   const Eigen::Vector3d ray = T0.translation().normalized();
   std::vector<double> depths;
   for (double z = 0.30; z <= 0.701; z += 0.05) depths.push_back(z);
-  struct Mode {
-    const char* name;
-    StereoMode mode;
-  };
-  const Mode modes[] = {{"sgbm-3way", StereoMode::kSgbm3Way},
-                        {"census-sgm", StereoMode::kCensusSgm}};
+  const StereoMode modes[] = {StereoMode::kSgbm3Way, StereoMode::kCensusSgm};
+  const HandCloudSettings& p = scenario.perception;
   std::vector<cv::Mat> true_depths, masks;
   CameraIntrinsics camera;
   double baseline = 0.05;
@@ -62,14 +59,15 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
     true_depths.push_back(v.frame.left_depth);
     masks.push_back(v.hand_mask);
     for (std::size_t m = 0; m < std::size(modes); ++m) {
-      StereoMatcherSettings st;
-      st.mode = modes[m].mode;
+      StereoMatcherSettings st = p.stereo;
+      st.mode = modes[m];
       const StereoCloudResult r =
           StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, st);
       est_depths[m].push_back(r.depth);
       if (m == 0) {
-        const PointCloud near = PassThrough(r.cloud);
-        const HandSegmentationResult hand = SegmentHand(near, v.held.T_sensor_tcp_fk);
+        const PointCloud near = PassThrough(r.cloud, p.pass_through);
+        const HandSegmentationResult hand =
+            SegmentHand(near, v.held.T_sensor_tcp_fk, p.segmentation);
         const SegmentationQuality q = EvaluateSegmentation(hand.cloud, near, v.hand_mask);
         seg_rows.push_back({z, static_cast<double>(near.size()), static_cast<double>(q.kept),
                             100 * q.precision, 100 * q.recall});
@@ -84,7 +82,8 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
     cv::Mat est;
     cv::vconcat(est_depths[m], est);
     const DepthEvaluation e = EvaluateDepth(est, truth, mask, camera.fx, baseline);
-    std::printf("\nstereo depth error on the hand (%s), by true depth:\n", modes[m].name);
+    std::printf("\nstereo depth error on the hand (%s), by true depth:\n",
+                StereoModeName(modes[m]));
     std::printf("  %-11s %8s %9s %9s %9s %9s %9s %11s\n", "z (m)", "pixels", "invalid", "bias mm",
                 "median mm", "RMS mm", "p95 mm", "Eq.2.7 mm");
     std::vector<std::vector<double>> rows;
@@ -96,7 +95,7 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
       rows.push_back({b.z_min, b.z_max, double(b.pixels), b.invalid_fraction, b.mean_signed,
                       b.median_abs, b.rms, b.p95_abs, b.predicted});
     }
-    WriteCsv((out / (std::string("depth_error_") + modes[m].name + ".csv")).string(),
+    WriteCsv((out / (std::string("depth_error_") + StereoModeName(modes[m]) + ".csv")).string(),
              {"z_min_m", "z_max_m", "pixels", "invalid_fraction", "bias_m", "median_abs_m", "rms_m",
               "p95_abs_m", "eq27_m"},
              rows);
@@ -113,37 +112,48 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
   // Table 2.2 and per-stage times on the scenario's own first pose.
   HandViewRenderer renderer(scenario, true);
   const HandView v = renderer.Render(0, 0.0, 11);
-  std::vector<double> t_stereo, t_pass, t_seg, t_voxel, t_sor, t_total;
+  std::vector<double> t_stereo, t_pass, t_seg, t_voxel, t_sor, t_total, t_chain;
   PointCloud hand_cloud;
   for (int rep = 0; rep < o.repeats; ++rep) {
     const auto a = Clock::now();
     const StereoCloudResult r =
-        StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline);
+        StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, p.stereo);
     const auto b = Clock::now();
-    const PointCloud near = PassThrough(r.cloud);
+    const PointCloud near = PassThrough(r.cloud, p.pass_through);
     const auto c = Clock::now();
-    const PointCloud boxed = Subset(near, InHandBox(near, v.held.T_sensor_tcp_fk));
-    const PointCloud voxels = VoxelGrid(boxed);
+    const PointCloud boxed = Subset(near, InHandBox(near, v.held.T_sensor_tcp_fk, p.segmentation));
+    const PointCloud voxels =
+        p.voxel_leaf > 0.0 ? VoxelGrid(boxed, VoxelGridSettings{p.voxel_leaf}) : boxed;
     const auto d = Clock::now();
-    const OutlierRemovalResult sor = RemoveStatisticalOutliers(voxels, {});
+    const PointCloud inliers =
+        p.remove_outliers ? RemoveStatisticalOutliers(voxels, p.outliers).cloud : voxels;
     const auto e = Clock::now();
-    const HandSegmentationResult hand = SegmentHand(sor.cloud, v.held.T_sensor_tcp_fk);
+    const HandSegmentationResult hand =
+        SegmentHand(inliers, v.held.T_sensor_tcp_fk, p.segmentation);
     const auto f = Clock::now();
+    (void)hand;
+    const HandCloudResult chain = ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera,
+                                                   v.baseline, v.held.T_sensor_tcp_fk, p);
+    t_chain.push_back(Ms(f, Clock::now()));
     t_stereo.push_back(Ms(a, b));
     t_pass.push_back(Ms(b, c));
     t_voxel.push_back(Ms(c, d));
     t_sor.push_back(Ms(d, e));
     t_seg.push_back(Ms(e, f));
     t_total.push_back(Ms(a, f));
-    hand_cloud = Subset(near, SegmentHand(near, v.held.T_sensor_tcp_fk).kept);
+    hand_cloud = Subset(near, SegmentHand(near, v.held.T_sensor_tcp_fk, p.segmentation).kept);
   }
   std::printf("\nper stage (median of %d), stereo pair -> filtered hand cloud:\n", o.repeats);
-  std::printf("  stereo (SGBM 3-way + depth + cloud) %7.1f ms\n", Median(t_stereo));
-  std::printf("  pass-through 0.7 m                  %7.1f ms\n", Median(t_pass));
-  std::printf("  FK hand box + voxel grid 2 mm       %7.1f ms\n", Median(t_voxel));
+  std::printf("  stereo (%s + depth + cloud)   %7.1f ms\n", StereoModeName(p.stereo.mode),
+              Median(t_stereo));
+  std::printf("  pass-through %.2f m                 %7.1f ms\n", p.pass_through.max,
+              Median(t_pass));
+  std::printf("  FK hand box + voxel grid %.1f mm     %7.1f ms\n", 1e3 * p.voxel_leaf,
+              Median(t_voxel));
   std::printf("  statistical outlier removal         %7.1f ms\n", Median(t_sor));
   std::printf("  hand segmentation (clustering)      %7.1f ms\n", Median(t_seg));
   std::printf("  total                               %7.1f ms\n", Median(t_total));
+  std::printf("  ExtractHandCloud, the same in one call %4.1f ms\n", Median(t_chain));
 
   const double thesis[] = {93914, 93914, 51140, 28150, 17780, 12250, 8987, 6834};
   const double leaves[] = {0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5};

@@ -4,4 +4,5 @@ target_sources(twinbench_core PRIVATE
   perception/depth_evaluation.cpp
   perception/filters.cpp
   perception/hand_segmentation.cpp
+  perception/hand_cloud.cpp
 )

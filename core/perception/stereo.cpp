@@ -13,6 +13,20 @@
 
 namespace twinbench {
 
+const char* StereoModeName(StereoMode mode) {
+  switch (mode) {
+    case StereoMode::kSgbm3Way:
+      return "sgbm-3way";
+    case StereoMode::kSgbm:
+      return "sgbm";
+    case StereoMode::kHh:
+      return "hh";
+    case StereoMode::kCensusSgm:
+      return "census-sgm";
+  }
+  return "unknown";
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

@@ -18,6 +18,12 @@ enum class StereoMode {
   kCensusSgm,  ///< census cost summed over a box, 5 SGM paths in one pass, left-right check
 };
 
+/// Every mode, and its name as written in scenarios and reports ("sgbm-3way", "sgbm",
+/// "hh", "census-sgm").
+constexpr StereoMode kStereoModes[] = {StereoMode::kSgbm3Way, StereoMode::kSgbm, StereoMode::kHh,
+                                       StereoMode::kCensusSgm};
+const char* StereoModeName(StereoMode mode);
+
 struct StereoMatcherSettings {
   /// Depth range to match (m): the disparity range is [f b / max_depth, f b / min_depth]
   /// rounded outward, its width a multiple of 16. 0.29-0.76 m gives minDisparity 48,

@@ -198,7 +198,7 @@ TEST(ScenarioError, MalformedYaml) {
 TEST(ScenarioError, UnknownTopLevelKey) {
   ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
               "unknown key; allowed keys: seed, model, environment, camera_noise, "
-              "sensor_noise, errors, registration, tracker, poses");
+              "sensor_noise, errors, perception, registration, tracker, poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {
@@ -349,6 +349,67 @@ TEST(Scenario, TrackerKeys) {
   ExpectError("tracker_cams.yaml",
               Model() + kArmPose + "tracker:\n  cameras_enabled: [true, true]\n",
               "tracker.cameras_enabled", "expected a list of 6 booleans, got 2");
+}
+
+}  // namespace
+}  // namespace twinbench
+
+namespace twinbench {
+namespace {
+
+TEST(Scenario, PerceptionKeysDefaultToTheThesisAndCanBeSet) {
+  const Scenario d = LoadScenario(WriteScenario("perc_default.yaml", Model() + kArmPose));
+  EXPECT_EQ(d.perception.stereo.mode, StereoMode::kSgbm3Way);
+  EXPECT_DOUBLE_EQ(d.perception.pass_through.max, 0.7);  // Sec. 2.2
+  EXPECT_DOUBLE_EQ(d.perception.voxel_leaf, 0.002);      // Sec. 6.4
+  EXPECT_TRUE(d.perception.remove_outliers);
+  EXPECT_EQ(d.perception.outliers.k, 20);
+  EXPECT_EQ(d.registration.fine.anderson_depth, 5);
+  EXPECT_EQ(d.registration.fine.warm_up_points, 1000);
+
+  const Scenario s = LoadScenario(WriteScenario(
+      "perc_set.yaml",
+      Model() + kArmPose +
+          "perception:\n"
+          "  stereo: {mode: census-sgm, min_depth_m: 0.3, max_depth_m: 0.8, block_size: 7}\n"
+          "  pass_through_max_m: 0.65\n"
+          "  voxel_leaf_m: 0\n"
+          "  outlier_removal: {enabled: false, k: 30, d_thres: 2, two_sided: true}\n"
+          "  segmentation: {box_min_m: [-0.1, -0.1, -0.1], box_max_m: [0.1, 0.1, 0.2],\n"
+          "                 cluster_tolerance_m: 0.004, keep_radius_m: 0.05}\n"
+          "registration:\n  fine: {anderson_depth: 0, warm_up_points: 0}\n"));
+  EXPECT_EQ(s.perception.stereo.mode, StereoMode::kCensusSgm);
+  EXPECT_DOUBLE_EQ(s.perception.stereo.min_depth, 0.3);
+  EXPECT_DOUBLE_EQ(s.perception.stereo.max_depth, 0.8);
+  EXPECT_EQ(s.perception.stereo.block_size, 7);
+  EXPECT_DOUBLE_EQ(s.perception.pass_through.max, 0.65);
+  EXPECT_DOUBLE_EQ(s.perception.voxel_leaf, 0.0);
+  EXPECT_FALSE(s.perception.remove_outliers);
+  EXPECT_EQ(s.perception.outliers.k, 30);
+  EXPECT_DOUBLE_EQ(s.perception.outliers.d_thres, 2.0);
+  EXPECT_TRUE(s.perception.outliers.two_sided);
+  EXPECT_TRUE(s.perception.segmentation.box_max.isApprox(Eigen::Vector3d(0.1, 0.1, 0.2)));
+  EXPECT_DOUBLE_EQ(s.perception.segmentation.cluster_tolerance, 0.004);
+  EXPECT_DOUBLE_EQ(s.perception.segmentation.keep_radius, 0.05);
+  EXPECT_EQ(s.registration.fine.anderson_depth, 0);
+  EXPECT_EQ(s.registration.fine.warm_up_points, 0);
+}
+
+TEST(ScenarioError, PerceptionKeys) {
+  ExpectError("perc_mode.yaml", Model() + kArmPose + "perception:\n  stereo: {mode: bm}\n",
+              "perception.stereo.mode",
+              "expected one of sgbm-3way, sgbm, hh, census-sgm, got 'bm'");
+  ExpectError("perc_depths.yaml",
+              Model() + kArmPose + "perception:\n  stereo: {min_depth_m: 0.8, max_depth_m: 0.5}\n",
+              "perception.stereo", "min_depth_m (0.8) must be below max_depth_m (0.5)");
+  ExpectError("perc_block.yaml", Model() + kArmPose + "perception:\n  stereo: {block_size: 4}\n",
+              "perception.stereo.block_size", "expected an odd integer, got '4'");
+  ExpectError("perc_leaf.yaml", Model() + kArmPose + "perception:\n  voxel_leaf_m: -0.001\n",
+              "perception.voxel_leaf_m", "expected 0 or a number in [0.0001, 0.05], got '-0.001'");
+  ExpectError("perc_box.yaml",
+              Model() + kArmPose + "perception:\n  segmentation: {box_min_m: [0.2, 0, 0]}\n",
+              "perception.segmentation",
+              "box_min_m must lie below box_max_m on every axis, not on axis 0");
 }
 
 }  // namespace

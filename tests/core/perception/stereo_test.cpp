@@ -116,20 +116,6 @@ PlaneFit FitPlane(const PointCloud& cloud) {
   return fit;
 }
 
-const char* ModeName(StereoMode mode) {
-  switch (mode) {
-    case StereoMode::kSgbm3Way:
-      return "SGBM_3WAY";
-    case StereoMode::kSgbm:
-      return "SGBM";
-    case StereoMode::kHh:
-      return "HH";
-    case StereoMode::kCensusSgm:
-      return "census SGM";
-  }
-  return "?";
-}
-
 // Fraction of the `mask` pixels that the right camera cannot see (occluded or out of its
 // view), from the exact depths of both cameras: no matcher can find them.
 double OccludedFraction(const test::RenderedHand& h, const cv::Mat& mask) {
@@ -271,7 +257,7 @@ TEST_P(StereoPlane, RecoversThePlaneWithinEq2_7) {
   std::printf(
       "%s plane: %zu points (%.1f %% of the matchable face), distance %.2f mm off, "
       "residual RMS %.3f mm, tilt %.3f deg, Table 2.1: %.2f mm, %.1f ms\n",
-      ModeName(GetParam()), face.size(), 100 * valid_fraction, (fit.distance - 0.5) * 1e3,
+      StereoModeName(GetParam()), face.size(), 100 * valid_fraction, (fit.distance - 0.5) * 1e3,
       fit.rms * 1e3, tilt_deg, tolerance * 1e3, s.stereo.ms);
   EXPECT_NEAR(fit.distance, 0.5, tolerance);
   EXPECT_LT(fit.rms, tolerance);
@@ -320,7 +306,8 @@ TEST_P(StereoHand, MedianErrorBelowEq2_7PerDepthBin) {
       EvaluateDepth(depth, h.left_depth, h.hand_mask, h.camera.fx, h.baseline);
   DumpPngs(h, stereo, depth, settings.mode == StereoMode::kCensusSgm ? "census" : "sgbm");
 
-  std::printf("%s on the hand (%.1f ms): |z - z_true| in mm\n", ModeName(settings.mode), stereo.ms);
+  std::printf("%s on the hand (%.1f ms): |z - z_true| in mm\n", StereoModeName(settings.mode),
+              stereo.ms);
   std::printf("  bin (m)      pixels  invalid  median    mean     RMS     p95   bias  Eq.2.7\n");
   for (const DepthErrorStats& b : e.bins) {
     if (b.pixels == 0) continue;
