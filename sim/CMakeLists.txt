@@ -7,6 +7,7 @@ add_library(twinbench_sim STATIC
   twin.cpp
   hand_views.cpp
   tracker.cpp
+  target_calibration.cpp
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim

@@ -12,8 +12,9 @@ namespace twinbench {
 
 TrackerConfig TrackerConfig::Default() {
   TrackerConfig c;
-  // Head frame: x forward, y down, z left. On top of the head shell, facing up (-y).
-  c.T_head_target = PoseFromXyzRpy({-0.02, -0.135, 0.01}, {M_PI_2, 0.0, 0.1});
+  // Head frame: x forward, y down, z left. On a 3 cm post on top of the head shell, facing
+  // up (-y): the post keeps the shell from hiding the markers from cameras near the horizon.
+  c.T_head_target = PoseFromXyzRpy({-0.02, -0.16, 0.01}, {M_PI_2, 0.0, 0.1});
   // TCP frame: z along the fingers, -x out of the palm. On the back of the hand, facing +x.
   c.T_tcp_target = PoseFromXyzRpy({0.048, 0.004, -0.045}, {0.05, M_PI_2, 0.0});
   c.T_world_tracker = PoseFromXyzRpy({0.4, -0.3, 0.05}, {0.0, 0.0, 0.5});
@@ -32,16 +33,28 @@ TrackerSim::TrackerSim(const mjModel* model, const TrackerConfig& config)
   head_body_ = RequireId(model, mjOBJ_BODY, "head");
   tcp_site_ = RequireId(model, mjOBJ_SITE, "tcp");
   // Six cameras on the room's walls aimed at the robot's workspace: three in front (two
-  // high, one low), one to the robot's right, two behind it (disabled by default).
-  cameras_ = {Eigen::Vector3d(2.6, 2.2, 2.0),  Eigen::Vector3d(2.6, -2.2, 2.0),
-              Eigen::Vector3d(2.9, 0.0, 1.2),  Eigen::Vector3d(0.5, -2.9, 2.2),
-              Eigen::Vector3d(-2.4, 2.6, 2.6), Eigen::Vector3d(-2.4, -2.6, 2.6)};
+  // under the 3 m ceiling, one at head height), one to the robot's left, two behind it.
+  // The default working four (c1, c2, c4, c6) surround the robot on every side but its back
+  // left.
+  cameras_room_ = {Eigen::Vector3d(2.6, 2.2, 2.8),  Eigen::Vector3d(2.6, -2.2, 2.8),
+                   Eigen::Vector3d(2.9, 0.0, 1.6),  Eigen::Vector3d(0.5, 2.9, 2.8),
+                   Eigen::Vector3d(-2.4, 2.6, 2.8), Eigen::Vector3d(-2.4, -2.6, 2.8)};
+  SetRobotPlacement(Eigen::Isometry3d::Identity());
   // A rigid body of five retro-reflective spheres, 1 cm off the mounting surface.
   markers_target_ = {{0.03, 0.0, 0.01},
                      {-0.03, 0.02, 0.01},
                      {-0.02, -0.03, 0.01},
                      {0.01, 0.035, 0.02},
                      {0.0, 0.0, 0.035}};
+}
+
+void TrackerSim::SetRobotPlacement(const Eigen::Isometry3d& T_room_world) {
+  if (!T_room_world.matrix().allFinite()) {
+    throw std::invalid_argument("TrackerSim::SetRobotPlacement: the placement is not finite");
+  }
+  const Eigen::Isometry3d T_world_room = T_room_world.inverse();
+  for (int c = 0; c < kTrackerCameras; ++c) cameras_[c] = T_world_room * cameras_room_[c];
+  T_world_tracker_ = T_world_room * config_.T_world_tracker;
 }
 
 Eigen::Isometry3d TrackerSim::TargetInWorld(const mjData* d, TrackerTarget target) const {
@@ -53,7 +66,7 @@ Eigen::Isometry3d TrackerSim::TargetInWorld(const mjData* d, TrackerTarget targe
 }
 
 Eigen::Isometry3d TrackerSim::TrueTargetPose(const mjData* d, TrackerTarget target) const {
-  return config_.T_world_tracker.inverse() * TargetInWorld(d, target);
+  return T_world_tracker_.inverse() * TargetInWorld(d, target);
 }
 
 int TrackerSim::CamerasSeeing(const mjData* d, const Eigen::Isometry3d& T_world_target,
@@ -98,7 +111,7 @@ TrackerMeasurement TrackerSim::Measure(const mjData* d, TrackerTarget target, lo
   Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
   noise.linear() = RotationExp(config_.rotation_sigma * dr);
   noise.translation() = config_.translation_sigma * dt;
-  m.T_tracker_target = config_.T_world_tracker.inverse() * T_world_target * noise;
+  m.T_tracker_target = T_world_tracker_.inverse() * T_world_target * noise;
   return m;
 }
 

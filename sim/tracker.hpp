@@ -16,15 +16,18 @@ namespace twinbench {
 inline constexpr int kTrackerCameras = 6;
 
 struct TrackerConfig {
-  /// The thesis's lab had 4 of its 6 cameras working.
-  std::array<bool, kTrackerCameras> camera_enabled = {true, true, true, true, false, false};
+  /// The thesis's lab had 4 of its 6 cameras working: c1, c2, c4 and c6 (Sec. 5.3).
+  std::array<bool, kTrackerCameras> camera_enabled = {true, true, false, true, false, true};
   double translation_sigma = 0.2e-3;           ///< m, per axis (YAML: translation_sigma_mm)
   double rotation_sigma = 0.1 * M_PI / 180.0;  ///< rad, per axis (YAML: rotation_sigma_deg)
   double rate_hz = 100.0;
   int min_cameras = 2;  ///< a pose is reported when at least this many see the target
   int min_markers = 3;  ///< a camera sees a target when it sees this many markers
-  double max_view_angle = 75.0 * M_PI / 180.0;  ///< marker visible up to this from its normal
-  /// The tracker's own base frame in the world (unknown to the bench).
+  /// A marker is visible up to this angle from the target's normal: retro-reflective
+  /// spheres are seen from nearly the whole half-space above their mounting plate.
+  double max_view_angle = 85.0 * M_PI / 180.0;
+  /// The tracker's own base frame in the room, which is the world at the default robot
+  /// placement (unknown to the bench).
   Eigen::Isometry3d T_world_tracker = Eigen::Isometry3d::Identity();
   /// Mounting of the targets (truth; YAML: tracker.head_target / tracker.hand_target).
   Eigen::Isometry3d T_head_target = Eigen::Isometry3d::Identity();
@@ -57,6 +60,11 @@ class TrackerSim {
   /// The true pose of a target in the tracker frame (no noise, no occlusion).
   Eigen::Isometry3d TrueTargetPose(const mjData* data, TrackerTarget target) const;
 
+  /// Moves the robot in the room (the thesis's robot positions, Table 5.3): the cameras and
+  /// the tracker's frame stay in the room, the robot's world frame is placed at
+  /// T_room_world. Identity (the default) is the room frame of the configuration.
+  void SetRobotPlacement(const Eigen::Isometry3d& T_room_world);
+
   /// World positions of the six tracker cameras.
   const std::array<Eigen::Vector3d, kTrackerCameras>& camera_positions() const { return cameras_; }
   const TrackerConfig& config() const { return config_; }
@@ -68,7 +76,9 @@ class TrackerSim {
 
   const mjModel* model_;
   TrackerConfig config_;
-  std::array<Eigen::Vector3d, kTrackerCameras> cameras_;
+  std::array<Eigen::Vector3d, kTrackerCameras> cameras_room_;
+  std::array<Eigen::Vector3d, kTrackerCameras> cameras_;  ///< in the world, after placement
+  Eigen::Isometry3d T_world_tracker_ = Eigen::Isometry3d::Identity();  ///< after placement
   std::vector<Eigen::Vector3d> markers_target_;  ///< marker centres in the target frame
   int head_body_ = -1, tcp_site_ = -1;
 };

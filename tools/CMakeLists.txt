@@ -10,6 +10,7 @@ add_executable(twinbench
   feature_eval_command.cpp
   perception_eval_command.cpp
   calib_study_command.cpp
+  tracker_commands.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )

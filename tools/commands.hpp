@@ -63,4 +63,25 @@ struct CalibStudyOptions {
 /// The calibration simulation study (Sec. 5.2, Fig. 5.9-5.21).
 int RunCalibStudy(const CalibStudyOptions& options);
 
+struct TrackerCalibOptions {
+  std::string scenario;
+  std::string out_dir;      ///< empty = out/<scenario name>/tracker_calib
+  int configs = 10;         ///< arm configurations for the hand (Table 5.1)
+  int torso_positions = 6;  ///< torso angles for the head (Table 5.2)
+  int frames_per_pose = 10;
+};
+/// Calibrates the twin's tracker targets (Sec. 5.2.4) and compares with the true mounts.
+int RunTrackerCalib(const TrackerCalibOptions& options);
+
+struct TrackerErrorsOptions {
+  std::string scenario;
+  std::string out_dir;  ///< empty = out/<scenario name>/tracker_errors
+  int poses = 30;       ///< random poses, the same at each of the 5 robot positions
+  int configs = 10;     ///< hand calibrations averaged
+  int torso_positions = 6;
+  int frames_per_pose = 10;
+};
+/// Tracker-based TCP error identification (Sec. 5.3, Table 5.3) beside the true errors.
+int RunTrackerErrors(const TrackerErrorsOptions& options);
+
 }  // namespace twinbench

@@ -87,6 +87,40 @@ int main(int argc, char** argv) {
   cs->add_option("--trials", calib.trials, "Seeded trials per cell")->check(CLI::PositiveNumber);
   cs->add_option("--seed", calib.seed, "Seed");
 
+  twinbench::TrackerCalibOptions tcal;
+  auto* tc = app.add_subcommand(
+      "tracker-calib",
+      "Calibrates the twin's tracker targets to hand and head (Sec. 5.2.4, Alg. 6) over arm "
+      "configurations and torso positions; deviations like Tables 5.1/5.2 and errors vs the "
+      "true mounts");
+  tc->add_option("scenario", tcal.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  tc->add_option("--out", tcal.out_dir, "Output folder (default: out/<scenario>/tracker_calib)");
+  tc->add_option("--configs", tcal.configs, "Arm configurations for the hand")
+      ->check(CLI::PositiveNumber);
+  tc->add_option("--torso-positions", tcal.torso_positions, "Torso positions for the head (1-12)")
+      ->check(CLI::Range(1, 12));
+  tc->add_option("--frames", tcal.frames_per_pose, "Tracker frames averaged per pose")
+      ->check(CLI::PositiveNumber);
+
+  twinbench::TrackerErrorsOptions terr;
+  auto* te = app.add_subcommand(
+      "tracker-errors",
+      "Tracker-based TCP error identification (Sec. 5.3, Eq. 5.45-5.46): random poses at the 5 "
+      "robot positions of Table 5.3, beside the twin's true errors");
+  te->add_option("scenario", terr.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  te->add_option("--out", terr.out_dir, "Output folder (default: out/<scenario>/tracker_errors)");
+  te->add_option("--poses", terr.poses, "Random poses per position")->check(CLI::PositiveNumber);
+  te->add_option("--configs", terr.configs, "Hand calibrations averaged")
+      ->check(CLI::PositiveNumber);
+  te->add_option("--torso-positions", terr.torso_positions, "Head calibrations averaged (1-12)")
+      ->check(CLI::Range(1, 12));
+  te->add_option("--frames", terr.frames_per_pose, "Tracker frames averaged per pose")
+      ->check(CLI::PositiveNumber);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
@@ -95,6 +129,8 @@ int main(int argc, char** argv) {
     if (*fe) return twinbench::RunFeatureEval(feature);
     if (*pe) return twinbench::RunPerceptionEval(perception);
     if (*cs) return twinbench::RunCalibStudy(calib);
+    if (*tc) return twinbench::RunTrackerCalib(tcal);
+    if (*te) return twinbench::RunTrackerErrors(terr);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

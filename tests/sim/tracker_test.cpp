@@ -23,6 +23,9 @@ TEST(Tracker, NoiseFreeMeasurementIsTheTruePoseThroughTheMounting) {
   Held h;
   TrackerConfig c = TrackerConfig::Default();
   c.translation_sigma = c.rotation_sigma = 0.0;
+  // All six cameras: fewer than two of the default four see the back of the hand at this
+  // pose.
+  c.camera_enabled.fill(true);
   const TrackerSim tracker(h.twin.model(), c);
   std::mt19937 rng(2);
   const TrackerMeasurement m = tracker.Measure(h.twin.data(), TrackerTarget::kHand, 0, rng);
@@ -80,10 +83,10 @@ TEST(Tracker, SeededNoiseWithTheConfiguredSigmaAnd100HzTimestamps) {
   EXPECT_NEAR(std::sqrt(sum_t / (3 * n)), c.translation_sigma, 0.05 * c.translation_sigma);
   EXPECT_NEAR(std::sqrt(sum_r / (3 * n)), c.rotation_sigma, 0.05 * c.rotation_sigma);
   std::mt19937 a(9), b(9);
-  EXPECT_TRUE(tracker.Measure(h.twin.data(), TrackerTarget::kHand, 0, a)
-                  .T_tracker_target.isApprox(
-                      tracker.Measure(h.twin.data(), TrackerTarget::kHand, 0, b).T_tracker_target,
-                      0.0));
+  EXPECT_TRUE(
+      tracker.Measure(h.twin.data(), TrackerTarget::kHand, 0, a)
+          .T_tracker_target.isApprox(
+              tracker.Measure(h.twin.data(), TrackerTarget::kHand, 0, b).T_tracker_target, 0.0));
 }
 
 TEST(Tracker, InputContracts) {
