@@ -91,13 +91,16 @@ FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
   FeatureEvaluationResult result;
   Stopwatch clock;
 
-  // Steps 1-2: the (voxelized) original and its moved, noisy clone; `truth` = T p.
-  PointCloud original =
-      settings.leaf_size > 0.0 ? VoxelGrid(cloud, VoxelGridSettings{settings.leaf_size}) : cloud;
-  original.normals.clear();
-  original.pixels.clear();
-  PointCloud moved = Transformed(original, T_moved_original);
-  const std::vector<Eigen::Vector3f> truth = moved.points;
+  // Steps 1-2: the original and its moved, noisy clone, each voxelized on its own grid (as
+  // PCL's framework downsamples source and target apart): at a leaf > 0 the two clouds no
+  // longer share points, only the surface.
+  const auto voxelized = [&](PointCloud c) {
+    c.normals.clear();
+    c.pixels.clear();
+    return settings.leaf_size > 0.0 ? VoxelGrid(c, VoxelGridSettings{settings.leaf_size}) : c;
+  };
+  const PointCloud original = voxelized(cloud);
+  PointCloud moved = voxelized(Transformed(cloud, T_moved_original));
   if (settings.noise_sigma > 0.0) {
     std::mt19937 rng = StreamFor(settings.seed, 0);
     const auto sigma = static_cast<float>(settings.noise_sigma);
@@ -169,7 +172,7 @@ FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
       for (std::size_t q = 0; q < d_original.indices.size(); ++q) {
         const int i = surface_original.original_index[d_original.indices[q]];
         const int j = surface_moved.original_index[d_moved.indices[nearest[q]]];
-        distances[slot_of[i]] = (moved.points[j] - truth[i]).norm();
+        distances[slot_of[i]] = (moved.points[j] - Tf * original.points[i]).norm();
       }
     }
     result.times.push_back({"matching", clock.Lap()});

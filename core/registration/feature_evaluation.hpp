@@ -2,7 +2,8 @@
 // The feature evaluation framework of Sec. 3.1 (PCL's "benchmarking feature descriptor
 // algorithms", extended to SHOT / CSHOT, noise and SIFT as the thesis did), as a library:
 //   1. the cloud, voxelized at leaf_size (Fig. 3.4-3.7 left: 0-2.5 mm);
-//   2. a clone moved by a known rigid motion T, plus seeded zero-mean Gaussian noise
+//   2. a clone moved by a known rigid motion T and voxelized on its own grid (so at a leaf
+//      > 0 it samples the surface at other points), plus seeded zero-mean Gaussian noise
 //      (Sec. 3.1.4: SIFT 1-4 mm, descriptors 5-20 % of the search radius);
 //   3. features of both (normals by PCA, each cloud's toward its own viewpoint);
 //   4. per original point its nearest neighbour in feature space among the clone's points;
