@@ -372,19 +372,22 @@ void ReadErrors(const Field& f, KinematicErrors& e, JointStiffness& k) {
   });
 }
 
+// One of `values`, written as name(value) in the YAML.
+template <typename E, std::size_t N>
+E ReadName(const Field& f, const E (&values)[N], const char* (*name)(E)) {
+  const std::string given = f.String();
+  std::string allowed;
+  for (const E v : values) {
+    if (given == name(v)) return v;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name(v));
+  }
+  f.Fail("expected one of " + allowed + ", got " + f.Describe());
+}
+
 void ReadFine(const Field& f, FineRegistrationSettings& fine) {
   f.ReadMap([&](MapReader& m) {
     if (auto v = m.Optional("residual")) {
-      const std::string r = v->String();
-      if (r == "point-to-point") {
-        fine.residual = FineResidual::kPointToPoint;
-      } else if (r == "point-to-plane") {
-        fine.residual = FineResidual::kPointToPlane;
-      } else if (r == "gicp") {
-        fine.residual = FineResidual::kGeneralized;
-      } else {
-        v->Fail("expected one of point-to-point, point-to-plane, gicp, got " + v->Describe());
-      }
+      fine.residual = ReadName(*v, kFineResiduals, &FineResidualName);
     }
     if (auto v = m.Optional("max_correspondence_distance_m")) {
       fine.max_correspondence_distance = v->Number(OpenClosed(0, 10));
@@ -405,20 +408,7 @@ void ReadFine(const Field& f, FineRegistrationSettings& fine) {
 
 void ReadStereo(const Field& f, StereoMatcherSettings& st) {
   f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("mode")) {
-      const std::string name = v->String();
-      std::string allowed;
-      bool found = false;
-      for (const StereoMode mode : kStereoModes) {
-        const std::string text = StereoModeName(mode);
-        if (name == text) {
-          st.mode = mode;
-          found = true;
-        }
-        allowed += (allowed.empty() ? "" : ", ") + text;
-      }
-      if (!found) v->Fail("expected one of " + allowed + ", got " + v->Describe());
-    }
+    if (auto v = m.Optional("mode")) st.mode = ReadName(*v, kStereoModes, &StereoModeName);
     if (auto v = m.Optional("min_depth_m")) st.min_depth = v->Number(OpenClosed(0, 10));
     if (auto v = m.Optional("max_depth_m")) st.max_depth = v->Number(OpenClosed(0, 10));
     if (st.min_depth >= st.max_depth) {
@@ -513,6 +503,10 @@ void ReadCoarse(const Field& f, CoarseRegistrationSettings& c) {
     if (auto v = m.Optional("max_iterations")) c.max_iterations = v->Int(1, 1000000);
     if (auto v = m.Optional("max_correspondence_distance_m")) {
       c.max_correspondence_distance = v->Number(OpenClosed(0, 10));
+    }
+    if (auto v = m.Optional("voxel_leaf_m")) c.voxel_leaf = v->Number(ZeroOr(Closed(1e-4, 0.05)));
+    if (auto v = m.Optional("keypoint_spacing_m")) {
+      c.keypoint_spacing = v->Number(ZeroOr(Closed(1e-4, 0.1)));
     }
   });
 }

@@ -93,9 +93,7 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
       f.residual = residual;
       targets.push_back(std::make_unique<FineRegistrationTarget>(data.model_tcp, f));
       const FineRegistrationTarget* t = targets.back().get();
-      const std::string name = residual == FineResidual::kPointToPoint   ? "ours ICP point-to-point"
-                               : residual == FineResidual::kPointToPlane ? "ours ICP point-to-plane"
-                                                                         : "ours GICP";
+      const std::string name = std::string("ours ") + FineResidualName(residual);
       runs.emplace_back(
           name, [&data, t, f]() { return RegisterFine(data.source_sensor, *t, data.H_fk, f); });
     }
@@ -132,8 +130,7 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
   // Where the error of the fine stage comes from: the same loop (1 m, the thesis's) and a
   // 1 cm correspondence limit, on the source as segmented, on its points that are truly the
   // hand's (perfect segmentation), and on the exact hand (no stereo error at all).
-  std::printf(
-      "\n  where the error comes from (ours ICP point-to-point / GICP from H_fk, 1 thread):\n");
+  std::printf("\n  where the error comes from (ours point-to-point / gicp from H_fk, 1 thread):\n");
   std::printf("  %-44s %7s  %10s  %11s\n", "source", "points", "|e_t|", "e_theta");
   const std::pair<const char*, const PointCloud*> sources[] = {
       {"as segmented", &data.source_sensor},
@@ -149,8 +146,8 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
         const RegistrationResult r = RegisterFine(*cloud, t, data.H_fk, f);
         const PoseError e = ComputePoseError(r.T_target_source, data.T_tcp_sensor_true);
         char name[96];
-        std::snprintf(name, sizeof(name), "%s, %s, d_max %g m",
-                      residual == FineResidual::kPointToPoint ? "p2p" : "GICP", what, d_max);
+        std::snprintf(name, sizeof(name), "%s, %s, d_max %g m", FineResidualName(residual), what,
+                      d_max);
         std::printf("  %-44s %7zu  %7.3f mm  %7.4f deg\n", name, cloud->size(), e.e_t * 1e3,
                     e.e_theta * 180.0 / M_PI);
       }

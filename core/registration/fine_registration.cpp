@@ -40,18 +40,6 @@ int NumBlocks(std::size_t n) { return static_cast<int>((n + kBlockSize - 1) / kB
 
 bool NeedsNormals(FineResidual r) { return r != FineResidual::kPointToPoint; }
 
-const char* ResidualName(FineResidual r) {
-  switch (r) {
-    case FineResidual::kPointToPoint:
-      return "point-to-point";
-    case FineResidual::kPointToPlane:
-      return "point-to-plane";
-    case FineResidual::kGeneralized:
-      return "generalized ICP";
-  }
-  return "?";
-}
-
 void CheckSettings(const FineRegistrationSettings& s, const char* what) {
   auto fail = [&](const std::string& field, double value, const char* expected) {
     std::ostringstream os;
@@ -438,7 +426,7 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
       if (sums.inliers < Residual::kMinInliers) {
         why << "iteration " << iter << ": only " << sums.inliers
             << " correspondences within max_correspondence_distance = "
-            << s.max_correspondence_distance << " m; the " << ResidualName(s.residual)
+            << s.max_correspondence_distance << " m; the " << FineResidualName(s.residual)
             << " residual needs at least " << Residual::kMinInliers;
         out.message = why.str();
         return out;
@@ -508,6 +496,18 @@ std::pair<double, std::size_t> Fitness(const std::vector<Eigen::Vector3f>& sourc
 }
 
 }  // namespace
+
+const char* FineResidualName(FineResidual r) {
+  switch (r) {
+    case FineResidual::kPointToPoint:
+      return "point-to-point";
+    case FineResidual::kPointToPlane:
+      return "point-to-plane";
+    case FineResidual::kGeneralized:
+      return "gicp";
+  }
+  return "?";
+}
 
 struct FineRegistrationTarget::Impl {
   Impl(const PointCloud& target, const FineRegistrationSettings& settings)

@@ -12,6 +12,10 @@
 namespace twinbench {
 
 enum class FineResidual { kPointToPoint, kPointToPlane, kGeneralized };
+constexpr FineResidual kFineResiduals[] = {FineResidual::kPointToPoint, FineResidual::kPointToPlane,
+                                           FineResidual::kGeneralized};
+/// As written in scenarios and reports: "point-to-point", "point-to-plane", "gicp".
+const char* FineResidualName(FineResidual r);
 
 struct FineRegistrationSettings {
   FineResidual residual = FineResidual::kPointToPoint;

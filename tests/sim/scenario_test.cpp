@@ -307,7 +307,8 @@ TEST(Scenario, RegistrationSettingsDefaultToTheThesisAndCanBeSet) {
                           "  fine: {residual: gicp, max_correspondence_distance_m: 0.05,\n"
                           "         rotation_tolerance_deg: 0.001, gicp_epsilon: 0.001}\n"
                           "  sift: {octaves: 3, min_contrast: 2.5}\n"
-                          "  shot: {feature_radius_m: 0.04, max_iterations: 200}\n"));
+                          "  shot: {feature_radius_m: 0.04, max_iterations: 200,\n"
+                          "         voxel_leaf_m: 0.0015, keypoint_spacing_m: 0}\n"));
   EXPECT_EQ(s.registration.fine.residual, FineResidual::kGeneralized);
   EXPECT_DOUBLE_EQ(s.registration.fine.max_correspondence_distance, 0.05);
   EXPECT_DOUBLE_EQ(s.registration.fine.rotation_tolerance, 0.001 * kRadPerDeg);
@@ -315,6 +316,8 @@ TEST(Scenario, RegistrationSettingsDefaultToTheThesisAndCanBeSet) {
   EXPECT_EQ(s.registration.sift.octaves, 3);
   EXPECT_DOUBLE_EQ(s.registration.shot.feature_radius, 0.04);
   EXPECT_EQ(s.registration.shot.max_iterations, 200);
+  EXPECT_DOUBLE_EQ(s.registration.shot.voxel_leaf, 0.0015);
+  EXPECT_DOUBLE_EQ(s.registration.shot.keypoint_spacing, 0.0);
   EXPECT_DOUBLE_EQ(s.registration.fpfh.feature_radius, 0.02);  // untouched
 }
 
