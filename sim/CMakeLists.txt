@@ -8,6 +8,7 @@ add_library(twinbench_sim STATIC
   hand_views.cpp
   tracker.cpp
   target_calibration.cpp
+  model_views.cpp
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim

@@ -29,7 +29,7 @@ bool MeasureAveraged(const TrackerSim& tracker, const mjData* data, TrackerTarge
     ok = ok && m.valid;
     poses.push_back(m.T_tracker_target);
   }
-  if (ok) *mean = MeanPose(poses);
+  if (ok) *mean = AveragePoses(poses);
   return ok;
 }
 
@@ -118,20 +118,6 @@ ArmVector ParkedArm() {
   ArmVector q;
   q << M_PI_2, M_PI_2, 0.0, 0.0, 0.0, M_PI_2, 0.0;
   return q;
-}
-
-Eigen::Isometry3d MeanPose(const std::vector<Eigen::Isometry3d>& poses) {
-  if (poses.empty()) throw std::invalid_argument("MeanPose: no poses");
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Matrix3d> rotations;
-  for (const auto& p : poses) {
-    t += p.translation();
-    rotations.push_back(p.linear());
-  }
-  Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
-  mean.translation() = t / static_cast<double>(poses.size());
-  mean.linear() = AverageRotations(rotations);
-  return mean;
 }
 
 std::optional<RobotConfiguration> HandCalibrationReference(const RobotKinematics& nominal,

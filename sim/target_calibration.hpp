@@ -95,9 +95,6 @@ TargetCalibration CalibrateHeadTarget(Twin& twin, const TrackerSim& tracker,
                                       const TargetCalibrationSettings& settings, std::mt19937& rng,
                                       long* frame_counter);
 
-/// The mean pose of several estimates (mean translation, chordal mean rotation).
-Eigen::Isometry3d MeanPose(const std::vector<Eigen::Isometry3d>& poses);
-
 /// One tracker-based error identification (Eq. 5.45-5.46) at a held pose.
 struct TrackerErrorSample {
   bool ok = false;          ///< both targets seen in every frame averaged

@@ -11,6 +11,8 @@ add_executable(twinbench
   perception_eval_command.cpp
   calib_study_command.cpp
   tracker_commands.cpp
+  build_model_command.cpp
+  cloud_io.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )

@@ -84,4 +84,21 @@ struct TrackerErrorsOptions {
 /// Tracker-based TCP error identification (Sec. 5.3, Table 5.3) beside the true errors.
 int RunTrackerErrors(const TrackerErrorsOptions& options);
 
+struct BuildModelOptions {
+  std::string scenario;
+  std::string out_dir;  ///< empty = out/<scenario>/model_<sequence>_<method>
+  std::string method = "fk-icp";
+  std::string sequence = "upright";    ///< or "sideways"
+  std::string views_dir;               ///< read saved views instead of rendering
+  int pose = 0;                        ///< the scenario pose the views turn about
+  double max_correspondence_mm = 5.0;  ///< fine stage between a view and the model
+  /// The fine stage between a view and the model: GICP by default (on the twin it follows
+  /// the true view motions within 0.44 deg where point-to-point ICP drifts to 1.75 deg).
+  std::string fine = "gicp";
+  double max_inconsistent_percent = 15.0;  ///< Alg. 7's visibility check
+  double consistency_tolerance_mm = 5.0;
+};
+/// Builds and evaluates the hand model (Ch. 4) from the twin's views.
+int RunBuildModel(const BuildModelOptions& options);
+
 }  // namespace twinbench

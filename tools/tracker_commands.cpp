@@ -149,8 +149,8 @@ Calibrations CalibrateBoth(Twin& twin, TrackerSim& tracker, const Scenario& scen
   std::vector<Eigen::Isometry3d> hand, head;
   for (const auto& c : out.hand) hand.push_back(c.frame.mounting.T_target_joint);
   for (const auto& c : out.head) head.push_back(c.frame.mounting.T_target_joint);
-  out.T_handtarget_tcp = MeanPose(hand);
-  out.T_headtarget_J = MeanPose(head);
+  out.T_handtarget_tcp = AveragePoses(hand);
+  out.T_headtarget_J = AveragePoses(head);
   return out;
 }
 
@@ -163,7 +163,7 @@ void PrintDeviationTable(const char* title, const std::vector<TargetCalibration>
                          const double thesis[4]) {
   std::vector<Eigen::Isometry3d> poses;
   for (const auto& c : cs) poses.push_back(c.frame.mounting.T_target_joint.inverse());
-  const Eigen::Isometry3d mean = MeanPose(poses);
+  const Eigen::Isometry3d mean = AveragePoses(poses);
   double sum_t = 0.0;
   Eigen::Vector3d sum_r = Eigen::Vector3d::Zero();
   std::vector<double> et, eth;

@@ -121,6 +121,36 @@ int main(int argc, char** argv) {
   te->add_option("--frames", terr.frames_per_pose, "Tracker frames averaged per pose")
       ->check(CLI::PositiveNumber);
 
+  twinbench::BuildModelOptions model;
+  auto* bm = app.add_subcommand(
+      "build-model",
+      "Builds the hand model from the twin's view sequence (Ch. 4): view selection with the "
+      "automatic cut-off (Alg. 2, 3, 7), metaview registration, origin by the closing test, "
+      "evaluation against the synthetic model and the truth");
+  bm->add_option("scenario", model.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  bm->add_option("--method", model.method, "fk-icp, sift, fpfh, shot or cshot")
+      ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
+  bm->add_option("--sequence", model.sequence, "upright (19 views) or sideways (37 views)")
+      ->check(CLI::IsMember({"upright", "sideways"}));
+  bm->add_option("--views", model.views_dir, "Read the views saved by an earlier run from here")
+      ->check(CLI::ExistingDirectory);
+  bm->add_option("--pose", model.pose, "Scenario pose the hand turns about")
+      ->check(CLI::NonNegativeNumber);
+  bm->add_option("--max-correspondence-mm", model.max_correspondence_mm,
+                 "Fine stage correspondence limit between a view and the model (mm)")
+      ->check(CLI::PositiveNumber);
+  bm->add_option("--fine", model.fine, "Fine stage: gicp, point-to-point or point-to-plane")
+      ->check(CLI::IsMember({"gicp", "point-to-point", "point-to-plane"}));
+  bm->add_option("--consistency-tolerance-mm", model.consistency_tolerance_mm,
+                 "A model pixel is consistent within this range of the synthetic model's (mm)")
+      ->check(CLI::PositiveNumber);
+  bm->add_option("--max-inconsistent", model.max_inconsistent_percent,
+                 "Visibility check (Alg. 7): inconsistent z-buffer pixels allowed, percent")
+      ->check(CLI::Range(0.0, 100.0));
+  bm->add_option("--out", model.out_dir, "Output folder");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
@@ -131,6 +161,7 @@ int main(int argc, char** argv) {
     if (*cs) return twinbench::RunCalibStudy(calib);
     if (*tc) return twinbench::RunTrackerCalib(tcal);
     if (*te) return twinbench::RunTrackerErrors(terr);
+    if (*bm) return twinbench::RunBuildModel(model);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

@@ -77,4 +77,18 @@ Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
   return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};
 }
 
+Eigen::Isometry3d AveragePoses(const std::vector<Eigen::Isometry3d>& poses) {
+  if (poses.empty()) throw std::invalid_argument("AveragePoses: no poses");
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> R;
+  for (const auto& p : poses) {
+    t += p.translation();
+    R.push_back(p.linear());
+  }
+  Eigen::Isometry3d mean = Eigen::Isometry3d::Identity();
+  mean.translation() = t / static_cast<double>(poses.size());
+  mean.linear() = AverageRotations(R);
+  return mean;
+}
+
 }  // namespace twinbench

@@ -40,6 +40,10 @@ Eigen::Matrix3d ProjectToSO3(const Eigen::Matrix3d& M);
 /// (Eq. 4.14-4.17). Throws std::invalid_argument on an empty set.
 Eigen::Matrix3d AverageRotations(const std::vector<Eigen::Matrix3d>& rotations);
 
+/// Eq. 4.13-4.17 for poses: the mean translation and AverageRotations of the rotations.
+/// Throws std::invalid_argument on no poses.
+Eigen::Isometry3d AveragePoses(const std::vector<Eigen::Isometry3d>& poses);
+
 /// Pose from translation (m) and roll-pitch-yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Isometry3d PoseFromXyzRpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy);
 

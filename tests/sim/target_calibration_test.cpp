@@ -156,7 +156,7 @@ TEST(TrackerErrors, CalibratedTrackerFindsTheTrueTcpWithin1p5mm) {
     ASSERT_TRUE(c.ok) << c.failure;
     head.push_back(c.frame.mounting.T_target_joint);
   }
-  const Eigen::Isometry3d T_hand = MeanPose(hand), T_head = MeanPose(head);
+  const Eigen::Isometry3d T_hand = AveragePoses(hand), T_head = AveragePoses(head);
   // Random poses near the scenario's, at two torso angles, until 8 are seen.
   const Eigen::Isometry3d T0 = ComputeFrames(twin.nominal(), base).T_sensor_tcp;
   int seen = 0;

@@ -62,3 +62,44 @@ TEST(Cli, BadInputExitsNonZero) {
 }
 
 }  // namespace
+
+namespace {
+
+nlohmann::json ReadJson(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+TEST(Cli, BuildModelWritesTheModelAndRerunsFromTheSavedViews) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "cli_model";
+  const std::filesystem::path again = std::filesystem::path(::testing::TempDir()) / "cli_model2";
+  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(again);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/default.yaml");
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + out.string()), 0);
+  for (const char* f : {"model_tcp.pcd", "model_tcp.ply", "model_sensor.pcd", "model.json",
+                        "transformations.csv", "view_depths.csv", "view_depths.png",
+                        "views/views.json", "views/view_00.pcd", "views/view_18_exact.pcd"}) {
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  }
+  const nlohmann::json first = ReadJson(out / "model.json");
+  EXPECT_TRUE(first["passed_visibility_check"].get<bool>());
+  EXPECT_GT(first["model_points"].get<int>(), 30000);
+  // The saved views (PCD) give the same model again.
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --views " + (out / "views").string() +
+                         " --out " + again.string()),
+            0);
+  const nlohmann::json second = ReadJson(again / "model.json");
+  EXPECT_EQ(second["order"], first["order"]);
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_NEAR(second["origin_T_sensor_tcp"]["matrix"][i].get<double>(),
+                first["origin_T_sensor_tcp"]["matrix"][i].get<double>(), 1e-5);
+  }
+  // A broken view file is an error naming it, with a non-zero exit.
+  std::ofstream(out / "views" / "views.json") << "[{\"cloud\": 3}]";
+  EXPECT_EQ(RunTwinbench("build-model " + scenario + " --views " + (out / "views").string() +
+                         " --out " + again.string()),
+            1);
+}
+
+}  // namespace

@@ -1,0 +1,3 @@
+# Suites of this area (twinbench_test(name source)).
+twinbench_test(view_selection_test core/model/view_selection_test.cpp)
+twinbench_test(metaview_test core/model/metaview_test.cpp)
