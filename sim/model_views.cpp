@@ -61,4 +61,19 @@ std::vector<CapturedView> CaptureViews(const Scenario& scenario, int pose_index,
   return views;
 }
 
+PointCloud DesignHandModel(const Scenario& scenario, int pose_index,
+                           const std::vector<double>& angles_deg, double leaf) {
+  HandViewRenderer exact(scenario, /*camera_noise=*/false);
+  PointCloud merged;
+  for (const double angle : angles_deg) {
+    const HandView v = exact.Render(pose_index, angle, 1);
+    cv::Mat depth(v.frame.left_depth.size(), CV_32FC1, cv::Scalar(0));
+    v.frame.left_depth.copyTo(depth, v.hand_mask);
+    PointCloud view = CloudFromDepth(depth, v.frame.left_rgb, v.camera);
+    view.pixels.clear();
+    Append(merged, Transformed(view, v.held.T_sensor_tcp_true.inverse()));
+  }
+  return leaf > 0.0 ? VoxelGrid(merged, VoxelGridSettings{leaf}) : merged;
+}
+
 }  // namespace twinbench

@@ -30,4 +30,11 @@ std::vector<CapturedView> CaptureViews(const Scenario& scenario, int pose_index,
                                        const std::vector<double>& angles_deg,
                                        std::vector<std::string>* skipped);
 
+/// The hand's design geometry in its TCP frame, as a cloud: what a CAD model of the hand
+/// gives. Here the twin's own hand (nominal shape; the injected errors are in joints, links
+/// and mountings, not in the hand) rendered noise-free from `angles_deg` about the TCP z of
+/// pose `pose_index` and placed by the true TCP pose, merged on a `leaf` m grid.
+PointCloud DesignHandModel(const Scenario& scenario, int pose_index,
+                           const std::vector<double>& angles_deg, double leaf);
+
 }  // namespace twinbench

@@ -5,25 +5,9 @@
 #include "core/perception/filters.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "sim/hand_views.hpp"
+#include "sim/model_views.hpp"
 
 namespace twinbench {
-
-PointCloud MakeExactHandModel(const Scenario& scenario, const std::vector<double>& angles_deg,
-                              double leaf) {
-  HandViewRenderer exact(scenario, /*camera_noise=*/false);
-  PointCloud merged;
-  for (const double angle : angles_deg) {
-    const HandView v = exact.Render(0, angle, 1);
-    cv::Mat depth(v.frame.left_depth.size(), CV_32FC1, cv::Scalar(0));
-    v.frame.left_depth.copyTo(depth, v.hand_mask);
-    PointCloud view = CloudFromDepth(depth, v.frame.left_rgb, v.camera);
-    view.pixels.clear();
-    Append(merged, Transformed(view, v.held.T_sensor_tcp_true.inverse()));
-  }
-  VoxelGridSettings grid;
-  grid.leaf_size = leaf;
-  return VoxelGrid(merged, grid);
-}
 
 PointCloud MakeStereoHandCloud(const Scenario& scenario, double leaf,
                                Eigen::Isometry3d* T_sensor_tcp_true,
@@ -58,7 +42,7 @@ PointCloud MakeStereoHandCloud(const Scenario& scenario, double leaf,
 
 RegistrationBenchData MakeRegistrationBenchData(const Scenario& scenario) {
   RegistrationBenchData data;
-  data.model_tcp = MakeExactHandModel(scenario, {-40.0, -20.0, 0.0, 20.0, 40.0}, 0.001);
+  data.model_tcp = DesignHandModel(scenario, 0, {-40.0, -20.0, 0.0, 20.0, 40.0}, 0.001);
   Eigen::Isometry3d T_true, T_fk;
   data.source_sensor =
       MakeStereoHandCloud(scenario, 0.0015, &T_true, &T_fk, &data.stereo_ms, &data.filters_ms,

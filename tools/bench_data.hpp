@@ -25,11 +25,6 @@ struct RegistrationBenchData {
 /// Renders the views and the stereo pair of the scenario's first pose (a TCP target).
 RegistrationBenchData MakeRegistrationBenchData(const Scenario& scenario);
 
-/// The model part alone: exact views of the hand at `angles_deg` about the TCP z axis,
-/// merged in the TCP frame on a grid of `leaf` metres.
-PointCloud MakeExactHandModel(const Scenario& scenario, const std::vector<double>& angles_deg,
-                              double leaf);
-
 /// The source part alone: the stereo cloud of pose 0, pass-through, hand segmentation by
 /// the FK pose, voxel grid (`leaf` m) and statistical outlier removal (sensor frame).
 PointCloud MakeStereoHandCloud(const Scenario& scenario, double leaf,

@@ -15,6 +15,7 @@
 #include "core/model/model_builder.hpp"
 #include "core/model/view_selection.hpp"
 #include "core/model/visibility.hpp"
+#include "core/registration/fine_registration.hpp"
 #include "core/registration/pipeline.hpp"
 #include "sim/model_views.hpp"
 #include "tools/cloud_io.hpp"
@@ -101,9 +102,10 @@ int RunBuildModel(const BuildModelOptions& o) {
   const std::optional<RegistrationMethod> method = ParseMethod(o.method);
   if (!method) throw std::invalid_argument("--method: unknown method '" + o.method + "'");
   const std::filesystem::path out =
-      o.out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() /
-                              ("model_" + o.sequence + "_" + o.method)
-                        : std::filesystem::path(o.out_dir);
+      o.out_dir.empty()
+          ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() /
+                ("model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model))
+          : std::filesystem::path(o.out_dir);
   std::filesystem::create_directories(out);
   std::printf("twinbench build-model %s (%s sequence, %s) -> %s\n", scenario.path.c_str(),
               o.sequence.c_str(), o.method.c_str(), out.string().c_str());
@@ -182,6 +184,9 @@ int RunBuildModel(const BuildModelOptions& o) {
   ModelBuildSettings build;
   build.visibility = vis;
   build.max_inconsistent_percent = o.max_inconsistent_percent;
+  build.thresholding.series = o.model == "inner"   ? DepthSeries::kMax
+                              : o.model == "outer" ? DepthSeries::kMin
+                                                   : DepthSeries::kLarger;
   const ModelBuildResult result = BuildModel(clouds, T_fk, registrar, build);
   const double build_s = Seconds(t0);
   std::printf(
@@ -203,11 +208,33 @@ int RunBuildModel(const BuildModelOptions& o) {
   if (!result.passed) std::printf("  no cut-off passed; the last attempt is kept and reported\n");
   const ModelBuildAttempt& best = result.kept();
   const int b = result.best_view;
-  const Eigen::Isometry3d& origin = result.origin;
-  const PoseError vs_fk = ComputePoseError(origin, T_fk[b]);      // the synthetic model's origin
-  const PoseError vs_true = ComputePoseError(origin, T_true[b]);  // the twin's true TCP_0
+  // The closing test's origin (Eq. 4.12) carries the FK error of the best view's pose.
+  // Beside it: the model registered (GICP) to the hand's design geometry in its TCP frame,
+  // which needs no FK at all.
+  t0 = std::chrono::steady_clock::now();
+  std::vector<double> used_angles;
+  for (const int k : best.used) used_angles.push_back(views[k].angle_deg);
+  const PointCloud design = DesignHandModel(scenario, o.pose, used_angles, 0.001);
+  const DesignOrigin from_design = OriginFromDesign(result.model_sensor, design, result.origin,
+                                                    o.design_correspondence_mm * 1e-3);
+  const RegistrationResult& design_fit = from_design.fit;
+  const Eigen::Isometry3d& origin_design = from_design.origin;
+  const double design_s = Seconds(t0);
+  const bool use_design = o.origin == "design" && design_fit.converged;
+  const Eigen::Isometry3d origin = use_design ? origin_design : result.origin;
+  const PoseError vs_fk = ComputePoseError(result.origin, T_fk[b]);      // the synthetic model's
+  const PoseError vs_true = ComputePoseError(result.origin, T_true[b]);  // the twin's TCP_0
+  const PoseError design_vs_true = ComputePoseError(origin_design, T_true[b]);
   const PoseError fk_error = ComputePoseError(T_fk[b], T_true[b]);
-  const PointCloud& model_tcp = result.model_tcp;
+  const PointCloud model_tcp = Transformed(result.model_sensor, origin.inverse());
+  std::printf(
+      "\norigin: closing test %.3f mm / %.3f deg from the true TCP_0 (the best view's FK "
+      "error: %.3f mm / %.3f deg); registered to the design hand (%zu points, %.1f s, %s) "
+      "%.3f mm / %.3f deg; the model is written with the %s origin\n",
+      vs_true.e_t * 1e3, vs_true.e_theta / kDeg, fk_error.e_t * 1e3, fk_error.e_theta / kDeg,
+      design.size(), design_s, design_fit.converged ? "converged" : "not converged",
+      design_vs_true.e_t * 1e3, design_vs_true.e_theta / kDeg,
+      use_design ? "design" : "closing-test");
 
   // 6. Evaluation: H_k vs S_k (Tables 4.3-4.4), visibility vs the synthetic and true models,
   // surface error against the exact hand.
@@ -246,13 +273,10 @@ int RunBuildModel(const BuildModelOptions& o) {
       "  thesis inner model: 3D RMS 0.003 mm, z-buffer MSE 0.50-0.64 mm, out of bounds "
       "8.3-11.5 %%, origin error 3.3-3.4 mm, 0.3-52 h\n");
   std::printf(
-      "against the truth: distance to the exact hand median %.3f mm, RMS %.3f mm (z-buffer "
-      "RMS %.3f mm, out of bounds %.1f %%); origin %.3f mm / %.3f deg from the true TCP_0, of "
-      "which the FK "
-      "error of the best view is %.3f mm / %.3f deg\n",
+      "against the truth: distance from the model to the exact hand median %.3f mm, RMS %.3f "
+      "mm (z-buffer RMS %.3f mm, out of bounds %.1f %%)\n",
       vis_true.median_3d * 1e3, vis_true.rms_3d * 1e3, vis_true.zbuffer_rms * 1e3,
-      vis_true.out_of_bounds_percent, vs_true.e_t * 1e3, vs_true.e_theta / kDeg, fk_error.e_t * 1e3,
-      fk_error.e_theta / kDeg);
+      vis_true.out_of_bounds_percent);
 
   // 7. Outputs.
   WritePcd((out / "model_tcp.pcd").string(), model_tcp);
@@ -262,6 +286,7 @@ int RunBuildModel(const BuildModelOptions& o) {
   j["scenario"] = scenario.path;
   j["method"] = o.method;
   j["sequence"] = o.sequence;
+  j["model"] = o.model;
   j["views"] = n;
   j["best_view"] = b;
   j["order"] = best.selection.order;
@@ -270,8 +295,13 @@ int RunBuildModel(const BuildModelOptions& o) {
   j["passed_visibility_check"] = result.passed;
   j["series"] = best.selection.used_max ? "max" : "min";
   j["origin_T_sensor_tcp"] = PoseJson(origin);
-  j["origin_vs_synthetic"] = ErrorJson(vs_fk);
-  j["origin_vs_true"] = ErrorJson(vs_true);
+  j["origin_method"] = use_design ? "design" : "closing-test";
+  j["closing_test_origin_T_sensor_tcp"] = PoseJson(result.origin);
+  j["closing_test_origin_vs_synthetic"] = ErrorJson(vs_fk);
+  j["closing_test_origin_vs_true"] = ErrorJson(vs_true);
+  j["design_origin_T_sensor_tcp"] = PoseJson(origin_design);
+  j["design_origin_vs_true"] = ErrorJson(design_vs_true);
+  j["design_fit_converged"] = design_fit.converged;
   j["fk_error_best_view"] = ErrorJson(fk_error);
   j["hk_vs_sk_mean_deg"] = dev_mean;
   j["hk_vs_sk_max_deg"] = dev_max;

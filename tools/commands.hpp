@@ -88,13 +88,21 @@ struct BuildModelOptions {
   std::string scenario;
   std::string out_dir;  ///< empty = out/<scenario>/model_<sequence>_<method>
   std::string method = "fk-icp";
-  std::string sequence = "upright";    ///< or "sideways"
+  std::string sequence = "upright";  ///< or "sideways"
+  /// "auto" (the larger subset, Alg. 2), "inner" (max-depth series) or "outer" (min-depth).
+  std::string model = "auto";
   std::string views_dir;               ///< read saved views instead of rendering
   int pose = 0;                        ///< the scenario pose the views turn about
-  double max_correspondence_mm = 5.0;  ///< fine stage between a view and the model
+  double max_correspondence_mm = 8.0;  ///< fine stage between a view and the model
   /// The fine stage between a view and the model: GICP by default (on the twin it follows
-  /// the true view motions within 0.44 deg where point-to-point ICP drifts to 1.75 deg).
+  /// the true view motions within 0.26 deg where point-to-point ICP drifts to 1.75 deg).
   std::string fine = "gicp";
+  /// The origin written with the model: "design" (the model registered to the hand's
+  /// design geometry, no FK) or "closing-test" (Eq. 4.12, the thesis's).
+  std::string origin = "design";
+  /// Correspondence limit of the model-to-design fit (mm): it starts from the closing test's
+  /// origin, which is the FK error (~3 mm) off.
+  double design_correspondence_mm = 10.0;
   double max_inconsistent_percent = 15.0;  ///< Alg. 7's visibility check
   double consistency_tolerance_mm = 5.0;
 };

@@ -134,12 +134,22 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
   bm->add_option("--sequence", model.sequence, "upright (19 views) or sideways (37 views)")
       ->check(CLI::IsMember({"upright", "sideways"}));
+  bm->add_option("--model", model.model,
+                 "auto (the larger subset), inner (max-depth series) or outer (min-depth series)")
+      ->check(CLI::IsMember({"auto", "inner", "outer"}));
   bm->add_option("--views", model.views_dir, "Read the views saved by an earlier run from here")
       ->check(CLI::ExistingDirectory);
   bm->add_option("--pose", model.pose, "Scenario pose the hand turns about")
       ->check(CLI::NonNegativeNumber);
   bm->add_option("--max-correspondence-mm", model.max_correspondence_mm,
                  "Fine stage correspondence limit between a view and the model (mm)")
+      ->check(CLI::PositiveNumber);
+  bm->add_option("--origin", model.origin,
+                 "Origin written with the model: design (registered to the hand's design "
+                 "geometry) or closing-test (Eq. 4.12, carries the FK error)")
+      ->check(CLI::IsMember({"design", "closing-test"}));
+  bm->add_option("--design-correspondence-mm", model.design_correspondence_mm,
+                 "Correspondence limit of the model-to-design fit (mm)")
       ->check(CLI::PositiveNumber);
   bm->add_option("--fine", model.fine, "Fine stage: gicp, point-to-point or point-to-plane")
       ->check(CLI::IsMember({"gicp", "point-to-point", "point-to-plane"}));

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/math/pose.hpp"
+#include "core/registration/fine_registration.hpp"
 
 namespace twinbench {
 
@@ -55,6 +56,19 @@ ModelBuildResult BuildModel(const std::vector<PointCloud>& views,
   r.model_tcp = Transformed(r.model_sensor, r.origin.inverse());
   r.synthetic = MergeViews(views, r.S, kept.used, settings.synthetic_leaf);
   return r;
+}
+
+DesignOrigin OriginFromDesign(const PointCloud& model_sensor, const PointCloud& design_tcp,
+                              const Eigen::Isometry3d& guess, double max_correspondence,
+                              int num_threads) {
+  FineRegistrationSettings f;
+  f.residual = FineResidual::kGeneralized;
+  f.max_correspondence_distance = max_correspondence;
+  f.num_threads = num_threads;
+  DesignOrigin d;
+  d.fit = RegisterFine(model_sensor, design_tcp, guess.inverse(), f);
+  d.origin = d.fit.T_target_source.inverse();
+  return d;
 }
 
 }  // namespace twinbench

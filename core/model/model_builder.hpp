@@ -55,4 +55,16 @@ ModelBuildResult BuildModel(const std::vector<PointCloud>& views,
                             const PairwiseRegistrar& registrar,
                             const ModelBuildSettings& settings = {});
 
+/// Beyond the thesis: the model's origin from registering it (GICP) to the hand's design
+/// geometry, a cloud in the TCP frame (from CAD). Needs no FK, so it does not inherit the
+/// build pose's FK error as the closing test does. `guess` is a T_sensor_tcp to start from
+/// (the closing test's origin).
+struct DesignOrigin {
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();  ///< T_sensor_tcp
+  RegistrationResult fit;                                    ///< design <- model
+};
+DesignOrigin OriginFromDesign(const PointCloud& model_sensor, const PointCloud& design_tcp,
+                              const Eigen::Isometry3d& guess, double max_correspondence = 0.005,
+                              int num_threads = 2);
+
 }  // namespace twinbench

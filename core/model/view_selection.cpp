@@ -125,7 +125,17 @@ ViewSelection SelectViews(const std::vector<ViewDepths>& views,
   ViewSelection sel;
   sel.by_max = SelectBySeries(dmax, settings);
   sel.by_min = SelectBySeries(dmin, settings);
-  sel.used_max = sel.by_max.count() >= sel.by_min.count();
+  switch (settings.series) {
+    case DepthSeries::kLarger:
+      sel.used_max = sel.by_max.count() >= sel.by_min.count();
+      break;
+    case DepthSeries::kMax:
+      sel.used_max = true;
+      break;
+    case DepthSeries::kMin:
+      sel.used_max = false;
+      break;
+  }
   const SeriesSelection& used = sel.used_max ? sel.by_max : sel.by_min;
   for (int k = 0; k < static_cast<int>(views.size()); ++k) {
     if (used.kept[k]) sel.subset.push_back(k);

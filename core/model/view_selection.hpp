@@ -32,10 +32,15 @@ enum class UpperCutOff {
   kFraction,       ///< global min + fraction * (global max - global min) (Alg. 7)
 };
 
+/// Which depth series gives the subset: the larger subset (Alg. 2), or the inner model's
+/// (max depth: the views that show the hand's inner side) or the outer model's (min depth).
+enum class DepthSeries { kLarger, kMax, kMin };
+
 struct ThresholdingSettings {
   UpperCutOff cut_off = UpperCutOff::kFraction;
   double fraction = 1.0;       ///< kFraction: 1 = the full range (nothing cut), Alg. 7's start
   int extremum_neighbors = 1;  ///< views rejected on each side of a global extremum
+  DepthSeries series = DepthSeries::kLarger;
 };
 
 /// One depth series' pass of Alg. 2 (a view index is kept when true).

@@ -31,7 +31,7 @@ TEST(ModelBuild, UprightSequenceOfTheDefaultTwin) {
                                     const Eigen::Isometry3d& guess) {
     FineRegistrationSettings f;
     f.residual = FineResidual::kGeneralized;
-    f.max_correspondence_distance = 0.005;
+    f.max_correspondence_distance = 0.008;  // build-model's default
     f.num_threads = 2;
     return RegisterFine(source, model, guess, f);
   };
@@ -62,6 +62,16 @@ TEST(ModelBuild, UprightSequenceOfTheDefaultTwin) {
   const PoseError vs_true = ComputePoseError(r.origin, T_true[r.best_view]);
   const PoseError fk = ComputePoseError(T_fk[r.best_view], T_true[r.best_view]);
   EXPECT_LT(vs_true.e_t, fk.e_t + 0.5e-3);
+  // Registered to the hand's design geometry, the origin is free of FK's error: the issue's
+  // target, 1 mm / 0.2 deg from the true TCP_0.
+  std::vector<double> angles;
+  for (const int k : a.used) angles.push_back(views[k].angle_deg);
+  const DesignOrigin d =
+      OriginFromDesign(r.model_sensor, DesignHandModel(s, 0, angles, 0.001), r.origin);
+  ASSERT_TRUE(d.fit.converged);
+  const PoseError design = ComputePoseError(d.origin, T_true[r.best_view]);
+  EXPECT_LT(design.e_t, 1e-3) << design.e_t * 1e3 << " mm";
+  EXPECT_LT(design.e_theta, 0.2 * kDeg) << design.e_theta / kDeg << " deg";
   // The model: ~thesis size, and in the TCP frame around the origin.
   EXPECT_GT(r.model_tcp.size(), 30000u);
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();

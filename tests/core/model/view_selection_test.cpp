@@ -63,6 +63,17 @@ TEST(SelectViews, KeepsTheLargerSeriesSubsetAndOrdersIt) {
   EXPECT_EQ(s.order.size(), s.subset.size());
 }
 
+TEST(SelectViews, TheInnerOrOuterSeriesCanBeChosen) {
+  const auto views = FromMax({500, 505, 498, 495, 497, 500, 530, 560, 540, 492, 494});
+  ThresholdingSettings s;
+  s.series = DepthSeries::kMin;
+  const ViewSelection outer = SelectViews(views, s);
+  EXPECT_FALSE(outer.used_max);
+  EXPECT_EQ(outer.subset.size(), outer.by_min.count());
+  s.series = DepthSeries::kMax;
+  EXPECT_TRUE(SelectViews(views, s).used_max);
+}
+
 TEST(SelectViews, BadInputIsAnError) {
   EXPECT_THROW(SelectViews(FromMax({500, 501})), std::invalid_argument);
   ThresholdingSettings s;
