@@ -17,6 +17,7 @@ include(registration/fine_sources.cmake)
 include(registration/coarse_sources.cmake)
 include(calibration/sources.cmake)
 include(model/sources.cmake)
+include(verification/sources.cmake)
 target_include_directories(twinbench_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_core
   PUBLIC Eigen3::Eigen opencv_core

@@ -43,8 +43,13 @@ poses:
       xyz_m: [0.0, 0.03, 0.45]
       rpy_deg: [30, -70, 0]
 
-# Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast: the
-# twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1.
+# Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast (the
+# twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine
+# stage: GICP, which the ~15 % forearm points the segmentation keeps do not pull off (on the
+# default pose 0.41 mm from the truth where point-to-point ICP lands 4.95 mm off;
+# `twinbench bench registration` shows both).
 registration:
+  fine:
+    residual: gicp
   sift:
     min_contrast: 1.0

@@ -40,6 +40,28 @@ HandViewRenderer::HandViewRenderer(const Scenario& scenario, bool camera_noise)
       renderer_(
           std::make_unique<StereoRenderer>(twin_.model(), SettingsFor(scenario, camera_noise))) {}
 
+HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, std::mt19937& rng,
+                                         std::uint64_t noise_seed) {
+  HandView v;
+  v.held = twin_.Hold(commanded, rng);
+  v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed);
+  v.camera = renderer_->intrinsics();
+  v.baseline = twin_.true_kinematics().baseline;
+  v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
+  return v;
+}
+
+HandView HandViewRenderer::RenderPose(const PoseConfig& pose, unsigned stream,
+                                      std::uint64_t noise_seed) {
+  Scenario s = scenario_;
+  s.poses.assign(1, pose);
+  s.seed = scenario_.seed ^ (0x9e3779b9u * (stream + 1));
+  const RobotConfiguration commanded = CommandedConfiguration(s, 0, twin_.nominal());
+  std::seed_seq seq{s.seed, stream, 3u};
+  std::mt19937 rng(seq);
+  return HoldAndRender(commanded, rng, noise_seed);
+}
+
 HandView HandViewRenderer::Render(int pose_index, double tcp_z_rotation_deg,
                                   std::uint64_t noise_seed) {
   Scenario s = scenario_;
@@ -56,13 +78,7 @@ HandView HandViewRenderer::Render(int pose_index, double tcp_z_rotation_deg,
   const RobotConfiguration commanded = CommandedConfiguration(s, pose_index, twin_.nominal());
   std::seed_seq seq{s.seed, static_cast<unsigned>(pose_index), 2u};
   std::mt19937 rng(seq);
-  HandView v;
-  v.held = twin_.Hold(commanded, rng);
-  v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed);
-  v.camera = renderer_->intrinsics();
-  v.baseline = twin_.true_kinematics().baseline;
-  v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
-  return v;
+  return HoldAndRender(commanded, rng, noise_seed);
 }
 
 }  // namespace twinbench

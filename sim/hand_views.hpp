@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <random>
 
 #include "sim/scenario.hpp"
 #include "sim/stereo_renderer.hpp"
@@ -33,9 +34,16 @@ class HandViewRenderer {
   /// throw std::invalid_argument if it is non-zero). Deterministic in (pose, angle, seed).
   HandView Render(int pose_index, double tcp_z_rotation_deg = 0.0, std::uint64_t noise_seed = 1);
 
+  /// Renders a pose that is not in the scenario (e.g. a random campaign pose), the same way;
+  /// the IK's null-space stream comes from (scenario seed, stream).
+  HandView RenderPose(const PoseConfig& pose, unsigned stream, std::uint64_t noise_seed = 1);
+
   Twin& twin() { return twin_; }
 
  private:
+  HandView HoldAndRender(const RobotConfiguration& commanded, std::mt19937& rng,
+                         std::uint64_t noise_seed);
+
   Scenario scenario_;
   Twin twin_;
   std::unique_ptr<StereoRenderer> renderer_;

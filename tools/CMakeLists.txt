@@ -12,6 +12,7 @@ add_executable(twinbench
   calib_study_command.cpp
   tracker_commands.cpp
   build_model_command.cpp
+  campaign_command.cpp
   cloud_io.cpp
   pcl_peers.cpp
   open3d_peers.cpp

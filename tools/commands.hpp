@@ -109,4 +109,25 @@ struct BuildModelOptions {
 /// Builds and evaluates the hand model (Ch. 4) from the twin's views.
 int RunBuildModel(const BuildModelOptions& options);
 
+struct CampaignOptions {
+  std::string scenario;
+  std::string out_dir;    ///< empty = out/<scenario>/campaign
+  std::string model_dir;  ///< empty = out/<scenario>/model_upright_fk-icp (built if missing)
+  std::vector<std::string> methods{"fk-icp"};
+  int poses = 30;
+  int threads = 2;
+  bool resume = false;
+  bool verify = false;  ///< exit code 3 when the verdict fails
+  // The verification volume (Eq. 6.10-6.16).
+  double z_min = 0.38, z_max = 0.52;  ///< m, along the line of sight
+  double hand_margin = 0.08;          ///< m, the field of view shrunk by the hand's size
+  double angle_min_deg = -20.0, angle_max_deg = 80.0;  ///< about the TCP z: the model's views
+  // The verdict.
+  double tolerance_mm = 1.0;  ///< estimated vs true bound
+  double tolerance_deg = 0.2;
+  double min_success_percent = 90.0;
+};
+/// The verification campaign (Ch. 6-7) with the truth beside every figure.
+int RunCampaign(const CampaignOptions& options);
+
 }  // namespace twinbench

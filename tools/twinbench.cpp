@@ -161,6 +161,27 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 100.0));
   bm->add_option("--out", model.out_dir, "Output folder");
 
+  twinbench::CampaignOptions camp;
+  auto* cp = app.add_subcommand(
+      "campaign",
+      "Verification campaign (Ch. 6-7): random poses, the full error-identification pipeline "
+      "per method, fitness rejection, bounds (Eq. 7.1) against the twin's true bounds, verdict");
+  cp->add_option("scenario", camp.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cp->add_option("--out", camp.out_dir, "Output folder (default: out/<scenario>/campaign)");
+  cp->add_option("--model", camp.model_dir, "build-model output folder with model_tcp.pcd");
+  cp->add_option("--methods", camp.methods, "Methods: fk-icp sift fpfh shot cshot")
+      ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
+  cp->add_option("--poses", camp.poses, "Random poses")->check(CLI::PositiveNumber);
+  cp->add_option("--threads", camp.threads, "Threads per registration")->check(CLI::PositiveNumber);
+  cp->add_flag("--resume", camp.resume, "Keep the poses already in poses.jsonl");
+  cp->add_flag("--verify", camp.verify, "Exit with 3 when the verdict fails");
+  cp->add_option("--tolerance-mm", camp.tolerance_mm, "Verdict: bound tolerance (mm)")
+      ->check(CLI::PositiveNumber);
+  cp->add_option("--tolerance-deg", camp.tolerance_deg, "Verdict: bound tolerance (deg)")
+      ->check(CLI::PositiveNumber);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
@@ -172,6 +193,7 @@ int main(int argc, char** argv) {
     if (*tc) return twinbench::RunTrackerCalib(tcal);
     if (*te) return twinbench::RunTrackerErrors(terr);
     if (*bm) return twinbench::RunBuildModel(model);
+    if (*cp) return twinbench::RunCampaign(camp);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

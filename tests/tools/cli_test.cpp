@@ -103,3 +103,51 @@ TEST(Cli, BuildModelWritesTheModelAndRerunsFromTheSavedViews) {
 }
 
 }  // namespace
+
+namespace {
+
+int CountLines(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  int n = 0;
+  for (std::string line; std::getline(f, line);) n += line.empty() ? 0 : 1;
+  return n;
+}
+
+TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
+  const std::filesystem::path tmp = ::testing::TempDir();
+  const std::filesystem::path model = tmp / "cli_campaign_model", out = tmp / "cli_campaign";
+  std::filesystem::remove_all(model);
+  std::filesystem::remove_all(out);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/default.yaml");
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model.string()), 0);
+  const std::string base =
+      "campaign " + scenario + " --model " + model.string() + " --out " + out.string();
+  ASSERT_EQ(RunTwinbench(base + " --poses 3"), 0);
+  EXPECT_EQ(CountLines(out / "poses.jsonl"), 3);
+  const nlohmann::json first = ReadJson(out / "summary.json");
+  // Resuming to 4 poses runs one more; the first three stay as they were.
+  std::ifstream before(out / "poses.jsonl");
+  std::string line0;
+  std::getline(before, line0);
+  before.close();
+  ASSERT_EQ(RunTwinbench(base + " --poses 4 --resume"), 0);
+  EXPECT_EQ(CountLines(out / "poses.jsonl"), 4);
+  std::ifstream after(out / "poses.jsonl");
+  std::string line0_again;
+  std::getline(after, line0_again);
+  EXPECT_EQ(line0_again, line0);
+  const nlohmann::json s = ReadJson(out / "summary.json");
+  EXPECT_EQ(s["poses"].get<int>(), 4);
+  // The estimated bound follows the truth: within 1 mm of the true translational bound.
+  EXPECT_NEAR(s["methods"]["fk-icp"]["bounds"]["max_e_t_mm"].get<double>(),
+              s["true_bounds"]["max_e_t_mm"].get<double>(), 1.0);
+  // --verify: the exit code follows the verdict.
+  EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 5 --tolerance-deg 2"),
+            0);
+  EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 0.001"), 3);
+  EXPECT_EQ(first["poses"].get<int>(), 3);
+  // A model folder without a model is an error.
+  EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + tmp.string() + " --poses 1"), 1);
+}
+
+}  // namespace

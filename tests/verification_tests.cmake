@@ -1,0 +1,2 @@
+# Suites of this area (twinbench_test(name source)).
+twinbench_test(error_bounds_test core/verification/error_bounds_test.cpp)

@@ -1,0 +1,312 @@
+// twinbench campaign: the verification campaign of Ch. 6-7 on the twin. Random poses in the
+// verification volume, each rendered, filtered, registered to the hand model by the chosen
+// methods from the FK pre-guess; the error tuple dT = TCP_reg^-1 TCP_fk beside the twin's
+// true one; fitness rejection, success rate, bounds (Eq. 7.1) against the true bounds, and
+// a verdict. Each pose's result is appended to poses.jsonl as soon as it is done.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+
+#include "core/kinematics/ik.hpp"
+#include "core/perception/hand_cloud.hpp"
+#include "core/registration/pipeline.hpp"
+#include "core/verification/error_bounds.hpp"
+#include "sim/hand_views.hpp"
+#include "tools/cloud_io.hpp"
+#include "tools/commands.hpp"
+#include "tools/outputs.hpp"
+#include "tools/plot.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// A random pose (Eq. 6.10-6.16): depth in the stable range, x / y inside the field of view
+// shrunk by the hand's size, the first pose's orientation turned about the TCP z within the
+// model's angle range, and a random null-space preference for the IK.
+PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal, const CampaignOptions& o,
+                      double half_fov_x, double half_fov_y, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Isometry3d base = *s.poses[0].T_sensor_tcp;
+  PoseConfig p;
+  p.head = s.poses[0].head;
+  const double z = o.z_min + (o.z_max - o.z_min) * u(rng);
+  const double xmax = std::max(0.0, z * std::tan(half_fov_x) - o.hand_margin);
+  const double ymax = std::max(0.0, z * std::tan(half_fov_y) - o.hand_margin);
+  Eigen::Isometry3d T = base;
+  T.translation() = Eigen::Vector3d(xmax * (2 * u(rng) - 1), ymax * (2 * u(rng) - 1), z);
+  const double a = (o.angle_min_deg + (o.angle_max_deg - o.angle_min_deg) * u(rng)) * kDeg;
+  T.linear() = base.linear() * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.T_sensor_tcp = T;
+  p.ik_preferred = RandomArmConfiguration(nominal, rng);
+  return p;
+}
+
+nlohmann::json ErrJson(const PoseError& e) {
+  return {{"e_t_mm", e.e_t * 1e3}, {"e_theta_deg", e.e_theta / kDeg}};
+}
+
+PoseError ErrFromJson(const nlohmann::json& j) {
+  PoseError e;
+  e.e_t = j.at("e_t_mm").get<double>() * 1e-3;
+  e.e_theta = j.at("e_theta_deg").get<double>() * kDeg;
+  return e;
+}
+
+}  // namespace
+
+int RunCampaign(const CampaignOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  if (!scenario.poses[0].T_sensor_tcp) {
+    throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
+  }
+  std::vector<RegistrationMethod> methods;
+  for (const std::string& name : o.methods) {
+    const auto m = ParseMethod(name);
+    if (!m) throw std::invalid_argument("--methods: unknown method '" + name + "'");
+    methods.push_back(*m);
+  }
+  const std::filesystem::path stem = std::filesystem::path(o.scenario).stem();
+  const std::filesystem::path out = o.out_dir.empty()
+                                        ? std::filesystem::path("out") / stem / "campaign"
+                                        : std::filesystem::path(o.out_dir);
+  std::filesystem::create_directories(out);
+  std::printf("twinbench campaign %s -> %s (%d poses, methods", scenario.path.c_str(),
+              out.string().c_str(), o.poses);
+  for (const auto& n : o.methods) std::printf(" %s", n.c_str());
+  std::printf(")\n");
+
+  // The hand model: built by build-model (run now when it is missing).
+  std::filesystem::path model_dir =
+      o.model_dir.empty() ? std::filesystem::path("out") / stem / "model_upright_fk-icp"
+                          : std::filesystem::path(o.model_dir);
+  if (!std::filesystem::exists(model_dir / "model_tcp.pcd")) {
+    if (!o.model_dir.empty()) {
+      throw std::runtime_error((model_dir / "model_tcp.pcd").string() + ": no model there");
+    }
+    std::printf("no hand model at %s: building it first\n", model_dir.string().c_str());
+    BuildModelOptions b;
+    b.scenario = o.scenario;
+    b.out_dir = model_dir.string();
+    RunBuildModel(b);
+    std::printf("\n");
+  }
+  const PointCloud model = ReadPcd((model_dir / "model_tcp.pcd").string());
+  RegistrationPipelineSettings reg = scenario.registration;
+  reg.fine.num_threads = reg.sift.num_threads = o.threads;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = o.threads;
+  const FineRegistrationTarget target(model, reg.fine);
+  std::printf("model: %zu points from %s; fine stage %s, d_max %.3f m\n", model.size(),
+              model_dir.string().c_str(), FineResidualName(reg.fine.residual),
+              reg.fine.max_correspondence_distance);
+
+  // Resume: the poses already in poses.jsonl are kept and not redone.
+  const std::filesystem::path jsonl = out / "poses.jsonl";
+  std::map<int, nlohmann::json> done;
+  if (o.resume && std::filesystem::exists(jsonl)) {
+    std::ifstream in(jsonl);
+    std::string line;
+    int line_no = 0;
+    while (std::getline(in, line)) {
+      ++line_no;
+      if (line.empty()) continue;
+      try {
+        const nlohmann::json j = nlohmann::json::parse(line);
+        done[j.at("pose").get<int>()] = j;
+      } catch (const std::exception& e) {
+        // A line cut short by an interruption: that pose is redone.
+        std::printf("  %s: line %d unreadable, its pose is redone (%s)\n", jsonl.string().c_str(),
+                    line_no, e.what());
+      }
+    }
+    std::printf("resume: %zu poses already done\n", done.size());
+  } else {
+    std::ofstream(jsonl, std::ios::trunc);
+  }
+  std::ofstream log(jsonl, std::ios::app);
+  if (!log) throw std::runtime_error(jsonl.string() + ": cannot write");
+
+  HandViewRenderer renderer(scenario, /*camera_noise=*/true);
+  const RobotKinematics& nominal = renderer.twin().nominal();
+  std::seed_seq seq{scenario.seed, 0xca3u};
+  std::mt19937 rng(seq);
+  const auto t0 = std::chrono::steady_clock::now();
+  int unreachable = 0, processed = 0;
+  for (int i = 0; i < o.poses; ++i) {
+    // Every pose draws from its own stream, so resumed and fresh runs agree.
+    std::seed_seq pose_seq{scenario.seed, 0xca3u, static_cast<unsigned>(i)};
+    std::mt19937 pose_rng(pose_seq);
+    PoseConfig pose;
+    HandView v;
+    bool ok = false;
+    for (int attempt = 0; attempt < 20 && !ok; ++attempt) {
+      pose = RandomPose(scenario, nominal, o, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
+      if (done.count(i)) {
+        ok = true;
+        break;
+      }
+      try {
+        v = renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i);
+        ok = true;
+      } catch (const std::runtime_error&) {
+        ++unreachable;
+      }
+    }
+    if (!ok)
+      throw std::runtime_error("campaign: pose " + std::to_string(i) + " unreachable in 20 draws");
+    if (done.count(i)) continue;
+    const auto tp = std::chrono::steady_clock::now();
+    const HandCloudResult hand =
+        ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
+                         v.held.T_sensor_tcp_fk, scenario.perception);
+    nlohmann::json j;
+    j["pose"] = i;
+    j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
+    j["true_error"] = ErrJson(v.held.tcp_error_sensor);
+    j["hand_points"] = hand.cloud.size();
+    j["perception_ms"] = hand.stereo_ms + hand.filters_ms;
+    const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      nlohmann::json r;
+      const auto ta = std::chrono::steady_clock::now();
+      RegistrationResult res;
+      if (hand.cloud.size() >= 100) {
+        res = RegisterWithMethod(methods[m], hand.cloud, target, H_fk, reg);
+      } else {
+        res.converged = false;
+      }
+      r["ms"] =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ta).count();
+      r["converged"] = res.converged;
+      r["fitness"] = std::isfinite(res.fitness) ? res.fitness : -1.0;
+      r["iterations"] = res.iterations;
+      // Not converged within the iteration limit is not failed: the fitness decides (Sec. 6.5).
+      if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
+        const Eigen::Isometry3d tcp_reg = res.T_target_source.inverse();
+        r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
+        r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
+      }
+      j["methods"][o.methods[m]] = r;
+    }
+    j["pose_ms"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count();
+    log << j.dump() << '\n';
+    log.flush();
+    done[i] = j;
+    ++processed;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = processed / s;
+    const nlohmann::json& first = j["methods"][o.methods[0]];
+    std::printf("  pose %d/%d: %s |e_t| %s mm (true %.2f), %.2f poses/s, ETA %.0f s\n", i + 1,
+                o.poses, o.methods[0].c_str(),
+                first.contains("error")
+                    ? std::to_string(first["error"]["e_t_mm"].get<double>()).substr(0, 5).c_str()
+                    : "--",
+                v.held.tcp_error_sensor.e_t * 1e3, rate, (o.poses - i - 1) / std::max(rate, 1e-9));
+  }
+  const double total_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Rejection, bounds and the verdict, per method.
+  std::vector<PoseError> truth;
+  for (const auto& [i, j] : done) truth.push_back(ErrFromJson(j["true_error"]));
+  const ErrorBounds true_bounds = BoundsOf(truth);
+  std::printf("\n%d poses (%d processed now in %.1f s, %.2f s per pose; %d unreachable draws)\n",
+              static_cast<int>(done.size()), processed, total_s,
+              processed ? total_s / processed : 0.0, unreachable);
+  std::printf("true bounds: max |e_t| %.3f mm, max e_theta %.3f deg\n", true_bounds.max_e_t * 1e3,
+              true_bounds.max_e_theta / kDeg);
+  std::printf("\n  %-7s %8s %9s %9s %9s %9s %9s %10s %10s %9s\n", "method", "success", "max e_t",
+              "true", "max e_th", "true", "med |de_t|", "reg err max", "mean ms", "verdict");
+  nlohmann::json summary;
+  summary["scenario"] = scenario.path;
+  summary["poses"] = done.size();
+  summary["true_bounds"] = {{"max_e_t_mm", true_bounds.max_e_t * 1e3},
+                            {"max_e_theta_deg", true_bounds.max_e_theta / kDeg}};
+  bool all_pass = true;
+  std::vector<std::vector<double>> rows;
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const std::string& name = o.methods[m];
+    std::vector<double> fitness;
+    std::vector<PoseError> est, tru, regerr;
+    double ms = 0.0;
+    for (const auto& [i, j] : done) {
+      const nlohmann::json& r = j["methods"][name];
+      const bool conv = r.contains("error") && r["fitness"].get<double>() > 0.0;
+      fitness.push_back(conv ? r["fitness"].get<double>()
+                             : std::numeric_limits<double>::infinity());
+      est.push_back(conv ? ErrFromJson(r["error"]) : PoseError{});
+      regerr.push_back(conv ? ErrFromJson(r["registration_error"]) : PoseError{});
+      tru.push_back(ErrFromJson(j["true_error"]));
+      ms += r.value("ms", 0.0) / done.size();
+    }
+    const FitnessRejection rej = RejectByFitness(fitness);
+    const ErrorBounds b = BoundsOf(est, rej.kept);
+    const ErrorBounds rb = BoundsOf(regerr, rej.kept);
+    std::vector<double> diffs;
+    int kept_wrong = 0, rejected_right = 0;
+    for (std::size_t k = 0; k < est.size(); ++k) {
+      const bool right = std::isfinite(fitness[k]) && regerr[k].e_t <= o.tolerance_mm * 1e-3;
+      if (rej.kept[k]) {
+        diffs.push_back(std::abs(est[k].e_t - tru[k].e_t));
+        kept_wrong += right ? 0 : 1;
+      } else {
+        rejected_right += right ? 1 : 0;
+      }
+      rows.push_back({double(m), double(std::next(done.begin(), k)->first), est[k].e_t * 1e3,
+                      est[k].e_theta / kDeg, tru[k].e_t * 1e3, tru[k].e_theta / kDeg,
+                      regerr[k].e_t * 1e3, fitness[k], rej.kept[k] ? 1.0 : 0.0});
+    }
+    std::sort(diffs.begin(), diffs.end());
+    const double med = diffs.empty() ? 0.0 : diffs[diffs.size() / 2];
+    const double success = SuccessRate(static_cast<int>(est.size()), rej.rejected);
+    const bool pass = success >= o.min_success_percent &&
+                      std::abs(b.max_e_t - true_bounds.max_e_t) <= o.tolerance_mm * 1e-3 &&
+                      std::abs(b.max_e_theta - true_bounds.max_e_theta) <= o.tolerance_deg * kDeg;
+    all_pass = all_pass && pass;
+    std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n", name.c_str(),
+                success, b.max_e_t * 1e3, true_bounds.max_e_t * 1e3, b.max_e_theta / kDeg,
+                true_bounds.max_e_theta / kDeg, med * 1e3, rb.max_e_t * 1e3, ms,
+                pass ? "pass" : "FAIL");
+    std::printf(
+        "          rejected %d (threshold %.3g m^2): %d of them right; kept but off by > "
+        "%.1f mm: %d\n",
+        rej.rejected, rej.threshold, rejected_right, o.tolerance_mm, kept_wrong);
+    summary["methods"][name] = {{"success_percent", success},
+                                {"bounds",
+                                 {{"max_e_t_mm", b.max_e_t * 1e3},
+                                  {"max_e_theta_deg", b.max_e_theta / kDeg},
+                                  {"mean_e_t_mm", b.mean_e_t * 1e3},
+                                  {"std_e_t_mm", b.std_e_t * 1e3},
+                                  {"mean_e_theta_deg", b.mean_e_theta / kDeg}}},
+                                {"median_abs_e_t_difference_mm", med * 1e3},
+                                {"fitness_threshold", rej.threshold},
+                                {"rejected", rej.rejected},
+                                {"rejected_but_right", rejected_right},
+                                {"kept_but_wrong", kept_wrong},
+                                {"mean_ms", ms},
+                                {"pass", pass}};
+  }
+  summary["verdict"] = all_pass ? "pass" : "fail";
+  summary["tolerances"] = {{"bound_mm", o.tolerance_mm},
+                           {"bound_deg", o.tolerance_deg},
+                           {"min_success_percent", o.min_success_percent}};
+  WriteJson((out / "summary.json").string(), summary);
+  WriteCsv((out / "errors.csv").string(),
+           {"method", "pose", "e_t_mm", "e_theta_deg", "true_e_t_mm", "true_e_theta_deg",
+            "registration_error_mm", "fitness", "kept"},
+           rows);
+  std::printf(
+      "\nverdict: %s (bounds within %.1f mm / %.2f deg of the true ones, success >= %.0f "
+      "%%); results in %s\n",
+      all_pass ? "pass" : "FAIL", o.tolerance_mm, o.tolerance_deg, o.min_success_percent,
+      out.string().c_str());
+  return (o.verify && !all_pass) ? 3 : 0;
+}
+
+}  // namespace twinbench
