@@ -282,6 +282,7 @@ int RunBuildModel(const BuildModelOptions& o) {
   WritePcd((out / "model_tcp.pcd").string(), model_tcp);
   WritePly((out / "model_tcp.ply").string(), model_tcp);
   WritePcd((out / "model_sensor.pcd").string(), best.metaview.model);
+  WritePcd((out / "design_tcp.pcd").string(), design);
   nlohmann::json j;
   j["scenario"] = scenario.path;
   j["method"] = o.method;

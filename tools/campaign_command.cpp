@@ -96,13 +96,20 @@ int RunCampaign(const CampaignOptions& o) {
     RunBuildModel(b);
     std::printf("\n");
   }
-  const PointCloud model = ReadPcd((model_dir / "model_tcp.pcd").string());
+  // The registration target: the built model (the thesis's), or the hand's design geometry
+  // that build-model writes beside it.
+  const std::string target_file = o.target == "design" ? "design_tcp.pcd" : "model_tcp.pcd";
+  if (!std::filesystem::exists(model_dir / target_file)) {
+    throw std::runtime_error((model_dir / target_file).string() +
+                             ": not there (rerun build-model to write it)");
+  }
+  const PointCloud model = ReadPcd((model_dir / target_file).string());
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.num_threads = reg.sift.num_threads = o.threads;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = o.threads;
   const FineRegistrationTarget target(model, reg.fine);
-  std::printf("model: %zu points from %s; fine stage %s, d_max %.3f m\n", model.size(),
-              model_dir.string().c_str(), FineResidualName(reg.fine.residual),
+  std::printf("target: %s, %zu points from %s; fine stage %s, d_max %.3f m\n", o.target.c_str(),
+              model.size(), model_dir.string().c_str(), FineResidualName(reg.fine.residual),
               reg.fine.max_correspondence_distance);
 
   // Resume: the poses already in poses.jsonl are kept and not redone.
@@ -226,6 +233,7 @@ int RunCampaign(const CampaignOptions& o) {
   nlohmann::json summary;
   summary["scenario"] = scenario.path;
   summary["poses"] = done.size();
+  summary["target"] = o.target;
   summary["true_bounds"] = {{"max_e_t_mm", true_bounds.max_e_t * 1e3},
                             {"max_e_theta_deg", true_bounds.max_e_theta / kDeg}};
   bool all_pass = true;

@@ -114,6 +114,9 @@ struct CampaignOptions {
   std::string out_dir;    ///< empty = out/<scenario>/campaign
   std::string model_dir;  ///< empty = out/<scenario>/model_upright_fk-icp (built if missing)
   std::vector<std::string> methods{"fk-icp"};
+  /// "model": register to the built model (the thesis's); "design": to the hand's design
+  /// geometry build-model writes beside it (design_tcp.pcd).
+  std::string target = "model";
   int poses = 30;
   int threads = 2;
   bool resume = false;

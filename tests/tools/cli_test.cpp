@@ -77,8 +77,8 @@ TEST(Cli, BuildModelWritesTheModelAndRerunsFromTheSavedViews) {
   std::filesystem::remove_all(again);
   const std::string scenario = twinbench::test::SourcePath("scenarios/default.yaml");
   ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + out.string()), 0);
-  for (const char* f : {"model_tcp.pcd", "model_tcp.ply", "model_sensor.pcd", "model.json",
-                        "transformations.csv", "view_depths.csv", "view_depths.png",
+  for (const char* f : {"model_tcp.pcd", "model_tcp.ply", "model_sensor.pcd", "design_tcp.pcd",
+                        "model.json", "transformations.csv", "view_depths.csv", "view_depths.png",
                         "views/views.json", "views/view_00.pcd", "views/view_18_exact.pcd"}) {
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   }
@@ -146,6 +146,11 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
             0);
   EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 0.001"), 3);
   EXPECT_EQ(first["poses"].get<int>(), 3);
+  // The design geometry as the target.
+  ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() + " --out " +
+                         (tmp / "cli_campaign_design").string() + " --poses 2 --target design"),
+            0);
+  EXPECT_EQ(ReadJson(tmp / "cli_campaign_design" / "summary.json")["target"], "design");
   // A model folder without a model is an error.
   EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + tmp.string() + " --poses 1"), 1);
 }
