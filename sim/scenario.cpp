@@ -550,6 +550,50 @@ void ReadTracker(const Field& f, TrackerConfig& t) {
   });
 }
 
+void ReadVerification(const Field& f, VerificationConfig& c) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("poses")) c.poses = v->Int(1, 100000);
+    if (auto v = m.Optional("methods")) {
+      c.methods.clear();
+      for (const Field& e : v->List()) {
+        const std::string name = e.String();
+        if (!ParseMethod(name)) {
+          e.Fail("expected one of fk-icp, sift, fpfh, shot, cshot, got " + e.Describe());
+        }
+        c.methods.push_back(name);
+      }
+      if (c.methods.empty()) v->Fail("expected at least one method, got an empty list");
+    }
+    if (auto v = m.Optional("target")) {
+      c.target = v->String();
+      if (c.target != "model" && c.target != "design") {
+        v->Fail("expected one of model, design, got " + v->Describe());
+      }
+    }
+    if (auto v = m.Optional("depth_range_m")) {
+      const Eigen::Vector2d r = v->Numbers<2>(Closed(0.1, 2.0));
+      if (r[0] >= r[1]) v->Fail("expected [min, max] with min < max");
+      c.z_min = r[0];
+      c.z_max = r[1];
+    }
+    if (auto v = m.Optional("hand_margin_m")) c.hand_margin = v->Number(Closed(0, 0.5));
+    if (auto v = m.Optional("tcp_z_angle_range_deg")) {
+      const Eigen::Vector2d r = v->Numbers<2>(Closed(-360, 360));
+      if (r[0] > r[1]) v->Fail("expected [min, max] with min <= max");
+      c.angle_min = kRadPerDeg * r[0];
+      c.angle_max = kRadPerDeg * r[1];
+    }
+    if (auto v = m.Optional("tolerance_mm"))
+      c.tolerance_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    if (auto v = m.Optional("tolerance_deg")) {
+      c.tolerance_theta = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    }
+    if (auto v = m.Optional("min_success_percent")) {
+      c.min_success_percent = v->Number(Closed(0, 100));
+    }
+  });
+}
+
 PoseConfig ReadPoseConfig(const Field& f) {
   PoseConfig pose;
   const Range arm_deg = AbsAtMost(210);
@@ -614,6 +658,7 @@ Scenario LoadScenario(const std::string& path) {
     if (auto v = m.Optional("perception")) ReadPerception(*v, s.perception);
     if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
     if (auto v = m.Optional("tracker")) ReadTracker(*v, s.tracker);
+    if (auto v = m.Optional("verification")) ReadVerification(*v, s.verification);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

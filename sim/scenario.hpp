@@ -45,6 +45,22 @@ struct SensorNoiseConfig {
   double torque_sigma = 0.0;       ///< Nm
 };
 
+/// A verification campaign's defaults (YAML: verification.*): its poses, methods, the
+/// volume random poses are drawn from (Eq. 6.10-6.16) and the verdict's tolerances. The
+/// campaign's command-line options override them.
+struct VerificationConfig {
+  int poses = 30;
+  std::vector<std::string> methods{"fk-icp"};  ///< names as MethodName gives them
+  std::string target = "model";                ///< "model" or "design"
+  double z_min = 0.38, z_max = 0.52;           ///< m, along the line of sight
+  double hand_margin = 0.08;                   ///< m, the field of view shrunk by the hand
+  double angle_min = -20.0 * M_PI / 180.0;     ///< rad, about the TCP z: the model's views
+  double angle_max = 80.0 * M_PI / 180.0;
+  double tolerance_t = 1e-3;                    ///< m, estimated vs true bound
+  double tolerance_theta = 0.2 * M_PI / 180.0;  ///< rad
+  double min_success_percent = 90.0;
+};
+
 /// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
 /// model. The head is always given by angles.
 struct PoseConfig {
@@ -74,6 +90,7 @@ struct Scenario {
   /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
   /// the defaults are the thesis's.
   RegistrationPipelineSettings registration;
+  VerificationConfig verification;  ///< YAML: verification.*
   /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
   TrackerConfig tracker = TrackerConfig::Default();
 };

@@ -29,8 +29,9 @@ constexpr double kDeg = M_PI / 180.0;
 // A random pose (Eq. 6.10-6.16): depth in the stable range, x / y inside the field of view
 // shrunk by the hand's size, the first pose's orientation turned about the TCP z within the
 // model's angle range, and a random null-space preference for the IK.
-PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal, const CampaignOptions& o,
-                      double half_fov_x, double half_fov_y, std::mt19937& rng) {
+PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal,
+                      const VerificationConfig& o, double half_fov_x, double half_fov_y,
+                      std::mt19937& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const Eigen::Isometry3d base = *s.poses[0].T_sensor_tcp;
   PoseConfig p;
@@ -40,7 +41,7 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal, const C
   const double ymax = std::max(0.0, z * std::tan(half_fov_y) - o.hand_margin);
   Eigen::Isometry3d T = base;
   T.translation() = Eigen::Vector3d(xmax * (2 * u(rng) - 1), ymax * (2 * u(rng) - 1), z);
-  const double a = (o.angle_min_deg + (o.angle_max_deg - o.angle_min_deg) * u(rng)) * kDeg;
+  const double a = o.angle_min + (o.angle_max - o.angle_min) * u(rng);
   T.linear() = base.linear() * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.T_sensor_tcp = T;
   p.ik_preferred = RandomArmConfiguration(nominal, rng);
@@ -60,8 +61,37 @@ PoseError ErrFromJson(const nlohmann::json& j) {
 
 }  // namespace
 
-int RunCampaign(const CampaignOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
+int RunCampaign(const CampaignOptions& options) {
+  const Scenario scenario = LoadScenario(options.scenario);
+  // The scenario's verification block, with the command line's overrides.
+  VerificationConfig vc = scenario.verification;
+  if (!options.methods.empty()) vc.methods = options.methods;
+  if (!options.target.empty()) vc.target = options.target;
+  if (options.poses > 0) vc.poses = options.poses;
+  if (options.tolerance_mm > 0.0) vc.tolerance_t = options.tolerance_mm * 1e-3;
+  if (options.tolerance_deg > 0.0) vc.tolerance_theta = options.tolerance_deg * kDeg;
+  struct {
+    const std::string& scenario;
+    const std::string& out_dir;
+    const std::string& model_dir;
+    int threads;
+    bool resume, verify;
+    const std::vector<std::string>& methods;
+    const std::string& target;
+    int poses;
+    double tolerance_mm, tolerance_deg, min_success_percent;
+  } o{options.scenario,
+      options.out_dir,
+      options.model_dir,
+      options.threads,
+      options.resume,
+      options.verify,
+      vc.methods,
+      vc.target,
+      vc.poses,
+      vc.tolerance_t * 1e3,
+      vc.tolerance_theta / kDeg,
+      vc.min_success_percent};
   if (!scenario.poses[0].T_sensor_tcp) {
     throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
   }
@@ -152,7 +182,7 @@ int RunCampaign(const CampaignOptions& o) {
     HandView v;
     bool ok = false;
     for (int attempt = 0; attempt < 20 && !ok; ++attempt) {
-      pose = RandomPose(scenario, nominal, o, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
+      pose = RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
       if (done.count(i)) {
         ok = true;
         break;

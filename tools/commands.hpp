@@ -113,22 +113,14 @@ struct CampaignOptions {
   std::string scenario;
   std::string out_dir;    ///< empty = out/<scenario>/campaign
   std::string model_dir;  ///< empty = out/<scenario>/model_upright_fk-icp (built if missing)
-  std::vector<std::string> methods{"fk-icp"};
-  /// "model": register to the built model (the thesis's); "design": to the hand's design
-  /// geometry build-model writes beside it (design_tcp.pcd).
-  std::string target = "model";
-  int poses = 30;
   int threads = 2;
   bool resume = false;
   bool verify = false;  ///< exit code 3 when the verdict fails
-  // The verification volume (Eq. 6.10-6.16).
-  double z_min = 0.38, z_max = 0.52;  ///< m, along the line of sight
-  double hand_margin = 0.08;          ///< m, the field of view shrunk by the hand's size
-  double angle_min_deg = -20.0, angle_max_deg = 80.0;  ///< about the TCP z: the model's views
-  // The verdict.
-  double tolerance_mm = 1.0;  ///< estimated vs true bound
-  double tolerance_deg = 0.2;
-  double min_success_percent = 90.0;
+  // Overrides of the scenario's verification block (empty / <= 0: the scenario's).
+  std::vector<std::string> methods;
+  std::string target;
+  int poses = 0;
+  double tolerance_mm = 0.0, tolerance_deg = 0.0;
 };
 /// The verification campaign (Ch. 6-7) with the truth beside every figure.
 int RunCampaign(const CampaignOptions& options);

@@ -171,12 +171,14 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   cp->add_option("--out", camp.out_dir, "Output folder (default: out/<scenario>/campaign)");
   cp->add_option("--model", camp.model_dir, "build-model output folder with model_tcp.pcd");
-  cp->add_option("--methods", camp.methods, "Methods: fk-icp sift fpfh shot cshot")
+  cp->add_option("--methods", camp.methods,
+                 "Methods: fk-icp sift fpfh shot cshot (default: the scenario's verification)")
       ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
   cp->add_option("--target", camp.target,
                  "Register to the built model (model) or the hand's design geometry (design)")
       ->check(CLI::IsMember({"model", "design"}));
-  cp->add_option("--poses", camp.poses, "Random poses")->check(CLI::PositiveNumber);
+  cp->add_option("--poses", camp.poses, "Random poses (default: the scenario's verification)")
+      ->check(CLI::PositiveNumber);
   cp->add_option("--threads", camp.threads, "Threads per registration")->check(CLI::PositiveNumber);
   cp->add_flag("--resume", camp.resume, "Keep the poses already in poses.jsonl");
   cp->add_flag("--verify", camp.verify, "Exit with 3 when the verdict fails");

@@ -198,7 +198,7 @@ TEST(ScenarioError, MalformedYaml) {
 TEST(ScenarioError, UnknownTopLevelKey) {
   ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
               "unknown key; allowed keys: seed, model, environment, camera_noise, "
-              "sensor_noise, errors, perception, registration, tracker, poses");
+              "sensor_noise, errors, perception, registration, tracker, verification, poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {
@@ -413,6 +413,35 @@ TEST(ScenarioError, PerceptionKeys) {
               Model() + kArmPose + "perception:\n  segmentation: {box_min_m: [0.2, 0, 0]}\n",
               "perception.segmentation",
               "box_min_m must lie below box_max_m on every axis, not on axis 0");
+}
+
+}  // namespace
+}  // namespace twinbench
+
+namespace twinbench {
+namespace {
+
+TEST(Scenario, VerificationKeys) {
+  const Scenario d = LoadScenario(WriteScenario("verif_default.yaml", Model() + kArmPose));
+  EXPECT_EQ(d.verification.poses, 30);
+  EXPECT_EQ(d.verification.methods, (std::vector<std::string>{"fk-icp"}));
+  const Scenario s = LoadScenario(WriteScenario(
+      "verif.yaml",
+      Model() + kArmPose +
+          "verification:\n  poses: 8\n  methods: [fk-icp, fpfh]\n  target: design\n"
+          "  depth_range_m: [0.4, 0.5]\n  tolerance_mm: 1.5\n  tolerance_deg: 0.3\n"));
+  EXPECT_EQ(s.verification.poses, 8);
+  EXPECT_EQ(s.verification.methods, (std::vector<std::string>{"fk-icp", "fpfh"}));
+  EXPECT_EQ(s.verification.target, "design");
+  EXPECT_DOUBLE_EQ(s.verification.z_max, 0.5);
+  EXPECT_DOUBLE_EQ(s.verification.tolerance_t, 1.5e-3);
+  EXPECT_DOUBLE_EQ(s.verification.tolerance_theta, 0.3 * kRadPerDeg);
+  ExpectError("verif_method.yaml", Model() + kArmPose + "verification:\n  methods: [icp]\n",
+              "verification.methods[0]",
+              "expected one of fk-icp, sift, fpfh, shot, cshot, got 'icp'");
+  ExpectError("verif_range.yaml",
+              Model() + kArmPose + "verification:\n  depth_range_m: [0.5, 0.4]\n",
+              "verification.depth_range_m", "expected [min, max] with min < max");
 }
 
 }  // namespace

@@ -156,3 +156,28 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
 }
 
 }  // namespace
+
+namespace {
+
+// The CI regression (issue: a change that degrades accuracy or success rate fails CI): the
+// default twin's hand model, then scenarios/ci_regression.yaml's campaign with --verify.
+TEST(Cli, CiRegressionCampaignPassesItsVerdict) {
+  const std::filesystem::path tmp = ::testing::TempDir();
+  const std::filesystem::path model = tmp / "cli_regression_model", out = tmp / "cli_regression";
+  std::filesystem::remove_all(model);
+  std::filesystem::remove_all(out);
+  ASSERT_EQ(RunTwinbench("build-model " + twinbench::test::SourcePath("scenarios/default.yaml") +
+                         " --out " + model.string()),
+            0);
+  EXPECT_EQ(RunTwinbench("campaign " + twinbench::test::SourcePath("scenarios/ci_regression.yaml") +
+                         " --model " + model.string() + " --out " + out.string() + " --verify"),
+            0);
+  const nlohmann::json s = ReadJson(out / "summary.json");
+  EXPECT_EQ(s["verdict"], "pass");
+  EXPECT_EQ(s["poses"].get<int>(), 8);
+  for (const char* m : {"fk-icp", "fpfh"}) {
+    EXPECT_LE(s["methods"][m]["median_abs_e_t_difference_mm"].get<double>(), 1.0) << m;
+  }
+}
+
+}  // namespace
