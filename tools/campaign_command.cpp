@@ -59,6 +59,79 @@ PoseError ErrFromJson(const nlohmann::json& j) {
   return e;
 }
 
+std::filesystem::path ModelDir(const std::string& scenario, const std::string& given) {
+  return given.empty() ? std::filesystem::path("out") / std::filesystem::path(scenario).stem() /
+                             "model_upright_fk-icp"
+                       : std::filesystem::path(given);
+}
+
+// The registration target: the built model (the thesis's) or the hand's design geometry
+// build-model writes beside it; the model is built first when the default folder has none.
+PointCloud LoadTarget(const std::string& scenario, const std::string& given_dir,
+                      const std::string& target) {
+  const std::filesystem::path model_dir = ModelDir(scenario, given_dir);
+  if (!std::filesystem::exists(model_dir / "model_tcp.pcd")) {
+    if (!given_dir.empty()) {
+      throw std::runtime_error((model_dir / "model_tcp.pcd").string() + ": no model there");
+    }
+    std::printf("no hand model at %s: building it first\n", model_dir.string().c_str());
+    BuildModelOptions b;
+    b.scenario = scenario;
+    b.out_dir = model_dir.string();
+    RunBuildModel(b);
+    std::printf("\n");
+  }
+  const std::string file = target == "design" ? "design_tcp.pcd" : "model_tcp.pcd";
+  if (!std::filesystem::exists(model_dir / file)) {
+    throw std::runtime_error((model_dir / file).string() +
+                             ": not there (rerun build-model to write it)");
+  }
+  return ReadPcd((model_dir / file).string());
+}
+
+// One pose through the pipeline: the hand's cloud, every method from H_fk to the target,
+// the error tuples against FK beside the twin's true one and the registration's own error.
+nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
+                           const std::vector<RegistrationMethod>& methods,
+                           const std::vector<std::string>& names,
+                           const FineRegistrationTarget& target,
+                           const RegistrationPipelineSettings& reg) {
+  const auto tp = std::chrono::steady_clock::now();
+  const HandCloudResult hand =
+      ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
+                       v.held.T_sensor_tcp_fk, scenario.perception);
+  nlohmann::json j;
+  j["true_error"] = ErrJson(v.held.tcp_error_sensor);
+  j["hand_points"] = hand.cloud.size();
+  j["perception_ms"] = hand.stereo_ms + hand.filters_ms;
+  const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    nlohmann::json r;
+    const auto ta = std::chrono::steady_clock::now();
+    RegistrationResult res;
+    if (hand.cloud.size() >= 100) {
+      res = RegisterWithMethod(methods[m], hand.cloud, target, H_fk, reg);
+    } else {
+      res.converged = false;
+    }
+    r["ms"] =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ta).count();
+    r["converged"] = res.converged;
+    r["fitness"] = std::isfinite(res.fitness) ? res.fitness : -1.0;
+    r["iterations"] = res.iterations;
+    // Not converged within the iteration limit is not failed: the fitness decides (Sec. 6.5).
+    if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
+      const Eigen::Isometry3d tcp_reg = res.T_target_source.inverse();
+      r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
+      r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
+    }
+    j["methods"][names[m]] = r;
+  }
+  j["pose_ms"] =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count();
+  return j;
+}
+
 }  // namespace
 
 int RunCampaign(const CampaignOptions& options) {
@@ -111,36 +184,14 @@ int RunCampaign(const CampaignOptions& options) {
   for (const auto& n : o.methods) std::printf(" %s", n.c_str());
   std::printf(")\n");
 
-  // The hand model: built by build-model (run now when it is missing).
-  std::filesystem::path model_dir =
-      o.model_dir.empty() ? std::filesystem::path("out") / stem / "model_upright_fk-icp"
-                          : std::filesystem::path(o.model_dir);
-  if (!std::filesystem::exists(model_dir / "model_tcp.pcd")) {
-    if (!o.model_dir.empty()) {
-      throw std::runtime_error((model_dir / "model_tcp.pcd").string() + ": no model there");
-    }
-    std::printf("no hand model at %s: building it first\n", model_dir.string().c_str());
-    BuildModelOptions b;
-    b.scenario = o.scenario;
-    b.out_dir = model_dir.string();
-    RunBuildModel(b);
-    std::printf("\n");
-  }
-  // The registration target: the built model (the thesis's), or the hand's design geometry
-  // that build-model writes beside it.
-  const std::string target_file = o.target == "design" ? "design_tcp.pcd" : "model_tcp.pcd";
-  if (!std::filesystem::exists(model_dir / target_file)) {
-    throw std::runtime_error((model_dir / target_file).string() +
-                             ": not there (rerun build-model to write it)");
-  }
-  const PointCloud model = ReadPcd((model_dir / target_file).string());
+  const PointCloud model = LoadTarget(o.scenario, o.model_dir, o.target);
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.num_threads = reg.sift.num_threads = o.threads;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = o.threads;
   const FineRegistrationTarget target(model, reg.fine);
   std::printf("target: %s, %zu points from %s; fine stage %s, d_max %.3f m\n", o.target.c_str(),
-              model.size(), model_dir.string().c_str(), FineResidualName(reg.fine.residual),
-              reg.fine.max_correspondence_distance);
+              model.size(), ModelDir(o.scenario, o.model_dir).string().c_str(),
+              FineResidualName(reg.fine.residual), reg.fine.max_correspondence_distance);
 
   // Resume: the poses already in poses.jsonl are kept and not redone.
   const std::filesystem::path jsonl = out / "poses.jsonl";
@@ -197,41 +248,9 @@ int RunCampaign(const CampaignOptions& options) {
     if (!ok)
       throw std::runtime_error("campaign: pose " + std::to_string(i) + " unreachable in 20 draws");
     if (done.count(i)) continue;
-    const auto tp = std::chrono::steady_clock::now();
-    const HandCloudResult hand =
-        ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
-                         v.held.T_sensor_tcp_fk, scenario.perception);
-    nlohmann::json j;
+    nlohmann::json j = ProcessPose(v, scenario, methods, o.methods, target, reg);
     j["pose"] = i;
     j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
-    j["true_error"] = ErrJson(v.held.tcp_error_sensor);
-    j["hand_points"] = hand.cloud.size();
-    j["perception_ms"] = hand.stereo_ms + hand.filters_ms;
-    const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
-    for (std::size_t m = 0; m < methods.size(); ++m) {
-      nlohmann::json r;
-      const auto ta = std::chrono::steady_clock::now();
-      RegistrationResult res;
-      if (hand.cloud.size() >= 100) {
-        res = RegisterWithMethod(methods[m], hand.cloud, target, H_fk, reg);
-      } else {
-        res.converged = false;
-      }
-      r["ms"] =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ta).count();
-      r["converged"] = res.converged;
-      r["fitness"] = std::isfinite(res.fitness) ? res.fitness : -1.0;
-      r["iterations"] = res.iterations;
-      // Not converged within the iteration limit is not failed: the fitness decides (Sec. 6.5).
-      if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
-        const Eigen::Isometry3d tcp_reg = res.T_target_source.inverse();
-        r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
-        r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
-      }
-      j["methods"][o.methods[m]] = r;
-    }
-    j["pose_ms"] =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count();
     log << j.dump() << '\n';
     log.flush();
     done[i] = j;
@@ -345,6 +364,112 @@ int RunCampaign(const CampaignOptions& options) {
       all_pass ? "pass" : "FAIL", o.tolerance_mm, o.tolerance_deg, o.min_success_percent,
       out.string().c_str());
   return (o.verify && !all_pass) ? 3 : 0;
+}
+
+int RunDepthSweep(const DepthSweepOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  if (!scenario.poses[0].T_sensor_tcp) {
+    throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
+  }
+  const std::vector<std::string>& names = scenario.verification.methods;
+  std::vector<RegistrationMethod> methods;
+  for (const auto& n : names) methods.push_back(*ParseMethod(n));
+  const std::filesystem::path out =
+      o.out_dir.empty()
+          ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() / "depth_sweep"
+          : std::filesystem::path(o.out_dir);
+  std::filesystem::create_directories(out);
+  std::printf("twinbench depth-sweep %s -> %s\n", scenario.path.c_str(), out.string().c_str());
+  const PointCloud model = LoadTarget(o.scenario, o.model_dir, scenario.verification.target);
+  RegistrationPipelineSettings reg = scenario.registration;
+  reg.fine.num_threads = reg.sift.num_threads = 2;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 2;
+  const FineRegistrationTarget target(model, reg.fine);
+  HandViewRenderer renderer(scenario, /*camera_noise=*/true);
+  // Sec. 6.3: the first pose's TCP moved along its line of sight.
+  const Eigen::Vector3d ray = scenario.poses[0].T_sensor_tcp->translation().normalized();
+  std::printf("  %-6s %8s", "z (m)", "true mm");
+  for (const auto& n : names) std::printf("  %8s reg mm  reg deg", n.c_str());
+  std::printf("\n");
+  std::vector<std::vector<double>> rows;
+  std::vector<double> zs;
+  std::vector<bool> good;
+  PlotSpec plot;
+  plot.title = "registration error against the truth along the line of sight (Sec. 6.3)";
+  plot.xlabel = "TCP depth (m)";
+  plot.ylabel = "|e_t| of the registered TCP (mm)";
+  std::vector<PlotSeries> series(names.size());
+  for (std::size_t m = 0; m < names.size(); ++m) series[m].title = names[m];
+  for (int k = 0; 0.20 + 0.02 * k <= 0.6001; ++k) {
+    const double z = 0.20 + 0.02 * k;
+    PoseConfig pose = scenario.poses[0];
+    pose.T_sensor_tcp->translation() = ray * (z / ray.z());
+    HandView v;
+    try {
+      v = renderer.RenderPose(pose, 1000u + k, 500 + k);
+    } catch (const std::runtime_error& e) {
+      std::printf("  %.2f   unreachable\n", z);
+      continue;
+    }
+    const nlohmann::json j = ProcessPose(v, scenario, methods, names, target, reg);
+    std::printf("  %.2f   %8.2f", z, v.held.tcp_error_sensor.e_t * 1e3);
+    std::vector<double> row = {z, v.held.tcp_error_sensor.e_t * 1e3,
+                               v.held.tcp_error_sensor.e_theta / kDeg};
+    bool all_good = true;
+    for (std::size_t m = 0; m < names.size(); ++m) {
+      const nlohmann::json& r = j["methods"][names[m]];
+      const bool ok = r.contains("registration_error");
+      const double et = ok ? r["registration_error"]["e_t_mm"].get<double>() : -1.0;
+      const double eth = ok ? r["registration_error"]["e_theta_deg"].get<double>() : -1.0;
+      std::printf("  %15.3f %8.3f", et, eth);
+      row.push_back(et);
+      row.push_back(eth);
+      all_good = all_good && ok && et <= scenario.verification.tolerance_t * 1e3;
+      if (ok) {
+        series[m].x.push_back(z);
+        series[m].y.push_back(et);
+      }
+    }
+    std::printf("\n");
+    rows.push_back(row);
+    zs.push_back(z);
+    good.push_back(all_good);
+  }
+  // The stable range: the longest run of depths where every method is within the tolerance.
+  std::size_t best_start = 0, best_len = 0;
+  for (std::size_t a = 0; a < good.size();) {
+    if (!good[a]) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a;
+    while (b < good.size() && good[b]) ++b;
+    if (b - a > best_len) {
+      best_len = b - a;
+      best_start = a;
+    }
+    a = b;
+  }
+  std::vector<std::string> header = {"z_m", "true_e_t_mm", "true_e_theta_deg"};
+  for (const auto& n : names) {
+    header.push_back(n + "_registration_e_t_mm");
+    header.push_back(n + "_registration_e_theta_deg");
+  }
+  WriteCsv((out / "depth_sweep.csv").string(), header, rows);
+  plot.series = series;
+  Plot((out / "depth_sweep").string(), plot);
+  if (best_len == 0) {
+    std::printf("\nno depth where every method is within %.1f mm of the truth\n",
+                scenario.verification.tolerance_t * 1e3);
+  } else {
+    std::printf(
+        "\nstable range (every method within %.1f mm of the truth): %.2f-%.2f m (thesis: "
+        "0.32-0.55 m); the scenario's campaign draws depths from %.2f-%.2f m\n",
+        scenario.verification.tolerance_t * 1e3, zs[best_start], zs[best_start + best_len - 1],
+        scenario.verification.z_min, scenario.verification.z_max);
+  }
+  std::printf("results in %s\n", out.string().c_str());
+  return 0;
 }
 
 }  // namespace twinbench

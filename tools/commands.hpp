@@ -125,4 +125,13 @@ struct CampaignOptions {
 /// The verification campaign (Ch. 6-7) with the truth beside every figure.
 int RunCampaign(const CampaignOptions& options);
 
+struct DepthSweepOptions {
+  std::string scenario;
+  std::string out_dir;    ///< empty = out/<scenario>/depth_sweep
+  std::string model_dir;  ///< as CampaignOptions::model_dir
+};
+/// Sec. 6.3: the TCP along the line of sight 0.20-0.60 m in 2 cm steps, each method's
+/// registration error against the truth, the stable range.
+int RunDepthSweep(const DepthSweepOptions& options);
+
 }  // namespace twinbench

@@ -187,6 +187,17 @@ int main(int argc, char** argv) {
   cp->add_option("--tolerance-deg", camp.tolerance_deg, "Verdict: bound tolerance (deg)")
       ->check(CLI::PositiveNumber);
 
+  twinbench::DepthSweepOptions sweep;
+  auto* ds = app.add_subcommand(
+      "depth-sweep",
+      "The TCP along the sensor's line of sight 0.20-0.60 m in 2 cm steps (Sec. 6.3): each "
+      "method's registration error against the truth, and the stable range");
+  ds->add_option("scenario", sweep.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  ds->add_option("--out", sweep.out_dir, "Output folder (default: out/<scenario>/depth_sweep)");
+  ds->add_option("--model", sweep.model_dir, "build-model output folder");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
@@ -199,6 +210,7 @@ int main(int argc, char** argv) {
     if (*te) return twinbench::RunTrackerErrors(terr);
     if (*bm) return twinbench::RunBuildModel(model);
     if (*cp) return twinbench::RunCampaign(camp);
+    if (*ds) return twinbench::RunDepthSweep(sweep);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

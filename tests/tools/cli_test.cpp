@@ -151,6 +151,13 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
                          (tmp / "cli_campaign_design").string() + " --poses 2 --target design"),
             0);
   EXPECT_EQ(ReadJson(tmp / "cli_campaign_design" / "summary.json")["target"], "design");
+  // The depth sweep on the same model: a CSV row per reachable depth and a plot.
+  const std::filesystem::path sweep = tmp / "cli_depth_sweep";
+  ASSERT_EQ(RunTwinbench("depth-sweep " + scenario + " --model " + model.string() + " --out " +
+                         sweep.string()),
+            0);
+  EXPECT_GE(CountLines(sweep / "depth_sweep.csv"), 1 + 5);
+  EXPECT_TRUE(std::filesystem::exists(sweep / "depth_sweep.png"));
   // A model folder without a model is an error.
   EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + tmp.string() + " --poses 1"), 1);
 }
