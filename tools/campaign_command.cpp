@@ -134,42 +134,20 @@ nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
 
 }  // namespace
 
-int RunCampaign(const CampaignOptions& options) {
-  const Scenario scenario = LoadScenario(options.scenario);
+int RunCampaign(const CampaignOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
   // The scenario's verification block, with the command line's overrides.
   VerificationConfig vc = scenario.verification;
-  if (!options.methods.empty()) vc.methods = options.methods;
-  if (!options.target.empty()) vc.target = options.target;
-  if (options.poses > 0) vc.poses = options.poses;
-  if (options.tolerance_mm > 0.0) vc.tolerance_t = options.tolerance_mm * 1e-3;
-  if (options.tolerance_deg > 0.0) vc.tolerance_theta = options.tolerance_deg * kDeg;
-  struct {
-    const std::string& scenario;
-    const std::string& out_dir;
-    const std::string& model_dir;
-    int threads;
-    bool resume, verify;
-    const std::vector<std::string>& methods;
-    const std::string& target;
-    int poses;
-    double tolerance_mm, tolerance_deg, min_success_percent;
-  } o{options.scenario,
-      options.out_dir,
-      options.model_dir,
-      options.threads,
-      options.resume,
-      options.verify,
-      vc.methods,
-      vc.target,
-      vc.poses,
-      vc.tolerance_t * 1e3,
-      vc.tolerance_theta / kDeg,
-      vc.min_success_percent};
+  if (!o.methods.empty()) vc.methods = o.methods;
+  if (!o.target.empty()) vc.target = o.target;
+  if (o.poses > 0) vc.poses = o.poses;
+  if (o.tolerance_mm > 0.0) vc.tolerance_t = o.tolerance_mm * 1e-3;
+  if (o.tolerance_deg > 0.0) vc.tolerance_theta = o.tolerance_deg * kDeg;
   if (!scenario.poses[0].T_sensor_tcp) {
     throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
   }
   std::vector<RegistrationMethod> methods;
-  for (const std::string& name : o.methods) {
+  for (const std::string& name : vc.methods) {
     const auto m = ParseMethod(name);
     if (!m) throw std::invalid_argument("--methods: unknown method '" + name + "'");
     methods.push_back(*m);
@@ -180,16 +158,16 @@ int RunCampaign(const CampaignOptions& options) {
                                         : std::filesystem::path(o.out_dir);
   std::filesystem::create_directories(out);
   std::printf("twinbench campaign %s -> %s (%d poses, methods", scenario.path.c_str(),
-              out.string().c_str(), o.poses);
-  for (const auto& n : o.methods) std::printf(" %s", n.c_str());
+              out.string().c_str(), vc.poses);
+  for (const auto& n : vc.methods) std::printf(" %s", n.c_str());
   std::printf(")\n");
 
-  const PointCloud model = LoadTarget(o.scenario, o.model_dir, o.target);
+  const PointCloud model = LoadTarget(o.scenario, o.model_dir, vc.target);
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.num_threads = reg.sift.num_threads = o.threads;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = o.threads;
   const FineRegistrationTarget target(model, reg.fine);
-  std::printf("target: %s, %zu points from %s; fine stage %s, d_max %.3f m\n", o.target.c_str(),
+  std::printf("target: %s, %zu points from %s; fine stage %s, d_max %.3f m\n", vc.target.c_str(),
               model.size(), ModelDir(o.scenario, o.model_dir).string().c_str(),
               FineResidualName(reg.fine.residual), reg.fine.max_correspondence_distance);
 
@@ -225,7 +203,7 @@ int RunCampaign(const CampaignOptions& options) {
   std::mt19937 rng(seq);
   const auto t0 = std::chrono::steady_clock::now();
   int unreachable = 0, processed = 0;
-  for (int i = 0; i < o.poses; ++i) {
+  for (int i = 0; i < vc.poses; ++i) {
     // Every pose draws from its own stream, so resumed and fresh runs agree.
     std::seed_seq pose_seq{scenario.seed, 0xca3u, static_cast<unsigned>(i)};
     std::mt19937 pose_rng(pose_seq);
@@ -248,7 +226,7 @@ int RunCampaign(const CampaignOptions& options) {
     if (!ok)
       throw std::runtime_error("campaign: pose " + std::to_string(i) + " unreachable in 20 draws");
     if (done.count(i)) continue;
-    nlohmann::json j = ProcessPose(v, scenario, methods, o.methods, target, reg);
+    nlohmann::json j = ProcessPose(v, scenario, methods, vc.methods, target, reg);
     j["pose"] = i;
     j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
     log << j.dump() << '\n';
@@ -257,13 +235,11 @@ int RunCampaign(const CampaignOptions& options) {
     ++processed;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double rate = processed / s;
-    const nlohmann::json& first = j["methods"][o.methods[0]];
-    std::printf("  pose %d/%d: %s |e_t| %s mm (true %.2f), %.2f poses/s, ETA %.0f s\n", i + 1,
-                o.poses, o.methods[0].c_str(),
-                first.contains("error")
-                    ? std::to_string(first["error"]["e_t_mm"].get<double>()).substr(0, 5).c_str()
-                    : "--",
-                v.held.tcp_error_sensor.e_t * 1e3, rate, (o.poses - i - 1) / std::max(rate, 1e-9));
+    const nlohmann::json& first = j["methods"][vc.methods[0]];
+    const double est_mm = first.contains("error") ? first["error"]["e_t_mm"].get<double>() : NAN;
+    std::printf("  pose %d/%d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n", i + 1,
+                vc.poses, vc.methods[0].c_str(), est_mm, v.held.tcp_error_sensor.e_t * 1e3, rate,
+                (vc.poses - i - 1) / std::max(rate, 1e-9));
   }
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -282,13 +258,13 @@ int RunCampaign(const CampaignOptions& options) {
   nlohmann::json summary;
   summary["scenario"] = scenario.path;
   summary["poses"] = done.size();
-  summary["target"] = o.target;
+  summary["target"] = vc.target;
   summary["true_bounds"] = {{"max_e_t_mm", true_bounds.max_e_t * 1e3},
                             {"max_e_theta_deg", true_bounds.max_e_theta / kDeg}};
   bool all_pass = true;
   std::vector<std::vector<double>> rows;
   for (std::size_t m = 0; m < methods.size(); ++m) {
-    const std::string& name = o.methods[m];
+    const std::string& name = vc.methods[m];
     std::vector<double> fitness;
     std::vector<PoseError> est, tru, regerr;
     double ms = 0.0;
@@ -308,7 +284,7 @@ int RunCampaign(const CampaignOptions& options) {
     std::vector<double> diffs;
     int kept_wrong = 0, rejected_right = 0;
     for (std::size_t k = 0; k < est.size(); ++k) {
-      const bool right = std::isfinite(fitness[k]) && regerr[k].e_t <= o.tolerance_mm * 1e-3;
+      const bool right = std::isfinite(fitness[k]) && regerr[k].e_t <= vc.tolerance_t;
       if (rej.kept[k]) {
         diffs.push_back(std::abs(est[k].e_t - tru[k].e_t));
         kept_wrong += right ? 0 : 1;
@@ -322,9 +298,9 @@ int RunCampaign(const CampaignOptions& options) {
     std::sort(diffs.begin(), diffs.end());
     const double med = diffs.empty() ? 0.0 : diffs[diffs.size() / 2];
     const double success = SuccessRate(static_cast<int>(est.size()), rej.rejected);
-    const bool pass = success >= o.min_success_percent &&
-                      std::abs(b.max_e_t - true_bounds.max_e_t) <= o.tolerance_mm * 1e-3 &&
-                      std::abs(b.max_e_theta - true_bounds.max_e_theta) <= o.tolerance_deg * kDeg;
+    const bool pass = success >= vc.min_success_percent &&
+                      std::abs(b.max_e_t - true_bounds.max_e_t) <= vc.tolerance_t &&
+                      std::abs(b.max_e_theta - true_bounds.max_e_theta) <= vc.tolerance_theta;
     all_pass = all_pass && pass;
     std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n", name.c_str(),
                 success, b.max_e_t * 1e3, true_bounds.max_e_t * 1e3, b.max_e_theta / kDeg,
@@ -333,7 +309,7 @@ int RunCampaign(const CampaignOptions& options) {
     std::printf(
         "          rejected %d (threshold %.3g m^2): %d of them right; kept but off by > "
         "%.1f mm: %d\n",
-        rej.rejected, rej.threshold, rejected_right, o.tolerance_mm, kept_wrong);
+        rej.rejected, rej.threshold, rejected_right, vc.tolerance_t * 1e3, kept_wrong);
     summary["methods"][name] = {{"success_percent", success},
                                 {"bounds",
                                  {{"max_e_t_mm", b.max_e_t * 1e3},
@@ -350,9 +326,9 @@ int RunCampaign(const CampaignOptions& options) {
                                 {"pass", pass}};
   }
   summary["verdict"] = all_pass ? "pass" : "fail";
-  summary["tolerances"] = {{"bound_mm", o.tolerance_mm},
-                           {"bound_deg", o.tolerance_deg},
-                           {"min_success_percent", o.min_success_percent}};
+  summary["tolerances"] = {{"bound_mm", vc.tolerance_t * 1e3},
+                           {"bound_deg", vc.tolerance_theta / kDeg},
+                           {"min_success_percent", vc.min_success_percent}};
   WriteJson((out / "summary.json").string(), summary);
   WriteCsv((out / "errors.csv").string(),
            {"method", "pose", "e_t_mm", "e_theta_deg", "true_e_t_mm", "true_e_theta_deg",
@@ -361,8 +337,8 @@ int RunCampaign(const CampaignOptions& options) {
   std::printf(
       "\nverdict: %s (bounds within %.1f mm / %.2f deg of the true ones, success >= %.0f "
       "%%); results in %s\n",
-      all_pass ? "pass" : "FAIL", o.tolerance_mm, o.tolerance_deg, o.min_success_percent,
-      out.string().c_str());
+      all_pass ? "pass" : "FAIL", vc.tolerance_t * 1e3, vc.tolerance_theta / kDeg,
+      vc.min_success_percent, out.string().c_str());
   return (o.verify && !all_pass) ? 3 : 0;
 }
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/math/statistics.hpp"
 #include "core/registration/kdtree.hpp"
 
 namespace twinbench {
@@ -36,13 +37,6 @@ ZBuffer Project(const PointCloud& cloud, const VisibilitySettings& s) {
     r = std::min(r, p.norm());
   }
   return z;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 }  // namespace

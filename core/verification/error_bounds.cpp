@@ -4,17 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/math/statistics.hpp"
+
 namespace twinbench {
-namespace {
-
-double Median(std::vector<double> v) {
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-}  // namespace
-
 FitnessRejection RejectByFitness(const std::vector<double>& fitness,
                                  const FitnessRejectionSettings& settings) {
   if (!(settings.band_sigmas > 0.0) || !(settings.min_band > 0.0)) {

@@ -23,21 +23,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-const FineResidual kAllResiduals[] = {FineResidual::kPointToPoint, FineResidual::kPointToPlane,
-                                      FineResidual::kGeneralized};
-
-std::string Name(FineResidual r) {
-  switch (r) {
-    case FineResidual::kPointToPoint:
-      return "point-to-point";
-    case FineResidual::kPointToPlane:
-      return "point-to-plane";
-    case FineResidual::kGeneralized:
-      return "GICP";
-  }
-  return "?";
-}
-
 // Three draws in a fixed order (the order of function arguments is unspecified).
 Eigen::Vector3d Gaussian3(std::normal_distribution<double>& n, std::mt19937& rng) {
   Eigen::Vector3d v;
@@ -216,15 +201,15 @@ TEST(FineRegistration, ExactDataRecoversKnownMotion) {
       const double sign = trial % 2 == 0 ? 1.0 : -1.0;
       const Eigen::Isometry3d T_true = RandomMotion(rng, c, sign * 5.0 * kDeg, sign * 0.01);
       const PointCloud source = MovedCopy(target, T_true.inverse(), 0.0, rng);
-      for (FineResidual r : kAllResiduals) {
+      for (FineResidual r : kFineResiduals) {
         if (shape == "box corner" && r == FineResidual::kPointToPoint) continue;
         for (bool plain : {false, true}) {
           FineRegistrationSettings s = Settings(r);
           if (plain) s.anderson_depth = s.warm_up_points = 0;
           const RegistrationResult res =
               RegisterFine(source, target, Eigen::Isometry3d::Identity(), s);
-          SCOPED_TRACE(shape + ", " + Name(r) + (plain ? " plain" : "") + ", trial " +
-                       std::to_string(trial));
+          SCOPED_TRACE(shape + ", " + std::string(FineResidualName(r)) + (plain ? " plain" : "") +
+                       ", trial " + std::to_string(trial));
           ASSERT_TRUE(res.converged) << res.message;
           const PoseError e = ComputePoseError(res.T_target_source, T_true);
           EXPECT_LT(e.e_theta, 1e-6);
@@ -250,7 +235,7 @@ TEST(FineRegistration, RenderedHandRecoversTenDegreesTwoCentimetres) {
   ASSERT_GT(target.size(), 15000u);
   const Eigen::Vector3d c = Centroid(target);
   constexpr int kTrials = 10;
-  for (FineResidual r : kAllResiduals) {
+  for (FineResidual r : kFineResiduals) {
     const FineRegistrationTarget prepared(target, Settings(r));
     int successes = 0;
     double worst_deg = 0.0, worst_mm = 0.0;
@@ -262,13 +247,15 @@ TEST(FineRegistration, RenderedHandRecoversTenDegreesTwoCentimetres) {
           RegisterFine(source, prepared, Eigen::Isometry3d::Identity(), Settings(r));
       const PoseError e = ComputePoseError(res.T_target_source, T_source_target.inverse());
       const bool ok = res.converged && e.e_theta < 0.2 * kDeg && e.e_t < 0.0005;
-      EXPECT_TRUE(ok) << Name(r) << " trial " << trial << ": " << e.e_theta / kDeg << " deg, "
-                      << e.e_t * 1e3 << " mm, " << res.iterations << " iterations, " << res.message;
+      EXPECT_TRUE(ok) << std::string(FineResidualName(r)) << " trial " << trial << ": "
+                      << e.e_theta / kDeg << " deg, " << e.e_t * 1e3 << " mm, " << res.iterations
+                      << " iterations, " << res.message;
       successes += ok;
       worst_deg = std::max(worst_deg, e.e_theta / kDeg);
       worst_mm = std::max(worst_mm, e.e_t * 1e3);
     }
-    std::cout << Name(r) << ": " << successes << "/" << kTrials << " within 0.2 deg / 0.5 mm"
+    std::cout << std::string(FineResidualName(r)) << ": " << successes << "/" << kTrials
+              << " within 0.2 deg / 0.5 mm"
               << " (worst " << worst_deg << " deg, " << worst_mm << " mm; " << target.size()
               << " points)\n";
   }
@@ -282,12 +269,12 @@ TEST(FineRegistration, OneAndTwoThreadsGiveIdenticalResults) {
   std::mt19937 rng(5);
   const Eigen::Isometry3d T_source_target = RandomMotion(rng, Centroid(target), 10.0 * kDeg, 0.02);
   const PointCloud source = MovedCopy(target, T_source_target, 0.0005, rng);
-  for (FineResidual r : kAllResiduals) {
+  for (FineResidual r : kFineResiduals) {
     const RegistrationResult a =
         RegisterFine(source, target, Eigen::Isometry3d::Identity(), Settings(r, 1));
     const RegistrationResult b =
         RegisterFine(source, target, Eigen::Isometry3d::Identity(), Settings(r, 2));
-    SCOPED_TRACE(Name(r));
+    SCOPED_TRACE(std::string(FineResidualName(r)));
     EXPECT_TRUE(a.converged) << a.message;
     EXPECT_TRUE(a.T_target_source.matrix() == b.T_target_source.matrix())
         << a.T_target_source.matrix() << "\nvs\n"
@@ -418,7 +405,7 @@ TEST(FineRegistration, RejectsBadInput) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  for (FineResidual r : kAllResiduals) {
+  for (FineResidual r : kFineResiduals) {
     const FineRegistrationSettings sr = Settings(r);
     expect_throw_mentioning([&] { RegisterFine(empty, good, I, sr); },
                             "source: the cloud is empty");
@@ -471,8 +458,8 @@ TEST(FineRegistration, ReportsNonConvergence) {
   const Eigen::Vector3d c = Centroid(target);
   const Eigen::Isometry3d T_true = MotionAbout(c, RandomUnit(rng), 10 * kDeg, {0.01, 0.01, 0});
   const PointCloud source = MovedCopy(target, T_true.inverse(), 0.0, rng);
-  for (FineResidual r : kAllResiduals) {
-    SCOPED_TRACE(Name(r));
+  for (FineResidual r : kFineResiduals) {
+    SCOPED_TRACE(std::string(FineResidualName(r)));
     // Out of iterations: reported, with the last estimate (not the initial guess).
     FineRegistrationSettings s = Settings(r);
     s.max_iterations = 2;
