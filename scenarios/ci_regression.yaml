@@ -1,60 +1,7 @@
 # CI regression: the default twin, 8 campaign poses with fk-ICP and FPFH, run under ctest with
 # --verify (tests/tools/cli_test.cpp). Tolerances from the measured campaign (README).
-# Otherwise as scenarios/default.yaml.
-# Keys, units, ranges and defaults: scenarios/README.md.
-seed: 42
-
-model:
-  mjcf: ../models/twin.xml
-  urdf: ../models/twin_nominal.urdf
-
-environment:
-  background: semi-cluttered
-  torso_yaw_deg: 0
-  exposure_ms: 30
-  light_scale: 1.0
-  shadows: false               # shadows cost ~30 ms per stereo pair on llvmpipe
-
-camera_noise:
-  read_sigma: 1.0
-  shot_gain: 0.05
-
-sensor_noise:
-  motor_angle_sigma_deg: 0.001
-  torque_sigma_nm: 0.05
-
-errors:
-  joint_offsets_deg: [0.15, -0.1, 0.2, 0.1, -0.15, 0.1, 0.05]
-  link_d_errors_mm: [0.4, -0.3, 0.8, -0.5, 0.6, -0.2, 0.3]
-  link_a_errors_mm: [0.2, -0.5, 0.3, 0.7, -0.4, 0.5, -0.6]
-  docking:
-    xyz_mm: [1.0, -0.8, 0.6]
-    rpy_deg: [0.1, -0.08, 0.12]
-  extrinsics:
-    xyz_mm: [0.5, -0.4, 0.3]
-    rpy_deg: [0.05, -0.04, 0.05]
-  # Gear stiffness (Nm/rad): what the nominal model believes, and what the twin's joints
-  # have (+10 %, -15 %, +15 %, -15 %, +20 %, -10 %, +12 %).
-  stiffness_nominal: [20000, 20000, 12000, 12000, 6000, 5000, 5000]
-  stiffness_true: [22000, 17000, 13800, 10200, 7200, 4500, 5600]
-  lateral_stiffness: [0, 0, 0, 0, 0, 0, 0]
-
-poses:
-  - head_deg: [0, 30]
-    tcp_in_sensor:
-      xyz_m: [0.0, 0.03, 0.45]
-      rpy_deg: [30, -70, 0]
-
-# Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast (the
-# twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine
-# stage: GICP, which the ~15 % forearm points the segmentation keeps do not pull off (on the
-# default pose 0.41 mm from the truth where point-to-point ICP lands 4.95 mm off;
-# `twinbench bench registration` shows both).
-registration:
-  fine:
-    residual: gicp
-  sift:
-    min_contrast: 1.0
+# Everything else as scenarios/default.yaml; keys, units and defaults: scenarios/README.md.
+extends: default.yaml
 
 verification:
   poses: 8
@@ -62,3 +9,4 @@ verification:
   tolerance_mm: 1.0
   tolerance_deg: 0.35
   min_success_percent: 87.5
+  model_from: default.yaml

@@ -552,6 +552,13 @@ void ReadTracker(const Field& f, TrackerConfig& t) {
 
 void ReadVerification(const Field& f, VerificationConfig& c) {
   f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("model_from")) {
+      const std::string path =
+          (std::filesystem::path(f.file()).parent_path() / v->String()).string();
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(path, ec)) v->Fail("no such scenario: " + path);
+      c.model_from = path;
+    }
     if (auto v = m.Optional("poses")) c.poses = v->Int(1, 100000);
     if (auto v = m.Optional("methods")) {
       c.methods.clear();
@@ -590,6 +597,10 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
     }
     if (auto v = m.Optional("min_success_percent")) {
       c.min_success_percent = v->Number(Closed(0, 100));
+    }
+    if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
+    if (auto v = m.Optional("tracker_hand_configurations")) {
+      c.tracker_hand_configurations = v->Int(1, 20);
     }
   });
 }
@@ -642,12 +653,41 @@ YAML::Node LoadDocument(const std::string& path) {
   return documents.empty() ? YAML::Node() : documents.front();
 }
 
+// `over` laid onto a copy of `base`: maps merge key by key, anything else replaces.
+YAML::Node Overlay(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    out[key] = out[key] ? Overlay(out[key], kv.second) : YAML::Clone(kv.second);
+  }
+  return out;
+}
+
+// The document with its `extends: <file>` chain resolved: the base scenario (a file in
+// the same folder, so that its relative paths mean the same) overlaid with this one.
+YAML::Node LoadResolved(const std::string& path, int depth) {
+  YAML::Node doc = LoadDocument(path);
+  if (!doc.IsMap() || !doc["extends"]) return doc;
+  const Field f(path, doc["extends"], "extends");
+  const std::string name = f.String();
+  if (name.find('/') != std::string::npos) {
+    f.Fail("expected the name of a scenario in the same folder, got '" + name + "'");
+  }
+  if (depth >= 8) f.Fail("more than 8 levels of extends (a cycle?)");
+  const std::string base = (std::filesystem::path(path).parent_path() / name).string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(base, ec)) f.Fail("no such scenario: " + base);
+  doc.remove("extends");
+  return Overlay(LoadResolved(base, depth + 1), doc);
+}
+
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
   Scenario s;
   s.path = path;
-  const Field root(s.path, LoadDocument(path), "");
+  const Field root(s.path, LoadResolved(path, 0), "");
   root.ReadMap([&](MapReader& m) {
     if (auto v = m.Optional("seed")) s.seed = v->Unsigned();
     ReadModel(m.Required("model"), s);
@@ -665,6 +705,12 @@ Scenario LoadScenario(const std::string& path) {
     for (const Field& p : list) s.poses.push_back(ReadPoseConfig(p));
   });
   return s;
+}
+
+std::string ResolvedScenarioYaml(const std::string& path) {
+  YAML::Emitter e;
+  e << LoadResolved(path, 0);
+  return e.c_str();
 }
 
 const char* BackgroundName(Background b) {

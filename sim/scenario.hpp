@@ -59,6 +59,13 @@ struct VerificationConfig {
   double tolerance_t = 1e-3;                    ///< m, estimated vs true bound
   double tolerance_theta = 0.2 * M_PI / 180.0;  ///< rad
   double min_success_percent = 90.0;
+  /// The tracker's error tuple beside the registration's (Sec. 5.3): the targets are
+  /// calibrated once per campaign at this many hand reference configurations.
+  bool tracker = true;
+  int tracker_hand_configurations = 3;
+  /// The scenario whose hand model is registered to (its build-model folder, built when
+  /// missing); empty: this one's. The thesis built one model for all its environments.
+  std::string model_from;
 };
 
 /// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
@@ -94,6 +101,9 @@ struct Scenario {
   /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
   TrackerConfig tracker = TrackerConfig::Default();
 };
+
+/// The scenario file as LoadScenario reads it (its `extends:` chain overlaid), as YAML text.
+std::string ResolvedScenarioYaml(const std::string& path);
 
 /// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and
 /// problem on: unreadable or malformed YAML, unknown key, wrong type, wrong list length,

@@ -11,8 +11,10 @@ add_executable(twinbench
   perception_eval_command.cpp
   calib_study_command.cpp
   tracker_commands.cpp
+  tracker_run.cpp
   build_model_command.cpp
   campaign_command.cpp
+  campaign_report.cpp
   cloud_io.cpp
   pcl_peers.cpp
   open3d_peers.cpp

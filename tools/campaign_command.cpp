@@ -3,23 +3,31 @@
 // methods from the FK pre-guess; the error tuple dT = TCP_reg^-1 TCP_fk beside the twin's
 // true one; fitness rejection, success rate, bounds (Eq. 7.1) against the true bounds, and
 // a verdict. Each pose's result is appended to poses.jsonl as soon as it is done.
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
 #include <random>
+#include <set>
+#include <thread>
 
 #include "core/kinematics/ik.hpp"
+#include "core/math/statistics.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "core/registration/pipeline.hpp"
 #include "core/verification/error_bounds.hpp"
 #include "sim/hand_views.hpp"
+#include "tools/campaign_report.hpp"
 #include "tools/cloud_io.hpp"
 #include "tools/commands.hpp"
 #include "tools/outputs.hpp"
 #include "tools/plot.hpp"
+#include "tools/tracker_run.hpp"
 
 namespace twinbench {
 namespace {
@@ -48,8 +56,15 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal,
   return p;
 }
 
+// The error tuple and its 6-D vector: dT's translation (mm) and rotation vector (deg), in
+// the frame of T_est (the TCP frame for the pose errors).
 nlohmann::json ErrJson(const PoseError& e) {
-  return {{"e_t_mm", e.e_t * 1e3}, {"e_theta_deg", e.e_theta / kDeg}};
+  const Eigen::Vector3d t = e.dT.translation() * 1e3;
+  const Eigen::Vector3d w = RotationLog(e.dT.linear()) / kDeg;
+  return {{"e_t_mm", e.e_t * 1e3},
+          {"e_theta_deg", e.e_theta / kDeg},
+          {"t_mm", {t.x(), t.y(), t.z()}},
+          {"w_deg", {w.x(), w.y(), w.z()}}};
 }
 
 PoseError ErrFromJson(const nlohmann::json& j) {
@@ -57,6 +72,23 @@ PoseError ErrFromJson(const nlohmann::json& j) {
   e.e_t = j.at("e_t_mm").get<double>() * 1e-3;
   e.e_theta = j.at("e_theta_deg").get<double>() * kDeg;
   return e;
+}
+
+// What the robot reports at the pose, for the identification of issue 7: the commanded
+// configuration, measured motor angles and torques (and the twin's true link angles).
+nlohmann::json JointsJson(const HeldPose& h) {
+  auto deg = [](const auto& v) {
+    std::vector<double> out;
+    for (int k = 0; k < v.size(); ++k) out.push_back(v[k] / kDeg);
+    return out;
+  };
+  return {{"torso_deg", h.commanded.torso_yaw / kDeg},
+          {"head_deg", deg(h.commanded.head)},
+          {"commanded_deg", deg(h.commanded.arm)},
+          {"motor_deg", deg(h.measured_motor_angles)},
+          {"torque_nm", std::vector<double>(h.measured_torques.data(),
+                                            h.measured_torques.data() + h.measured_torques.size())},
+          {"true_link_deg", deg(h.truth.arm)}};
 }
 
 std::filesystem::path ModelDir(const std::string& scenario, const std::string& given) {
@@ -132,6 +164,111 @@ nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
   return j;
 }
 
+nlohmann::json BoundsJson(const ErrorBounds& b) {
+  return {{"count", b.count},
+          {"max_e_t_mm", b.max_e_t * 1e3},
+          {"mean_e_t_mm", b.mean_e_t * 1e3},
+          {"std_e_t_mm", b.std_e_t * 1e3},
+          {"max_e_theta_deg", b.max_e_theta / kDeg},
+          {"mean_e_theta_deg", b.mean_e_theta / kDeg},
+          {"std_e_theta_deg", b.std_e_theta / kDeg}};
+}
+
+// One method over the campaign (Tables 6.3-6.8): fitness rejection (Sec. 6.5), success
+// rate (Eq. 6.17), bounds (Eq. 7.1) against the true ones, what the rejection got wrong
+// (the registration's own error, which only the twin knows) and the verdict with reasons.
+nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann::json>& poses,
+                             const ErrorBounds& true_bounds, const VerificationConfig& vc) {
+  std::vector<double> fitness;
+  std::vector<PoseError> est, tru, regerr;
+  double ms = 0.0;
+  for (const auto& j : poses) {
+    const nlohmann::json& r = j["methods"][name];
+    const bool reg = r.contains("error") && r["fitness"].get<double>() > 0.0;
+    fitness.push_back(reg ? r["fitness"].get<double>() : std::numeric_limits<double>::infinity());
+    est.push_back(reg ? ErrFromJson(r["error"]) : PoseError{});
+    regerr.push_back(reg ? ErrFromJson(r["registration_error"]) : PoseError{});
+    tru.push_back(ErrFromJson(j["true_error"]));
+    ms += r.value("ms", 0.0) / poses.size();
+  }
+  const FitnessRejection rej = RejectByFitness(fitness);
+  const ErrorBounds b = BoundsOf(est, rej.kept);
+  const ErrorBounds rb = BoundsOf(regerr, rej.kept);
+  std::vector<double> diffs;
+  std::vector<int> rejected, rejected_right, kept_wrong;
+  double mean_fitness = 0.0;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const int pose = poses[k]["pose"].get<int>();
+    const bool right = std::isfinite(fitness[k]) && regerr[k].e_t <= vc.tolerance_t;
+    if (rej.kept[k]) {
+      diffs.push_back(std::abs(est[k].e_t - tru[k].e_t));
+      mean_fitness += fitness[k];
+      if (!right) kept_wrong.push_back(pose);
+    } else {
+      rejected.push_back(pose);
+      if (right) rejected_right.push_back(pose);
+    }
+  }
+  if (!diffs.empty()) mean_fitness /= diffs.size();
+  const double success = SuccessRate(static_cast<int>(est.size()), rej.rejected);
+  nlohmann::json reasons = nlohmann::json::array();
+  char line[256];
+  if (success < vc.min_success_percent) {
+    std::snprintf(line, sizeof line, "success rate %.1f %% below %.0f %%", success,
+                  vc.min_success_percent);
+    reasons.push_back(line);
+  }
+  if (std::abs(b.max_e_t - true_bounds.max_e_t) > vc.tolerance_t) {
+    std::snprintf(line, sizeof line,
+                  "translational bound %.3f mm is %.3f mm off the true %.3f mm (tolerance %.2f)",
+                  b.max_e_t * 1e3, std::abs(b.max_e_t - true_bounds.max_e_t) * 1e3,
+                  true_bounds.max_e_t * 1e3, vc.tolerance_t * 1e3);
+    reasons.push_back(line);
+  }
+  if (std::abs(b.max_e_theta - true_bounds.max_e_theta) > vc.tolerance_theta) {
+    std::snprintf(line, sizeof line,
+                  "rotational bound %.3f deg is %.3f deg off the true %.3f deg (tolerance %.2f)",
+                  b.max_e_theta / kDeg, std::abs(b.max_e_theta - true_bounds.max_e_theta) / kDeg,
+                  true_bounds.max_e_theta / kDeg, vc.tolerance_theta / kDeg);
+    reasons.push_back(line);
+  }
+  return {{"success_percent", success},
+          {"bounds", BoundsJson(b)},
+          {"median_abs_e_t_difference_mm", Median(diffs) * 1e3},
+          {"registration_error_max_mm", rb.max_e_t * 1e3},
+          {"registration_error_max_deg", rb.max_e_theta / kDeg},
+          {"fitness_threshold", rej.threshold},
+          {"fitness_center", rej.center},
+          {"mean_fitness", mean_fitness},
+          {"rejected", rej.rejected},
+          {"rejected_poses", rejected},
+          {"rejected_but_right", static_cast<int>(rejected_right.size())},
+          {"rejected_but_right_poses", rejected_right},
+          {"kept_but_wrong", static_cast<int>(kept_wrong.size())},
+          {"kept_but_wrong_poses", kept_wrong},
+          {"mean_ms", ms},
+          {"pass", reasons.empty()},
+          {"reasons", reasons}};
+}
+
+// The tracker's error tuples over the poses it saw, beside the true ones (head joint frame).
+nlohmann::json TrackerSummary(const std::vector<nlohmann::json>& poses) {
+  std::vector<PoseError> est, tru;
+  double vs_mm = 0.0, vs_deg = 0.0;
+  for (const auto& j : poses) {
+    if (!j.contains("tracker") || !j["tracker"]["seen"].get<bool>()) continue;
+    est.push_back(ErrFromJson(j["tracker"]["error"]));
+    tru.push_back(ErrFromJson(j["tracker"]["true_error_head_frame"]));
+    vs_mm = std::max(vs_mm, j["tracker"]["vs_truth"]["e_t_mm"].get<double>());
+    vs_deg = std::max(vs_deg, j["tracker"]["vs_truth"]["e_theta_deg"].get<double>());
+  }
+  return {{"seen", static_cast<int>(est.size())},
+          {"bounds", BoundsJson(BoundsOf(est))},
+          {"true_bounds", BoundsJson(BoundsOf(tru))},
+          {"vs_truth_max_mm", vs_mm},
+          {"vs_truth_max_deg", vs_deg}};
+}
+
 }  // namespace
 
 int RunCampaign(const CampaignOptions& o) {
@@ -162,13 +299,12 @@ int RunCampaign(const CampaignOptions& o) {
   for (const auto& n : vc.methods) std::printf(" %s", n.c_str());
   std::printf(")\n");
 
-  const PointCloud model = LoadTarget(o.scenario, o.model_dir, vc.target);
+  const std::string model_scenario = vc.model_from.empty() ? o.scenario : vc.model_from;
+  const PointCloud model = LoadTarget(model_scenario, o.model_dir, vc.target);
   RegistrationPipelineSettings reg = scenario.registration;
-  reg.fine.num_threads = reg.sift.num_threads = o.threads;
-  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = o.threads;
   const FineRegistrationTarget target(model, reg.fine);
   std::printf("target: %s, %zu points from %s; fine stage %s, d_max %.3f m\n", vc.target.c_str(),
-              model.size(), ModelDir(o.scenario, o.model_dir).string().c_str(),
+              model.size(), ModelDir(model_scenario, o.model_dir).string().c_str(),
               FineResidualName(reg.fine.residual), reg.fine.max_correspondence_distance);
 
   // Resume: the poses already in poses.jsonl are kept and not redone.
@@ -197,146 +333,208 @@ int RunCampaign(const CampaignOptions& o) {
   std::ofstream log(jsonl, std::ios::app);
   if (!log) throw std::runtime_error(jsonl.string() + ": cannot write");
 
-  HandViewRenderer renderer(scenario, /*camera_noise=*/true);
-  const RobotKinematics& nominal = renderer.twin().nominal();
-  std::seed_seq seq{scenario.seed, 0xca3u};
-  std::mt19937 rng(seq);
+  // Poses in parallel: a worker per thread with its own twin, renderer (OSMesa context) and
+  // tracker. Every pose's draws, noise and registration depend on its index only, and
+  // every registration runs on one thread, so the results do not depend on the thread
+  // count; OpenCV's 3-way SGBM cuts the image into getNumThreads() stripes, so that is
+  // fixed too.
+  cv::setNumThreads(2);
+  struct Worker {
+    HandViewRenderer renderer;
+    std::optional<TrackerSim> tracker;
+    explicit Worker(const Scenario& s) : renderer(s, /*camera_noise=*/true) {}
+  };
+  reg.fine.num_threads = reg.sift.num_threads = 1;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
+  const std::set<int> done_before = [&] {
+    std::set<int> d;
+    for (const auto& [i, j] : done) d.insert(i);
+    return d;
+  }();
+  const int todo = vc.poses - static_cast<int>(std::count_if(done_before.begin(), done_before.end(),
+                                                             [&](int i) { return i < vc.poses; }));
+  // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own.
+  std::optional<Calibrations> tracker_cal;
+  if (vc.tracker && todo > 0) {
+    const auto tc = std::chrono::steady_clock::now();
+    TrackerRun run(scenario, 0x7a3c1u, vc.tracker_hand_configurations, 1, 10);
+    tracker_cal = run.cal;
+    std::printf("tracker targets calibrated in %.1f s (%ld frames)\n",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count(),
+                run.frame);
+  }
+
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int workers = std::min(o.threads > 0 ? o.threads : hw, todo);
+  std::printf("%d poses to process on %d thread%s\n", todo, workers, workers == 1 ? "" : "s");
+  std::mutex mu;  // guards done, log, the counters and stdout
+  std::atomic<int> next{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
   const auto t0 = std::chrono::steady_clock::now();
   int unreachable = 0, processed = 0;
-  for (int i = 0; i < vc.poses; ++i) {
-    // Every pose draws from its own stream, so resumed and fresh runs agree.
-    std::seed_seq pose_seq{scenario.seed, 0xca3u, static_cast<unsigned>(i)};
-    std::mt19937 pose_rng(pose_seq);
-    PoseConfig pose;
-    HandView v;
-    bool ok = false;
-    for (int attempt = 0; attempt < 20 && !ok; ++attempt) {
-      pose = RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
-      if (done.count(i)) {
-        ok = true;
-        break;
+  auto work = [&] {
+    try {
+      std::unique_ptr<Worker> w;
+      {
+        std::lock_guard<std::mutex> lock(mu);  // model loading and GL set-up one at a time
+        w = std::make_unique<Worker>(scenario);
+        if (tracker_cal) w->tracker.emplace(w->renderer.twin().model(), scenario.tracker);
       }
-      try {
-        v = renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i);
-        ok = true;
-      } catch (const std::runtime_error&) {
-        ++unreachable;
+      const RobotKinematics& nominal = w->renderer.twin().nominal();
+      for (int i = next++; i < vc.poses && !stop; i = next++) {
+        if (done_before.count(i)) continue;
+        // Every pose draws from its own stream, so resumed and fresh runs agree.
+        std::seed_seq pose_seq{scenario.seed, 0xca3u, static_cast<unsigned>(i)};
+        std::mt19937 pose_rng(pose_seq);
+        PoseConfig pose;
+        HandView v;
+        bool ok = false;
+        int misses = 0;
+        for (int attempt = 0; attempt < 20 && !ok; ++attempt) {
+          pose = RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
+          try {
+            v = w->renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i);
+            ok = true;
+          } catch (const std::runtime_error&) {
+            ++misses;
+          }
+        }
+        if (!ok) {
+          throw std::runtime_error("campaign: pose " + std::to_string(i) +
+                                   " unreachable in 20 draws");
+        }
+        nlohmann::json j = ProcessPose(v, scenario, methods, vc.methods, target, reg);
+        j["pose"] = i;
+        j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
+        j["joints"] = JointsJson(v.held);
+        if (tracker_cal) {
+          std::seed_seq tseq{scenario.seed, 0x7ac4u, static_cast<unsigned>(i)};
+          std::mt19937 trng(tseq);
+          long frame = 1000L * i;
+          const TrackerErrorSample t = IdentifyTcpError(
+              w->renderer.twin(), *w->tracker, v.held.commanded, tracker_cal->T_headtarget_J,
+              tracker_cal->T_handtarget_tcp, 10, trng, &frame);
+          j["tracker"] = {
+              {"seen", t.ok}, {"head_cameras", t.head_cameras}, {"hand_cameras", t.hand_cameras}};
+          if (t.ok) {
+            j["tracker"]["error"] = ErrJson(t.tracker_error);
+            j["tracker"]["vs_truth"] = ErrJson(t.tracker_vs_truth);
+            j["tracker"]["true_error_head_frame"] = ErrJson(t.true_error);
+          }
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        unreachable += misses;
+        log << j.dump() << '\n';
+        log.flush();
+        done[i] = j;
+        ++processed;
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double rate = processed / s;
+        const nlohmann::json& first = j["methods"][vc.methods[0]];
+        const double est_mm =
+            first.contains("error") ? first["error"]["e_t_mm"].get<double>() : NAN;
+        std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n",
+                    processed, todo, i, vc.methods[0].c_str(), est_mm,
+                    v.held.tcp_error_sensor.e_t * 1e3, rate, (todo - processed) / rate);
+        std::fflush(stdout);
       }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      stop = true;
     }
-    if (!ok)
-      throw std::runtime_error("campaign: pose " + std::to_string(i) + " unreachable in 20 draws");
-    if (done.count(i)) continue;
-    nlohmann::json j = ProcessPose(v, scenario, methods, vc.methods, target, reg);
-    j["pose"] = i;
-    j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
-    log << j.dump() << '\n';
-    log.flush();
-    done[i] = j;
-    ++processed;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double rate = processed / s;
-    const nlohmann::json& first = j["methods"][vc.methods[0]];
-    const double est_mm = first.contains("error") ? first["error"]["e_t_mm"].get<double>() : NAN;
-    std::printf("  pose %d/%d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n", i + 1,
-                vc.poses, vc.methods[0].c_str(), est_mm, v.held.tcp_error_sensor.e_t * 1e3, rate,
-                (vc.poses - i - 1) / std::max(rate, 1e-9));
-  }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < workers; ++k) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
   const double total_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Rejection, bounds and the verdict, per method.
+  std::vector<nlohmann::json> poses;
+  for (const auto& [i, j] : done) poses.push_back(j);
   std::vector<PoseError> truth;
-  for (const auto& [i, j] : done) truth.push_back(ErrFromJson(j["true_error"]));
+  for (const auto& j : poses) truth.push_back(ErrFromJson(j["true_error"]));
   const ErrorBounds true_bounds = BoundsOf(truth);
   std::printf("\n%d poses (%d processed now in %.1f s, %.2f s per pose; %d unreachable draws)\n",
-              static_cast<int>(done.size()), processed, total_s,
+              static_cast<int>(poses.size()), processed, total_s,
               processed ? total_s / processed : 0.0, unreachable);
   std::printf("true bounds: max |e_t| %.3f mm, max e_theta %.3f deg\n", true_bounds.max_e_t * 1e3,
               true_bounds.max_e_theta / kDeg);
-  std::printf("\n  %-7s %8s %9s %9s %9s %9s %9s %10s %10s %9s\n", "method", "success", "max e_t",
-              "true", "max e_th", "true", "med |de_t|", "reg err max", "mean ms", "verdict");
   nlohmann::json summary;
   summary["scenario"] = scenario.path;
-  summary["poses"] = done.size();
+  summary["poses"] = poses.size();
   summary["target"] = vc.target;
-  summary["true_bounds"] = {{"max_e_t_mm", true_bounds.max_e_t * 1e3},
-                            {"max_e_theta_deg", true_bounds.max_e_theta / kDeg}};
-  bool all_pass = true;
-  std::vector<std::vector<double>> rows;
-  for (std::size_t m = 0; m < methods.size(); ++m) {
-    const std::string& name = vc.methods[m];
-    std::vector<double> fitness;
-    std::vector<PoseError> est, tru, regerr;
-    double ms = 0.0;
-    for (const auto& [i, j] : done) {
-      const nlohmann::json& r = j["methods"][name];
-      const bool conv = r.contains("error") && r["fitness"].get<double>() > 0.0;
-      fitness.push_back(conv ? r["fitness"].get<double>()
-                             : std::numeric_limits<double>::infinity());
-      est.push_back(conv ? ErrFromJson(r["error"]) : PoseError{});
-      regerr.push_back(conv ? ErrFromJson(r["registration_error"]) : PoseError{});
-      tru.push_back(ErrFromJson(j["true_error"]));
-      ms += r.value("ms", 0.0) / done.size();
-    }
-    const FitnessRejection rej = RejectByFitness(fitness);
-    const ErrorBounds b = BoundsOf(est, rej.kept);
-    const ErrorBounds rb = BoundsOf(regerr, rej.kept);
-    std::vector<double> diffs;
-    int kept_wrong = 0, rejected_right = 0;
-    for (std::size_t k = 0; k < est.size(); ++k) {
-      const bool right = std::isfinite(fitness[k]) && regerr[k].e_t <= vc.tolerance_t;
-      if (rej.kept[k]) {
-        diffs.push_back(std::abs(est[k].e_t - tru[k].e_t));
-        kept_wrong += right ? 0 : 1;
-      } else {
-        rejected_right += right ? 1 : 0;
-      }
-      rows.push_back({double(m), double(std::next(done.begin(), k)->first), est[k].e_t * 1e3,
-                      est[k].e_theta / kDeg, tru[k].e_t * 1e3, tru[k].e_theta / kDeg,
-                      regerr[k].e_t * 1e3, fitness[k], rej.kept[k] ? 1.0 : 0.0});
-    }
-    std::sort(diffs.begin(), diffs.end());
-    const double med = diffs.empty() ? 0.0 : diffs[diffs.size() / 2];
-    const double success = SuccessRate(static_cast<int>(est.size()), rej.rejected);
-    const bool pass = success >= vc.min_success_percent &&
-                      std::abs(b.max_e_t - true_bounds.max_e_t) <= vc.tolerance_t &&
-                      std::abs(b.max_e_theta - true_bounds.max_e_theta) <= vc.tolerance_theta;
-    all_pass = all_pass && pass;
-    std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n", name.c_str(),
-                success, b.max_e_t * 1e3, true_bounds.max_e_t * 1e3, b.max_e_theta / kDeg,
-                true_bounds.max_e_theta / kDeg, med * 1e3, rb.max_e_t * 1e3, ms,
-                pass ? "pass" : "FAIL");
-    std::printf(
-        "          rejected %d (threshold %.3g m^2): %d of them right; kept but off by > "
-        "%.1f mm: %d\n",
-        rej.rejected, rej.threshold, rejected_right, vc.tolerance_t * 1e3, kept_wrong);
-    summary["methods"][name] = {{"success_percent", success},
-                                {"bounds",
-                                 {{"max_e_t_mm", b.max_e_t * 1e3},
-                                  {"max_e_theta_deg", b.max_e_theta / kDeg},
-                                  {"mean_e_t_mm", b.mean_e_t * 1e3},
-                                  {"std_e_t_mm", b.std_e_t * 1e3},
-                                  {"mean_e_theta_deg", b.mean_e_theta / kDeg}}},
-                                {"median_abs_e_t_difference_mm", med * 1e3},
-                                {"fitness_threshold", rej.threshold},
-                                {"rejected", rej.rejected},
-                                {"rejected_but_right", rejected_right},
-                                {"kept_but_wrong", kept_wrong},
-                                {"mean_ms", ms},
-                                {"pass", pass}};
-  }
-  summary["verdict"] = all_pass ? "pass" : "fail";
+  summary["wall_s"] = total_s;
+  summary["processed_now"] = processed;
+  summary["threads"] = workers;
+  summary["true_bounds"] = BoundsJson(true_bounds);
   summary["tolerances"] = {{"bound_mm", vc.tolerance_t * 1e3},
                            {"bound_deg", vc.tolerance_theta / kDeg},
                            {"min_success_percent", vc.min_success_percent}};
+  if (vc.tracker) summary["tracker"] = TrackerSummary(poses);
+
+  std::printf("\n  %-7s %8s %9s %9s %9s %9s %9s %10s %10s %9s\n", "method", "success", "max e_t",
+              "true", "max e_th", "true", "med |de_t|", "reg err max", "mean ms", "verdict");
+  bool all_pass = true;
+  std::vector<std::vector<double>> rows;
+  for (std::size_t m = 0; m < vc.methods.size(); ++m) {
+    const std::string& name = vc.methods[m];
+    const nlohmann::json ms = MethodSummary(name, poses, true_bounds, vc);
+    const nlohmann::json& b = ms["bounds"];
+    std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n", name.c_str(),
+                ms["success_percent"].get<double>(), b["max_e_t_mm"].get<double>(),
+                true_bounds.max_e_t * 1e3, b["max_e_theta_deg"].get<double>(),
+                true_bounds.max_e_theta / kDeg, ms["median_abs_e_t_difference_mm"].get<double>(),
+                ms["registration_error_max_mm"].get<double>(), ms["mean_ms"].get<double>(),
+                ms["pass"].get<bool>() ? "pass" : "FAIL");
+    std::printf(
+        "          rejected %d (threshold %.3g m^2): %d of them right; kept but off by > "
+        "%.1f mm: %d\n",
+        ms["rejected"].get<int>(), ms["fitness_threshold"].get<double>(),
+        ms["rejected_but_right"].get<int>(), vc.tolerance_t * 1e3, ms["kept_but_wrong"].get<int>());
+    for (const auto& r : ms["reasons"]) std::printf("          %s\n", r.get<std::string>().c_str());
+    all_pass = all_pass && ms["pass"].get<bool>();
+    for (const auto& j : poses) {
+      const nlohmann::json& r = j["methods"][name];
+      const bool has = r.contains("error");
+      const PoseError e = has ? ErrFromJson(r["error"]) : PoseError{};
+      const PoseError g = has ? ErrFromJson(r["registration_error"]) : PoseError{};
+      const PoseError t = ErrFromJson(j["true_error"]);
+      const bool kept = std::find(ms["rejected_poses"].begin(), ms["rejected_poses"].end(),
+                                  j["pose"]) == ms["rejected_poses"].end();
+      rows.push_back({double(m), j["pose"].get<double>(), has ? e.e_t * 1e3 : NAN,
+                      has ? e.e_theta / kDeg : NAN, t.e_t * 1e3, t.e_theta / kDeg,
+                      has ? g.e_t * 1e3 : NAN, has ? g.e_theta / kDeg : NAN,
+                      r["fitness"].get<double>(), kept ? 1.0 : 0.0});
+    }
+    summary["methods"][name] = ms;
+  }
+  summary["verdict"] = all_pass ? "pass" : "fail";
   WriteJson((out / "summary.json").string(), summary);
   WriteCsv((out / "errors.csv").string(),
            {"method", "pose", "e_t_mm", "e_theta_deg", "true_e_t_mm", "true_e_theta_deg",
-            "registration_error_mm", "fitness", "kept"},
+            "registration_error_mm", "registration_error_deg", "fitness", "kept"},
            rows);
+  if (vc.tracker) {
+    const nlohmann::json& t = summary["tracker"];
+    std::printf(
+        "\ntracker (Eq. 5.45-5.46, head joint frame): %d of %d poses seen; max |e_t| %.3f mm "
+        "(true %.3f on the same poses), max e_theta %.3f deg (true %.3f); tracker TCP vs the "
+        "true TCP max %.3f mm / %.3f deg\n",
+        t["seen"].get<int>(), static_cast<int>(poses.size()),
+        t["bounds"]["max_e_t_mm"].get<double>(), t["true_bounds"]["max_e_t_mm"].get<double>(),
+        t["bounds"]["max_e_theta_deg"].get<double>(),
+        t["true_bounds"]["max_e_theta_deg"].get<double>(), t["vs_truth_max_mm"].get<double>(),
+        t["vs_truth_max_deg"].get<double>());
+  }
+  WriteCampaignReport(out, summary, poses, scenario);
   std::printf(
       "\nverdict: %s (bounds within %.1f mm / %.2f deg of the true ones, success >= %.0f "
-      "%%); results in %s\n",
+      "%%); results in %s (report.html)\n",
       all_pass ? "pass" : "FAIL", vc.tolerance_t * 1e3, vc.tolerance_theta / kDeg,
       vc.min_success_percent, out.string().c_str());
   return (o.verify && !all_pass) ? 3 : 0;
@@ -356,7 +554,9 @@ int RunDepthSweep(const DepthSweepOptions& o) {
           : std::filesystem::path(o.out_dir);
   std::filesystem::create_directories(out);
   std::printf("twinbench depth-sweep %s -> %s\n", scenario.path.c_str(), out.string().c_str());
-  const PointCloud model = LoadTarget(o.scenario, o.model_dir, scenario.verification.target);
+  const std::string& from = scenario.verification.model_from;
+  const PointCloud model =
+      LoadTarget(from.empty() ? o.scenario : from, o.model_dir, scenario.verification.target);
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.num_threads = reg.sift.num_threads = 2;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 2;

@@ -113,7 +113,7 @@ struct CampaignOptions {
   std::string scenario;
   std::string out_dir;    ///< empty = out/<scenario>/campaign
   std::string model_dir;  ///< empty = out/<scenario>/model_upright_fk-icp (built if missing)
-  int threads = 2;
+  int threads = 0;        ///< poses in parallel; 0 = the machine's cores
   bool resume = false;
   bool verify = false;  ///< exit code 3 when the verdict fails
   // Overrides of the scenario's verification block (empty / <= 0: the scenario's).

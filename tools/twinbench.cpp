@@ -179,7 +179,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"model", "design"}));
   cp->add_option("--poses", camp.poses, "Random poses (default: the scenario's verification)")
       ->check(CLI::PositiveNumber);
-  cp->add_option("--threads", camp.threads, "Threads per registration")->check(CLI::PositiveNumber);
+  cp->add_option("--threads", camp.threads,
+                 "Poses processed in parallel, each with its own twin and renderer (default: "
+                 "the machine's cores); the results do not depend on it")
+      ->check(CLI::PositiveNumber);
   cp->add_flag("--resume", camp.resume, "Keep the poses already in poses.jsonl");
   cp->add_flag("--verify", camp.verify, "Exit with 3 when the verdict fails");
   cp->add_option("--tolerance-mm", camp.tolerance_mm, "Verdict: bound tolerance (mm)")

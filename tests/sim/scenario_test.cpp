@@ -444,5 +444,58 @@ TEST(Scenario, VerificationKeys) {
               "verification.depth_range_m", "expected [min, max] with min < max");
 }
 
+TEST(Scenario, VerificationTrackerAndModelFrom) {
+  const Scenario d = LoadScenario(WriteScenario("verif_tracker_default.yaml", Model() + kArmPose));
+  EXPECT_TRUE(d.verification.tracker);
+  EXPECT_EQ(d.verification.tracker_hand_configurations, 3);
+  EXPECT_TRUE(d.verification.model_from.empty());
+  WriteScenario("verif_model_base.yaml", Model() + kArmPose);
+  const Scenario s = LoadScenario(
+      WriteScenario("verif_tracker.yaml",
+                    Model() + kArmPose +
+                        "verification:\n  tracker: false\n  tracker_hand_configurations: 5\n"
+                        "  model_from: verif_model_base.yaml\n"));
+  EXPECT_FALSE(s.verification.tracker);
+  EXPECT_EQ(s.verification.tracker_hand_configurations, 5);
+  EXPECT_TRUE(std::filesystem::equivalent(s.verification.model_from,
+                                          ::testing::TempDir() + "/verif_model_base.yaml"));
+  ExpectError("verif_model_missing.yaml",
+              Model() + kArmPose + "verification:\n  model_from: nowhere.yaml\n",
+              "verification.model_from", "no such scenario");
+}
+
+// `extends:` overlays a scenario on a base in the same folder: maps merge key by key,
+// lists and scalars replace; the base's own keys stay.
+TEST(Scenario, ExtendsOverlaysTheBase) {
+  WriteScenario("ext_base.yaml", "seed: 5\n" + Model() +
+                                     "environment:\n  exposure_ms: 30\n  torso_yaw_deg: 10\n"
+                                     "errors:\n  joint_offsets_deg: [1, 2, 3, 4, 5, 6, 7]\n" +
+                                     kArmPose);
+  WriteScenario("ext_mid.yaml", "extends: ext_base.yaml\nenvironment:\n  exposure_ms: 15\n");
+  const Scenario s =
+      LoadScenario(WriteScenario("ext_top.yaml",
+                                 "extends: ext_mid.yaml\nseed: 9\n"
+                                 "errors:\n  joint_offsets_deg: [0, 0, 0, 0, 0, 0, 1]\n"));
+  EXPECT_EQ(s.seed, 9u);
+  EXPECT_DOUBLE_EQ(s.environment.exposure_ms, 15.0);
+  EXPECT_NEAR(s.environment.torso_yaw, 10.0 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(s.errors.joint_offsets[6], kRadPerDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(s.errors.joint_offsets[0], 0.0);
+  ASSERT_EQ(s.poses.size(), 1u);
+  EXPECT_NE(ResolvedScenarioYaml(::testing::TempDir() + "/ext_top.yaml").find("exposure_ms: 15"),
+            std::string::npos);
+  // The environment scenarios of Table 6.2 extend the default.
+  const Scenario env3 = LoadScenario(test::SourcePath("scenarios/table6_2_env3.yaml"));
+  EXPECT_DOUBLE_EQ(env3.environment.exposure_ms, 15.0);
+  EXPECT_NEAR(env3.environment.torso_yaw, 90.0 * kRadPerDeg, 1e-12);
+  EXPECT_EQ(env3.verification.poses, 30);
+  ExpectError("ext_missing.yaml", "extends: nowhere.yaml\n", "extends", "no such scenario");
+  ExpectError("ext_path.yaml", "extends: ../x.yaml\n", "extends",
+              "expected the name of a scenario in the same folder");
+  EXPECT_NE(LoadError(WriteScenario("ext_cycle.yaml", "extends: ext_cycle.yaml\n"))
+                .find("ext_cycle.yaml: extends: more than 8 levels of extends"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace twinbench

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -113,6 +114,27 @@ int CountLines(const std::filesystem::path& p) {
   return n;
 }
 
+// A campaign's poses.jsonl by pose index, with the wall times ("ms" keys) left out.
+nlohmann::json WithoutTimes(const nlohmann::json& j) {
+  if (!j.is_object()) return j;
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [k, v] : j.items()) {
+    if (k.size() < 2 || k.substr(k.size() - 2) != "ms") out[k] = WithoutTimes(v);
+  }
+  return out;
+}
+
+std::map<int, nlohmann::json> PosesByIndex(const std::filesystem::path& jsonl) {
+  std::map<int, nlohmann::json> out;
+  std::ifstream f(jsonl);
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty()) continue;
+    const nlohmann::json j = nlohmann::json::parse(line);
+    out[j["pose"].get<int>()] = WithoutTimes(j);
+  }
+  return out;
+}
+
 TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   const std::filesystem::path tmp = ::testing::TempDir();
   const std::filesystem::path model = tmp / "cli_campaign_model", out = tmp / "cli_campaign";
@@ -122,9 +144,32 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model.string()), 0);
   const std::string base =
       "campaign " + scenario + " --model " + model.string() + " --out " + out.string();
-  ASSERT_EQ(RunTwinbench(base + " --poses 3"), 0);
+  ASSERT_EQ(RunTwinbench(base + " --poses 3 --threads 2"), 0);
   EXPECT_EQ(CountLines(out / "poses.jsonl"), 3);
   const nlohmann::json first = ReadJson(out / "summary.json");
+  // Each pose carries the robot's joint data and the tracker's measurement.
+  const std::map<int, nlohmann::json> two = PosesByIndex(out / "poses.jsonl");
+  ASSERT_EQ(two.size(), 3u);
+  EXPECT_EQ(two.at(0)["joints"]["motor_deg"].size(), 7u);
+  EXPECT_TRUE(two.at(0).contains("tracker"));
+  EXPECT_TRUE(first.contains("tracker"));
+  // The report: the verdict, tables and embedded gnuplot SVGs.
+  std::ifstream report_file(out / "report.html");
+  const std::string report((std::istreambuf_iterator<char>(report_file)),
+                           std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("Verdict"), std::string::npos);
+  EXPECT_NE(report.find("<svg"), std::string::npos);
+  EXPECT_NE(report.find("Tables 6.3-6.8"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(out / "plots" / "e_t.svg"));
+  // One thread gives the same numbers as two (wall times aside).
+  const std::filesystem::path one_dir = tmp / "cli_campaign_one_thread";
+  std::filesystem::remove_all(one_dir);
+  ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() + " --out " +
+                         one_dir.string() + " --poses 3 --threads 1"),
+            0);
+  const std::map<int, nlohmann::json> one = PosesByIndex(one_dir / "poses.jsonl");
+  ASSERT_EQ(one.size(), 3u);
+  for (const auto& [i, j] : one) EXPECT_EQ(j, two.at(i)) << "pose " << i;
   // Resuming to 4 poses runs one more; the first three stay as they were.
   std::ifstream before(out / "poses.jsonl");
   std::string line0;
