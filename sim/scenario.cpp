@@ -598,6 +598,7 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
     if (auto v = m.Optional("min_success_percent")) {
       c.min_success_percent = v->Number(Closed(0, 100));
     }
+    if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
     if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
     if (auto v = m.Optional("tracker_hand_configurations")) {
       c.tracker_hand_configurations = v->Int(1, 20);

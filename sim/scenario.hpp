@@ -59,6 +59,9 @@ struct VerificationConfig {
   double tolerance_t = 1e-3;                    ///< m, estimated vs true bound
   double tolerance_theta = 0.2 * M_PI / 180.0;  ///< rad
   double min_success_percent = 90.0;
+  /// Poses whose hand cloud has under this fraction of the median point count are rejected
+  /// beside the fitness rejection (KeepByPointCount); 0: off (the thesis).
+  double min_points_fraction = 0.25;
   /// The tracker's error tuple beside the registration's (Sec. 5.3): the targets are
   /// calibrated once per campaign at this many hand reference configurations.
   bool tracker = true;

@@ -191,7 +191,18 @@ nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann
     tru.push_back(ErrFromJson(j["true_error"]));
     ms += r.value("ms", 0.0) / poses.size();
   }
-  const FitnessRejection rej = RejectByFitness(fitness);
+  // The thesis's rejection on fitness, and beside it the sparse clouds'.
+  FitnessRejection rej = RejectByFitness(fitness);
+  std::vector<double> counts;
+  for (const auto& j : poses) counts.push_back(j["hand_points"].get<double>());
+  const std::vector<bool> dense = KeepByPointCount(counts, vc.min_points_fraction);
+  std::vector<int> sparse;
+  for (std::size_t k = 0; k < dense.size(); ++k) {
+    if (dense[k] || !rej.kept[k]) continue;
+    rej.kept[k] = false;
+    ++rej.rejected;
+    sparse.push_back(poses[k]["pose"].get<int>());
+  }
   const ErrorBounds b = BoundsOf(est, rej.kept);
   const ErrorBounds rb = BoundsOf(regerr, rej.kept);
   std::vector<double> diffs;
@@ -242,6 +253,7 @@ nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann
           {"mean_fitness", mean_fitness},
           {"rejected", rej.rejected},
           {"rejected_poses", rejected},
+          {"rejected_sparse_poses", sparse},
           {"rejected_but_right", static_cast<int>(rejected_right.size())},
           {"rejected_but_right_poses", rejected_right},
           {"kept_but_wrong", static_cast<int>(kept_wrong.size())},

@@ -265,14 +265,16 @@ void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json&
   h << "<h2>What the rejection got wrong</h2>\n<p>Right means the registered TCP lies within "
     << Num(tol["bound_mm"].get<double>(), 2)
     << " mm of the true TCP.</p>\n<table><tr><th>method</th><th>fitness threshold "
-       "m^2</th><th>rejected poses</th><th>rejected although right</th><th>kept although "
+       "m^2</th><th>rejected poses</th><th>of them for too few points</th><th>rejected although "
+       "right</th><th>kept although "
        "wrong</th><th>median |e_t,est - e_t,true| mm</th><th>registration error max "
        "mm / deg</th></tr>\n";
   for (const auto& [name, ms] : summary["methods"].items()) {
     h << "<tr><td>" << Html(name) << "</td><td>" << Sci(ms["fitness_threshold"].get<double>())
       << "</td><td>" << Poses(ms["rejected_poses"]) << "</td><td>"
-      << Poses(ms["rejected_but_right_poses"]) << "</td><td>" << Poses(ms["kept_but_wrong_poses"])
-      << "</td><td>" << Num(ms["median_abs_e_t_difference_mm"].get<double>()) << "</td><td>"
+      << Poses(ms["rejected_sparse_poses"]) << "</td><td>" << Poses(ms["rejected_but_right_poses"])
+      << "</td><td>" << Poses(ms["kept_but_wrong_poses"]) << "</td><td>"
+      << Num(ms["median_abs_e_t_difference_mm"].get<double>()) << "</td><td>"
       << Num(ms["registration_error_max_mm"].get<double>()) << " / "
       << Num(ms["registration_error_max_deg"].get<double>()) << "</td></tr>\n";
   }

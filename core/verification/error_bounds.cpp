@@ -46,6 +46,16 @@ FitnessRejection RejectByFitness(const std::vector<double>& fitness,
   return r;
 }
 
+std::vector<bool> KeepByPointCount(const std::vector<double>& counts, double min_fraction) {
+  if (!(min_fraction >= 0.0 && min_fraction <= 1.0)) {
+    throw std::invalid_argument("KeepByPointCount: min_fraction must lie in [0, 1]");
+  }
+  const double floor = min_fraction * Median(counts);
+  std::vector<bool> kept;
+  for (const double c : counts) kept.push_back(c >= floor);
+  return kept;
+}
+
 double SuccessRate(int total, int rejected) {
   return total > 0 ? 100.0 * (total - rejected) / total : 0.0;
 }

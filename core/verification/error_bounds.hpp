@@ -37,6 +37,12 @@ struct FitnessRejection {
 FitnessRejection RejectByFitness(const std::vector<double>& fitness,
                                  const FitnessRejectionSettings& settings = {});
 
+/// Beside the thesis's rejection: keeps a pose only when its hand cloud has at least
+/// `min_fraction` of the median point count. A hand mostly outside the view or hidden
+/// leaves a few points that fit anywhere, so a low fitness score does not vouch for it.
+/// Throws std::invalid_argument unless 0 <= min_fraction <= 1.
+std::vector<bool> KeepByPointCount(const std::vector<double>& counts, double min_fraction);
+
 /// Eq. 6.17: (N_t - R_t) / N_t * 100; 0 for no poses.
 double SuccessRate(int total, int rejected);
 

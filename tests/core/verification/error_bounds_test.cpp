@@ -32,6 +32,15 @@ TEST(RejectByFitness, AllAlikeKeepsAllAndNoneFiniteRejectsAll) {
   EXPECT_THROW(RejectByFitness({1.0}, bad), std::invalid_argument);
 }
 
+TEST(KeepByPointCount, RejectsCloudsWellBelowTheMedian) {
+  // Median 10000: the floor at 0.25 is 2500.
+  const std::vector<double> counts = {9000, 10000, 11000, 110, 2500, 2499, 12000, 10500, 10200};
+  const std::vector<bool> kept = KeepByPointCount(counts, 0.25);
+  EXPECT_EQ(kept, (std::vector<bool>{true, true, true, false, true, false, true, true, true}));
+  EXPECT_EQ(KeepByPointCount(counts, 0.0), std::vector<bool>(counts.size(), true));
+  EXPECT_THROW(KeepByPointCount(counts, 1.5), std::invalid_argument);
+}
+
 TEST(BoundsOf, IsEq71WithTheTableStatistics) {
   std::vector<PoseError> e(4);
   e[0].e_t = 0.001, e[0].e_theta = 0.01;
