@@ -1,0 +1,291 @@
+#include "core/identification/kinematic_identification.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include "core/math/pose.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix3d ExpSo3(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-300) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+// One scalar parameter: how it is written into the state, its typical size (the column
+// scale of the Jacobian and the optimiser's unit) and how it is reported.
+struct ParameterSpec {
+  std::string name, unit;
+  double scale;
+  std::function<void(KinematicParameters&, double)> apply;
+  double report_factor;  ///< value in `unit` = x * report_factor (not for stiffness)
+  int stiffness_joint = -1;
+};
+
+std::vector<ParameterSpec> Specs(const IdentificationChoice& c, const ArmVector& k_nominal) {
+  std::vector<ParameterSpec> s;
+  for (int i = 0; c.joint_offsets && i < kArmDof; ++i) {
+    s.push_back({"joint_offset_" + std::to_string(i + 1), "deg", 1e-3,
+                 [i](KinematicParameters& p, double x) { p.errors.joint_offsets[i] += x; },
+                 1.0 / kDeg});
+  }
+  for (int i = 0; c.compliance && i < kArmDof; ++i) {
+    ParameterSpec p{"stiffness_" + std::to_string(i + 1), "Nm/rad", 0.1 / k_nominal[i],
+                    [i](KinematicParameters& q, double x) { q.compliance[i] += x; }, 1.0};
+    p.stiffness_joint = i;
+    s.push_back(p);
+  }
+  auto rigid = [&](const std::string& what, bool extrinsics) {
+    const char* axes[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; ++k) {
+      s.push_back({what + "_t" + axes[k], "mm", 1e-3,
+                   [k, extrinsics](KinematicParameters& p, double x) {
+                     Eigen::Isometry3d& T = extrinsics ? p.errors.extrinsics : p.errors.docking;
+                     T.translation()[k] += x;
+                   },
+                   1e3});
+    }
+    for (int k = 0; k < 3; ++k) {
+      s.push_back({what + "_r" + axes[k], "deg", 1e-3,
+                   [k, extrinsics](KinematicParameters& p, double x) {
+                     Eigen::Isometry3d& T = extrinsics ? p.errors.extrinsics : p.errors.docking;
+                     Eigen::Vector3d w = Eigen::Vector3d::Zero();
+                     w[k] = x;
+                     T.linear() = T.linear() * ExpSo3(w);
+                   },
+                   1.0 / kDeg});
+    }
+  };
+  if (c.docking) rigid("docking", false);
+  if (c.extrinsics) rigid("extrinsics", true);
+  for (int i = 0; c.link_lengths && i < kArmDof; ++i) {
+    s.push_back({"link_d_" + std::to_string(i + 1), "mm", 1e-3,
+                 [i](KinematicParameters& p, double x) { p.errors.d_errors[i] += x; }, 1e3});
+  }
+  for (int i = 0; c.link_lengths && i < kArmDof; ++i) {
+    s.push_back({"link_a_" + std::to_string(i + 1), "mm", 1e-3,
+                 [i](KinematicParameters& p, double x) { p.errors.a_errors[i] += x; }, 1e3});
+  }
+  return s;
+}
+
+// The state for normalised free variables z (x = z * scale) added to the start.
+KinematicParameters Apply(const KinematicParameters& start, const std::vector<ParameterSpec>& specs,
+                          const std::vector<int>& free, const double* z) {
+  KinematicParameters p = start;
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    const ParameterSpec& s = specs[free[k]];
+    s.apply(p, z[k] * s.scale);
+  }
+  return p;
+}
+
+Vector6d ScaledResidual(const RobotKinematics& nominal, const KinematicParameters& p,
+                        const IdentificationSample& s, const IdentificationSettings& o) {
+  Vector6d r = PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
+  r.head<3>() /= o.sigma_t;
+  r.tail<3>() /= o.sigma_rot;
+  return r;
+}
+
+// d(scaled residuals) / dz by central differences, all samples stacked.
+Eigen::MatrixXd Jacobian(const RobotKinematics& nominal, const KinematicParameters& start,
+                         const std::vector<ParameterSpec>& specs, const std::vector<int>& free,
+                         const std::vector<double>& z,
+                         const std::vector<IdentificationSample>& samples,
+                         const IdentificationSettings& o) {
+  Eigen::MatrixXd J(6 * samples.size(), free.size());
+  const double h = 1e-4;
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    std::vector<double> zp = z, zm = z;
+    zp[k] += h;
+    zm[k] -= h;
+    const KinematicParameters pp = Apply(start, specs, free, zp.data());
+    const KinematicParameters pm = Apply(start, specs, free, zm.data());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      J.block<6, 1>(6 * i, k) = (ScaledResidual(nominal, pp, samples[i], o) -
+                                 ScaledResidual(nominal, pm, samples[i], o)) /
+                                (2 * h);
+    }
+  }
+  return J;
+}
+
+struct PoseCost {
+  const RobotKinematics* nominal;
+  const KinematicParameters* start;
+  const std::vector<ParameterSpec>* specs;
+  const std::vector<int>* free;
+  const IdentificationSample* sample;
+  const IdentificationSettings* settings;
+  bool operator()(double const* const* z, double* residuals) const {
+    const Vector6d r =
+        ScaledResidual(*nominal, Apply(*start, *specs, *free, z[0]), *sample, *settings);
+    for (int k = 0; k < 6; ++k) residuals[k] = r[k];
+    return r.allFinite();
+  }
+};
+
+void RmsErrors(const RobotKinematics& nominal, const KinematicParameters& p,
+               const std::vector<IdentificationSample>& samples, double* rms_t, double* rms_rot) {
+  double st = 0.0, sr = 0.0;
+  for (const auto& s : samples) {
+    const Vector6d r = PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
+    st += r.head<3>().squaredNorm();
+    sr += r.tail<3>().squaredNorm();
+  }
+  *rms_t = std::sqrt(st / samples.size());
+  *rms_rot = std::sqrt(sr / samples.size());
+}
+
+}  // namespace
+
+Vector6d PoseResidual(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b) {
+  const Eigen::Isometry3d dT = T_a.inverse() * T_b;
+  Vector6d r;
+  r.head<3>() = dT.translation();
+  r.tail<3>() = RotationLog(dT.linear());
+  return r;
+}
+
+KinematicParameters NominalParameters(const ArmVector& k_nominal) {
+  KinematicParameters p;
+  p.compliance = k_nominal.cwiseInverse();
+  return p;
+}
+
+Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const KinematicParameters& p,
+                                   const IdentificationSample& s) {
+  RobotConfiguration q;
+  q.torso_yaw = s.torso_yaw;
+  q.head = s.head;
+  q.arm = s.motor_angles + s.torques.cwiseProduct(p.compliance);
+  return ComputeFrames(ApplyKinematicErrors(nominal, p.errors), q).T_sensor_tcp;
+}
+
+IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                        const std::vector<IdentificationSample>& samples,
+                                        const IdentificationSettings& o) {
+  if (samples.empty()) throw std::invalid_argument("IdentifyKinematics: no samples");
+  if (!(k_nominal.array() > 0.0).all()) {
+    throw std::invalid_argument("IdentifyKinematics: nominal stiffness must be > 0");
+  }
+  if (!(o.sigma_t > 0.0) || !(o.sigma_rot > 0.0)) {
+    throw std::invalid_argument("IdentifyKinematics: sigma_t and sigma_rot must be > 0");
+  }
+  const std::vector<ParameterSpec> specs = Specs(o.choice, k_nominal);
+  if (specs.empty()) throw std::invalid_argument("IdentifyKinematics: no parameter chosen");
+  if (6 * samples.size() < specs.size()) {
+    throw std::invalid_argument("IdentifyKinematics: " + std::to_string(6 * samples.size()) +
+                                " residuals for " + std::to_string(specs.size()) + " parameters");
+  }
+  const KinematicParameters start = NominalParameters(k_nominal);
+  IdentificationResult res;
+  res.chosen = static_cast<int>(specs.size());
+  RmsErrors(nominal, start, samples, &res.rms_t_before, &res.rms_rot_before);
+
+  // Identifiability at the start: column-pivoted QR of the column-normalised Jacobian.
+  std::vector<int> all(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
+  Eigen::MatrixXd J0 =
+      Jacobian(nominal, start, specs, all, std::vector<double>(specs.size(), 0.0), samples, o);
+  std::vector<bool> identifiable(specs.size(), false);
+  const Eigen::VectorXd norms = J0.colwise().norm();
+  for (Eigen::Index k = 0; k < J0.cols(); ++k) {
+    if (norms[k] > 0.0) J0.col(k) /= norms[k];
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J0);
+  const Eigen::VectorXd pivots = qr.matrixR().diagonal().cwiseAbs();
+  const double largest = pivots.size() ? pivots[0] : 0.0;
+  for (Eigen::Index k = 0; k < pivots.size(); ++k) {
+    const int column = qr.colsPermutation().indices()[k];
+    identifiable[column] =
+        norms[column] > 0.0 && pivots[k] >= o.identifiability_tolerance * largest;
+  }
+  std::vector<int> free;
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    if (identifiable[k]) free.push_back(static_cast<int>(k));
+  }
+  res.rank = static_cast<int>(free.size());
+
+  std::vector<double> z(free.size(), 0.0);
+  if (!free.empty()) {
+    {
+      Eigen::MatrixXd Jf(J0.rows(), free.size());
+      for (std::size_t k = 0; k < free.size(); ++k) Jf.col(k) = J0.col(free[k]);
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf);
+      const Eigen::VectorXd sv = svd.singularValues();
+      res.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
+    }
+    ceres::Problem problem;
+    for (const auto& s : samples) {
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<PoseCost, ceres::CENTRAL>(
+          new PoseCost{&nominal, &start, &specs, &free, &s, &o});
+      cost->AddParameterBlock(static_cast<int>(free.size()));
+      cost->SetNumResiduals(6);
+      problem.AddResidualBlock(
+          cost, o.huber_sigmas > 0.0 ? new ceres::HuberLoss(o.huber_sigmas) : nullptr, z.data());
+    }
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = o.max_iterations;
+    options.function_tolerance = 1e-16;
+    options.gradient_tolerance = 1e-16;
+    options.parameter_tolerance = 1e-14;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    res.iterations = static_cast<int>(summary.iterations.size());
+    res.converged = summary.termination_type == ceres::CONVERGENCE;
+  } else {
+    res.converged = true;
+  }
+  res.estimate = Apply(start, specs, free, z.data());
+  RmsErrors(nominal, res.estimate, samples, &res.rms_t_after, &res.rms_rot_after);
+
+  // Standard errors from the Jacobian at the solution: cov(z) = s^2 (J^T J)^-1, s^2 the
+  // residual variance per degree of freedom (the residuals are in sigma units).
+  Eigen::VectorXd se_z = Eigen::VectorXd::Zero(free.size());
+  if (!free.empty()) {
+    const Eigen::MatrixXd J = Jacobian(nominal, start, specs, free, z, samples, o);
+    double ssr = 0.0;
+    for (const auto& s : samples) ssr += ScaledResidual(nominal, res.estimate, s, o).squaredNorm();
+    const double dof = static_cast<double>(J.rows() - J.cols());
+    const double s2 = dof > 0 ? ssr / dof : 0.0;
+    const Eigen::MatrixXd cov =
+        (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(free.size(), free.size()));
+    se_z = (s2 * cov.diagonal()).cwiseMax(0.0).cwiseSqrt();
+  }
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const ParameterSpec& s = specs[k];
+    IdentifiedParameter p;
+    p.name = s.name;
+    p.unit = s.unit;
+    p.identifiable = identifiable[k];
+    const auto it = std::find(free.begin(), free.end(), static_cast<int>(k));
+    const double x = it == free.end() ? 0.0 : z[it - free.begin()] * s.scale;
+    const double se = it == free.end() ? 0.0 : se_z[it - free.begin()] * s.scale;
+    if (s.stiffness_joint >= 0) {
+      const double K = 1.0 / res.estimate.compliance[s.stiffness_joint];
+      p.value = K;
+      p.standard_error = K * K * se;
+    } else {
+      p.value = x * s.report_factor;
+      p.standard_error = se * s.report_factor;
+    }
+    res.parameters.push_back(p);
+  }
+  return res;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,94 @@
+#pragma once
+// Identifying the arm's kinematic errors from measured TCP poses (the thesis's future work,
+// Ch. 8): per pose the robot reports motor angles delta and torques tau, and a measurement
+// (registration, tracker or the twin's truth) gives the TCP in the sensor frame. The model
+// is the bench's own: link angles theta = delta + tau * c (c = 1/K, Eq. 4.6), the nominal
+// DH rows with joint offsets and d / a errors, docking and camera extrinsics as
+// right-multiplied rigid corrections (core/kinematics/robot_errors.hpp). The parameters a
+// caller chooses are estimated by robust nonlinear least squares (Ceres, Huber loss) on
+// the 6-D pose residuals; parameters the pose set cannot see (column-pivoted QR of the
+// scaled Jacobian) are reported as such and held at their nominal value.
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/robot_errors.hpp"
+#include "core/kinematics/robot_kinematics.hpp"
+
+namespace twinbench {
+
+struct IdentificationSample {
+  double torso_yaw = 0.0;                                          ///< rad
+  Eigen::Vector2d head = Eigen::Vector2d::Zero();                  ///< pan, tilt (rad)
+  ArmVector motor_angles = ArmVector::Zero();                      ///< delta, measured (rad)
+  ArmVector torques = ArmVector::Zero();                           ///< tau, measured (Nm)
+  Eigen::Isometry3d T_sensor_tcp = Eigen::Isometry3d::Identity();  ///< measured TCP
+};
+
+/// Which parameters to estimate.
+struct IdentificationChoice {
+  bool joint_offsets = true;  ///< 7, rad
+  bool compliance = true;     ///< 7: 1/K - 1/K_nominal (rad/Nm), reported as stiffness
+  bool docking = false;       ///< 6: translation (m) and rotation vector (rad)
+  bool extrinsics = false;    ///< 6
+  bool link_lengths = false;  ///< 14: DH d and a errors (m)
+};
+
+struct IdentificationSettings {
+  IdentificationChoice choice;
+  /// Residual scaling: a pose residual is [t / sigma_t; w / sigma_rot] (m, rad), so that
+  /// the Huber loss and the standard errors speak of measurement sigmas.
+  double sigma_t = 0.5e-3;
+  double sigma_rot = 2.0e-3;
+  /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
+  double huber_sigmas = 3.0;
+  /// A parameter is not identifiable when its pivot in the column-pivoted QR of the
+  /// column-normalised Jacobian falls below this fraction of the largest pivot.
+  double identifiability_tolerance = 1e-3;
+  int max_iterations = 100;
+};
+
+struct IdentifiedParameter {
+  std::string name;  ///< e.g. "joint_offset_3", "stiffness_5", "docking_tx"
+  std::string unit;  ///< of value and standard_error: deg, Nm/rad, mm
+  bool identifiable = false;
+  double value = 0.0;  ///< the estimate (stiffness: K itself; others: the error)
+  double standard_error = 0.0;
+};
+
+/// The full parameter state: kinematic errors and true-compliance estimate.
+struct KinematicParameters {
+  KinematicErrors errors;
+  ArmVector compliance = ArmVector::Zero();  ///< c = 1/K (rad/Nm)
+};
+
+struct IdentificationResult {
+  KinematicParameters estimate;
+  std::vector<IdentifiedParameter> parameters;  ///< every chosen one, identifiable or not
+  int chosen = 0, rank = 0;
+  double condition_number = 0.0;  ///< of the identifiable, column-normalised Jacobian
+  double rms_t_before = 0.0, rms_t_after = 0.0;      ///< m, over the samples
+  double rms_rot_before = 0.0, rms_rot_after = 0.0;  ///< rad
+  int iterations = 0;
+  bool converged = false;
+};
+
+/// The parameters with no error: the nominal model and compliance 1/k_nominal.
+KinematicParameters NominalParameters(const ArmVector& k_nominal);
+
+/// The TCP in the sensor frame that `p` predicts for a sample's joint data.
+Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const KinematicParameters& p,
+                                   const IdentificationSample& s);
+
+/// Estimates the chosen parameters from at least one sample; starts at the nominal
+/// parameters. Throws std::invalid_argument for no samples, no parameter chosen, a
+/// non-positive k_nominal or sigma, or fewer residuals than chosen parameters.
+IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                        const std::vector<IdentificationSample>& samples,
+                                        const IdentificationSettings& settings = {});
+
+/// The 6-D pose error dT = T_a^-1 T_b as [t; rotation vector] (m, rad).
+Vector6d PoseResidual(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b);
+
+}  // namespace twinbench

@@ -1,0 +1,187 @@
+// The identification math on synthetic data with known answers: exact measurements are
+// recovered to 1e-9, confounded parameters are reported as not identifiable, and noisy
+// measurements give estimates within a few standard errors.
+#include "core/identification/kinematic_identification.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/kinematics/ik.hpp"
+#include "core/math/pose.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+RobotKinematics TestRobot() {
+  RobotKinematics kin;
+  kin.arm_dh = JustinRightArmDh();
+  kin.head_dh = JustinHeadDh();
+  kin.T_flange_tcp = PoseFromXyzRpy({-0.016, 0.0, 0.125}, {0, 0, 0});
+  kin.T_torso_armbase = PoseFromXyzRpy({0.1, -0.2, 0.3}, {0.3, -0.2, 0.4});
+  kin.T_torso_headbase = PoseFromXyzRpy({0.0, 0.0, 0.5}, {0.0, 0.0, 0.0});
+  kin.T_head_sensor = PoseFromXyzRpy({0.05, 0.02, 0.1}, {-1.5, 0.1, 0.2});
+  kin.arm_lower << -170 * kDeg, -120 * kDeg, -170 * kDeg, -120 * kDeg, -170 * kDeg, -30 * kDeg,
+      -170 * kDeg;
+  kin.arm_upper << 170 * kDeg, 120 * kDeg, 170 * kDeg, 120 * kDeg, 170 * kDeg, 210 * kDeg,
+      170 * kDeg;
+  return kin;
+}
+
+ArmVector NominalStiffness() {
+  ArmVector k;
+  k << 20000, 20000, 12000, 12000, 6000, 5000, 5000;
+  return k;
+}
+
+KinematicParameters Truth() {
+  KinematicParameters p = NominalParameters(NominalStiffness());
+  p.errors.joint_offsets << 0.15, -0.1, 0.2, 1.0, -0.15, 0.1, 0.05;
+  p.errors.joint_offsets *= kDeg;
+  ArmVector k_true;
+  k_true << 22000, 17000, 13800, 10200, 7200, 4500, 5600;
+  p.compliance = k_true.cwiseInverse();
+  p.errors.docking = PoseFromXyzRpy({1e-3, -0.8e-3, 0.6e-3}, {0.1 * kDeg, -0.08 * kDeg, 0.0});
+  p.errors.extrinsics =
+      PoseFromXyzRpy({0.5e-3, -0.4e-3, 0.3e-3}, {0.05 * kDeg, -0.04 * kDeg, 0.05 * kDeg});
+  return p;
+}
+
+// Random arm and head angles and torques of gravity-like size; the measured TCP as `truth`
+// predicts it, plus Gaussian noise (m, rad per axis).
+std::vector<IdentificationSample> Samples(const RobotKinematics& kin,
+                                          const KinematicParameters& truth, int n, double noise_t,
+                                          double noise_rot, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<IdentificationSample> out;
+  for (int i = 0; i < n; ++i) {
+    IdentificationSample s;
+    s.head = Eigen::Vector2d(40 * kDeg * u(rng), 10 * kDeg + 20 * kDeg * u(rng));
+    s.motor_angles = RandomArmConfiguration(kin, rng);
+    ArmVector torque_scale;
+    torque_scale << 60, 60, 30, 30, 10, 5, 5;
+    for (int k = 0; k < kArmDof; ++k) s.torques[k] = torque_scale[k] * u(rng);
+    const Eigen::Isometry3d T = PredictSensorTcp(kin, truth, s);
+    Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+    noise.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * noise_t;
+    const Eigen::Vector3d w = Eigen::Vector3d(g(rng), g(rng), g(rng)) * noise_rot;
+    if (w.norm() > 0) noise.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).matrix();
+    s.T_sensor_tcp = T * noise;
+    out.push_back(s);
+  }
+  return out;
+}
+
+const IdentifiedParameter& Find(const IdentificationResult& r, const std::string& name) {
+  for (const auto& p : r.parameters) {
+    if (p.name == name) return p;
+  }
+  throw std::runtime_error("no parameter " + name);
+}
+
+TEST(KinematicIdentification, RecoversOffsetsAndStiffnessFromExactData) {
+  const RobotKinematics kin = TestRobot();
+  KinematicParameters truth = Truth();
+  truth.errors.docking = truth.errors.extrinsics = Eigen::Isometry3d::Identity();
+  const auto samples = Samples(kin, truth, 30, 0.0, 0.0, 1);
+  IdentificationSettings o;
+  o.huber_sigmas = 0.0;
+  const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  EXPECT_EQ(r.chosen, 14);
+  EXPECT_EQ(r.rank, 14);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.rms_t_before, 1e-3);
+  EXPECT_LT(r.rms_t_after, 1e-12);
+  for (int i = 0; i < kArmDof; ++i) {
+    EXPECT_NEAR(r.estimate.errors.joint_offsets[i], truth.errors.joint_offsets[i], 1e-9)
+        << "joint " << i + 1;
+    EXPECT_NEAR(r.estimate.compliance[i] / truth.compliance[i], 1.0, 1e-9) << "joint " << i + 1;
+    const IdentifiedParameter& k = Find(r, "stiffness_" + std::to_string(i + 1));
+    EXPECT_NEAR(k.value, 1.0 / truth.compliance[i], 1e-9 / truth.compliance[i]);
+  }
+  EXPECT_NEAR(Find(r, "joint_offset_4").value, 1.0, 1e-7);  // reported in degrees
+}
+
+TEST(KinematicIdentification, RecoversDockingAndExtrinsicsWhenTheHeadMoves) {
+  const RobotKinematics kin = TestRobot();
+  KinematicParameters truth = NominalParameters(NominalStiffness());
+  truth.errors.docking = Truth().errors.docking;
+  truth.errors.extrinsics = Truth().errors.extrinsics;
+  const auto samples = Samples(kin, truth, 30, 0.0, 0.0, 2);
+  IdentificationSettings o;
+  o.choice.joint_offsets = o.choice.compliance = false;
+  o.choice.docking = o.choice.extrinsics = true;
+  const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  EXPECT_EQ(r.rank, 12);
+  EXPECT_LT(PoseResidual(r.estimate.errors.docking, truth.errors.docking).norm(), 1e-9);
+  EXPECT_LT(PoseResidual(r.estimate.errors.extrinsics, truth.errors.extrinsics).norm(), 1e-9);
+}
+
+TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
+  // Joint 1's offset turns about the arm base's z, as the docking's z rotation does; with a
+  // fixed head, docking and extrinsics are one rigid transform.
+  const RobotKinematics kin = TestRobot();
+  const KinematicParameters truth = Truth();
+  std::vector<IdentificationSample> samples = Samples(kin, truth, 30, 0.0, 0.0, 3);
+  for (auto& s : samples) {
+    s.head = Eigen::Vector2d(0.1, 0.2);
+    s.T_sensor_tcp = PredictSensorTcp(kin, truth, s);
+  }
+  IdentificationSettings o;
+  o.choice.docking = o.choice.extrinsics = true;
+  const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  EXPECT_EQ(r.chosen, 26);
+  EXPECT_EQ(r.rank, 26 - 7) << "6 for docking = extrinsics, 1 for joint 1 = docking z";
+  int not_identifiable = 0;
+  for (const auto& p : r.parameters) {
+    not_identifiable += p.identifiable ? 0 : 1;
+    if (!p.identifiable) {
+      EXPECT_EQ(p.standard_error, 0.0) << p.name;
+    }
+  }
+  EXPECT_EQ(not_identifiable, 7);
+  // What is identifiable still explains the data exactly.
+  EXPECT_LT(r.rms_t_after, 1e-9);
+  EXPECT_LT(r.rms_rot_after, 1e-9);
+}
+
+TEST(KinematicIdentification, NoisyDataGivesEstimatesWithinTheirStandardErrors) {
+  const RobotKinematics kin = TestRobot();
+  KinematicParameters truth = Truth();
+  truth.errors.docking = truth.errors.extrinsics = Eigen::Isometry3d::Identity();
+  const auto samples = Samples(kin, truth, 60, 0.3e-3, 0.1 * kDeg, 4);
+  IdentificationSettings o;
+  o.sigma_t = 0.3e-3;
+  o.sigma_rot = 0.1 * kDeg;
+  const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  ASSERT_EQ(r.rank, 14);
+  int within = 0;
+  for (int i = 0; i < kArmDof; ++i) {
+    const IdentifiedParameter& p = Find(r, "joint_offset_" + std::to_string(i + 1));
+    EXPECT_GT(p.standard_error, 0.0);
+    EXPECT_LT(p.standard_error, 0.1);  // deg
+    within += std::abs(p.value - truth.errors.joint_offsets[i] / kDeg) <= 3 * p.standard_error;
+  }
+  EXPECT_GE(within, 6);
+  EXPECT_LT(r.rms_t_after, 0.6e-3);
+}
+
+TEST(KinematicIdentification, InputContracts) {
+  const RobotKinematics kin = TestRobot();
+  const auto samples = Samples(kin, Truth(), 3, 0.0, 0.0, 5);
+  EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), {}), std::invalid_argument);
+  IdentificationSettings none;
+  none.choice = IdentificationChoice{false, false, false, false, false};
+  EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), samples, none), std::invalid_argument);
+  IdentificationSettings many;
+  many.choice.link_lengths = true;  // 28 parameters, 18 residuals
+  EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), samples, many), std::invalid_argument);
+  EXPECT_THROW(IdentifyKinematics(kin, -NominalStiffness(), samples), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace twinbench
