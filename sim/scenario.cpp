@@ -599,9 +599,72 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
       c.min_success_percent = v->Number(Closed(0, 100));
     }
     if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
+    if (auto v = m.Optional("head_range_deg")) {
+      c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
+    }
     if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
     if (auto v = m.Optional("tracker_hand_configurations")) {
       c.tracker_hand_configurations = v->Int(1, 20);
+    }
+  });
+}
+
+void ReadIdentification(const Field& f, IdentificationConfig& c) {
+  f.ReadMap([&](MapReader& m) {
+    if (auto v = m.Optional("parameters")) {
+      c.joint_offsets = c.stiffness = c.docking = c.extrinsics = c.link_lengths = c.tcp = false;
+      for (const Field& e : v->List()) {
+        const std::string name = e.String();
+        if (name == "joint_offsets") {
+          c.joint_offsets = true;
+        } else if (name == "stiffness") {
+          c.stiffness = true;
+        } else if (name == "docking") {
+          c.docking = true;
+        } else if (name == "extrinsics") {
+          c.extrinsics = true;
+        } else if (name == "link_lengths") {
+          c.link_lengths = true;
+        } else if (name == "tcp") {
+          c.tcp = true;
+        } else {
+          e.Fail(
+              "expected one of joint_offsets, stiffness, docking, extrinsics, link_lengths, "
+              "tcp, got " +
+              e.Describe());
+        }
+      }
+      if (v->List().empty()) v->Fail("expected at least one parameter group, got an empty list");
+    }
+    if (auto v = m.Optional("source")) {
+      c.source = v->String();
+      if (c.source != "registration" && c.source != "tracker" && c.source != "truth") {
+        v->Fail("expected one of registration, tracker, truth, got " + v->Describe());
+      }
+    }
+    if (auto v = m.Optional("method")) {
+      c.method = v->String();
+      if (!ParseMethod(c.method)) {
+        v->Fail("expected one of fk-icp, sift, fpfh, shot, cshot, got " + v->Describe());
+      }
+    }
+    if (auto v = m.Optional("held_out_every")) c.held_out_every = v->Int(0, 1000);
+    if (auto v = m.Optional("sigma_mm")) c.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    if (auto v = m.Optional("sigma_deg")) c.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    if (auto v = m.Optional("tolerance_offset_deg")) {
+      c.tolerance_offset = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    }
+    if (auto v = m.Optional("tolerance_stiffness_percent")) {
+      c.tolerance_stiffness = 0.01 * v->Number(OpenClosed(0, 1000));
+    }
+    if (auto v = m.Optional("tolerance_mm")) {
+      c.tolerance_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    }
+    if (auto v = m.Optional("tolerance_deg")) {
+      c.tolerance_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    }
+    if (auto v = m.Optional("max_held_out_error_mm")) {
+      c.max_held_out_error = kMetrePerMm * v->Number(OpenClosed(0, 1000));
     }
   });
 }
@@ -700,6 +763,7 @@ Scenario LoadScenario(const std::string& path) {
     if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
     if (auto v = m.Optional("tracker")) ReadTracker(*v, s.tracker);
     if (auto v = m.Optional("verification")) ReadVerification(*v, s.verification);
+    if (auto v = m.Optional("identification")) ReadIdentification(*v, s.identification);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

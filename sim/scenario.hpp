@@ -69,6 +69,25 @@ struct VerificationConfig {
   /// The scenario whose hand model is registered to (its build-model folder, built when
   /// missing); empty: this one's. The thesis built one model for all its environments.
   std::string model_from;
+  /// Half-ranges (rad) of random head pan and tilt about poses[0]'s, per pose; 0: the
+  /// head stays (the thesis). A moving head separates docking from camera extrinsics.
+  Eigen::Vector2d head_range = Eigen::Vector2d::Zero();
+};
+
+/// What `twinbench recover` identifies from a campaign and how it judges the result.
+struct IdentificationConfig {
+  bool joint_offsets = true, stiffness = true, docking = false, extrinsics = false,
+       link_lengths = false, tcp = false;
+  std::string source = "registration";  ///< registration, tracker or truth: the verdict's
+  std::string method;                   ///< registration method; empty: the first one
+  int held_out_every = 3;               ///< every k-th kept pose is held out (0: none)
+  double sigma_t = 0.5e-3;              ///< m, residual scaling per axis
+  double sigma_rot = 0.1 * M_PI / 180.0;
+  double tolerance_offset = 0.02 * M_PI / 180.0;  ///< rad
+  double tolerance_stiffness = 0.05;              ///< fraction of the true stiffness
+  double tolerance_t = 0.5e-3;                    ///< m: docking, extrinsics, link lengths
+  double tolerance_rot = 0.05 * M_PI / 180.0;     ///< rad: docking, extrinsics
+  double max_held_out_error = 1e-3;               ///< m: mean |e_t| on held-out poses after
 };
 
 /// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
@@ -100,7 +119,8 @@ struct Scenario {
   /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
   /// the defaults are the thesis's.
   RegistrationPipelineSettings registration;
-  VerificationConfig verification;  ///< YAML: verification.*
+  VerificationConfig verification;      ///< YAML: verification.*
+  IdentificationConfig identification;  ///< YAML: identification.*
   /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
   TrackerConfig tracker = TrackerConfig::Default();
 };

@@ -62,8 +62,7 @@ void Finish(TargetCalibration& c, const TargetCalibrationSettings& settings) {
 
 std::string GridPoint(const char* a, double x, const char* b, double y) {
   char buf[96];
-  std::snprintf(buf, sizeof(buf), "%s %.1f deg, %s %.1f deg", a, x * kDegPerRad, b,
-                y * kDegPerRad);
+  std::snprintf(buf, sizeof(buf), "%s %.1f deg, %s %.1f deg", a, x * kDegPerRad, b, y * kDegPerRad);
   return buf;
 }
 
@@ -245,6 +244,7 @@ TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
   const mjData* d = twin.data();
   const Eigen::Isometry3d T_world_head_true = PoseFromMj(d->xpos + 3 * head, d->xmat + 9 * head);
   const Eigen::Isometry3d tcp_true = (T_world_head_true * T_h_J).inverse() * held.T_world_tcp_true;
+  s.T_J_tcp_tracker = tcp_art;
   s.tracker_error = ComputePoseError(tcp_art, tcp_fk);
   s.true_error = ComputePoseError(tcp_true, tcp_fk);
   s.tracker_vs_truth = ComputePoseError(tcp_art, tcp_true);

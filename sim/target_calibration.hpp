@@ -102,6 +102,7 @@ struct TrackerErrorSample {
   PoseError true_error;     ///< TCP_true^-1 TCP_fk, the twin's truth
   /// TCP_art against TCP_true: how far the tracker's TCP is from the truth.
   PoseError tracker_vs_truth;
+  Eigen::Isometry3d T_J_tcp_tracker = Eigen::Isometry3d::Identity();  ///< TCP_art (Eq. 5.45)
   int head_cameras = 0, hand_cameras = 0;  ///< cameras seeing each target, first frame
 };
 

@@ -44,6 +44,10 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal,
   const Eigen::Isometry3d base = *s.poses[0].T_sensor_tcp;
   PoseConfig p;
   p.head = s.poses[0].head;
+  if (o.head_range.any()) {  // drawn only then, so that fixed-head campaigns keep their poses
+    for (int k = 0; k < 2; ++k) p.head[k] += o.head_range[k] * (2 * u(rng) - 1);
+    p.head = p.head.cwiseMax(nominal.head_lower).cwiseMin(nominal.head_upper);
+  }
   const double z = o.z_min + (o.z_max - o.z_min) * u(rng);
   const double xmax = std::max(0.0, z * std::tan(half_fov_x) - o.hand_margin);
   const double ymax = std::max(0.0, z * std::tan(half_fov_y) - o.hand_margin);
@@ -134,6 +138,8 @@ nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
                        v.held.T_sensor_tcp_fk, scenario.perception);
   nlohmann::json j;
   j["true_error"] = ErrJson(v.held.tcp_error_sensor);
+  j["T_sensor_tcp_true"] = PoseJson(v.held.T_sensor_tcp_true);
+  j["T_sensor_tcp_fk"] = PoseJson(v.held.T_sensor_tcp_fk);
   j["hand_points"] = hand.cloud.size();
   j["perception_ms"] = hand.stereo_ms + hand.filters_ms;
   const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
@@ -154,6 +160,7 @@ nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
     // Not converged within the iteration limit is not failed: the fitness decides (Sec. 6.5).
     if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
       const Eigen::Isometry3d tcp_reg = res.T_target_source.inverse();
+      r["T_sensor_tcp"] = PoseJson(tcp_reg);
       r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
       r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
     }
@@ -433,6 +440,10 @@ int RunCampaign(const CampaignOptions& o) {
             j["tracker"]["error"] = ErrJson(t.tracker_error);
             j["tracker"]["vs_truth"] = ErrJson(t.tracker_vs_truth);
             j["tracker"]["true_error_head_frame"] = ErrJson(t.true_error);
+            // The tracker's TCP in the sensor frame of the nominal model: it cannot see
+            // the camera's extrinsic error.
+            j["tracker"]["T_sensor_tcp"] = PoseJson(nominal.T_head_sensor.inverse() *
+                                                    HeadFrameToJointFrame() * t.T_J_tcp_tracker);
           }
         }
         std::lock_guard<std::mutex> lock(mu);

@@ -134,4 +134,15 @@ struct DepthSweepOptions {
 /// registration error against the truth, the stable range.
 int RunDepthSweep(const DepthSweepOptions& options);
 
+struct RecoverOptions {
+  std::string scenario;
+  std::string out_dir;       ///< empty = out/<scenario>/recover
+  std::string campaign_dir;  ///< a finished campaign to read; empty = run (resume) the scenario's
+  int threads = 0;           ///< for the campaign it runs
+  bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
+};
+/// Joint attribution (Ch. 8) and parameter identification from a campaign, against the
+/// injected truth.
+int RunRecover(const RecoverOptions& options);
+
 }  // namespace twinbench

@@ -201,6 +201,24 @@ int main(int argc, char** argv) {
   ds->add_option("--out", sweep.out_dir, "Output folder (default: out/<scenario>/depth_sweep)");
   ds->add_option("--model", sweep.model_dir, "build-model output folder");
 
+  twinbench::RecoverOptions rec;
+  auto* rc = app.add_subcommand(
+      "recover",
+      "Attribute a campaign's TCP errors to joints (body Jacobian, Ch. 8) and identify the "
+      "scenario's chosen parameters (joint offsets, stiffness, docking, extrinsics, link "
+      "lengths) from the registration, the tracker and the truth, against the injected truth");
+  rc->add_option("scenario", rec.scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+  rc->add_option("--out", rec.out_dir, "Output folder (default: out/<scenario>/recover)");
+  rc->add_option("--campaign", rec.campaign_dir,
+                 "A finished campaign folder to read (default: run the scenario's campaign, "
+                 "resuming out/<scenario>/campaign)");
+  rc->add_option("--threads", rec.threads, "Threads of the campaign it runs")
+      ->check(CLI::PositiveNumber);
+  rc->add_flag("--verify", rec.verify,
+               "Exit with 3 when an identified parameter is outside the scenario's tolerance");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*r) return twinbench::RunRender(render);
@@ -214,6 +232,7 @@ int main(int argc, char** argv) {
     if (*bm) return twinbench::RunBuildModel(model);
     if (*cp) return twinbench::RunCampaign(camp);
     if (*ds) return twinbench::RunDepthSweep(sweep);
+    if (*rc) return twinbench::RunRecover(rec);
   } catch (const twinbench::ScenarioError& e) {
     std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
     return 2;

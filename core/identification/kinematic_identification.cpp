@@ -44,20 +44,23 @@ std::vector<ParameterSpec> Specs(const IdentificationChoice& c, const ArmVector&
     p.stiffness_joint = i;
     s.push_back(p);
   }
-  auto rigid = [&](const std::string& what, bool extrinsics) {
+  // 0: docking, 1: extrinsics, 2: the TCP frame.
+  auto frame = [](KinematicParameters& p, int which) -> Eigen::Isometry3d& {
+    return which == 0 ? p.errors.docking : which == 1 ? p.errors.extrinsics : p.tcp;
+  };
+  auto rigid = [&](const std::string& what, int which) {
     const char* axes[3] = {"x", "y", "z"};
     for (int k = 0; k < 3; ++k) {
       s.push_back({what + "_t" + axes[k], "mm", 1e-3,
-                   [k, extrinsics](KinematicParameters& p, double x) {
-                     Eigen::Isometry3d& T = extrinsics ? p.errors.extrinsics : p.errors.docking;
-                     T.translation()[k] += x;
+                   [k, which, frame](KinematicParameters& p, double x) {
+                     frame(p, which).translation()[k] += x;
                    },
                    1e3});
     }
     for (int k = 0; k < 3; ++k) {
       s.push_back({what + "_r" + axes[k], "deg", 1e-3,
-                   [k, extrinsics](KinematicParameters& p, double x) {
-                     Eigen::Isometry3d& T = extrinsics ? p.errors.extrinsics : p.errors.docking;
+                   [k, which, frame](KinematicParameters& p, double x) {
+                     Eigen::Isometry3d& T = frame(p, which);
                      Eigen::Vector3d w = Eigen::Vector3d::Zero();
                      w[k] = x;
                      T.linear() = T.linear() * ExpSo3(w);
@@ -65,8 +68,9 @@ std::vector<ParameterSpec> Specs(const IdentificationChoice& c, const ArmVector&
                    1.0 / kDeg});
     }
   };
-  if (c.docking) rigid("docking", false);
-  if (c.extrinsics) rigid("extrinsics", true);
+  if (c.docking) rigid("docking", 0);
+  if (c.extrinsics) rigid("extrinsics", 1);
+  if (c.tcp) rigid("tcp", 2);
   for (int i = 0; c.link_lengths && i < kArmDof; ++i) {
     s.push_back({"link_d_" + std::to_string(i + 1), "mm", 1e-3,
                  [i](KinematicParameters& p, double x) { p.errors.d_errors[i] += x; }, 1e3});
@@ -169,7 +173,9 @@ Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const Kinemat
   q.torso_yaw = s.torso_yaw;
   q.head = s.head;
   q.arm = s.motor_angles + s.torques.cwiseProduct(p.compliance);
-  return ComputeFrames(ApplyKinematicErrors(nominal, p.errors), q).T_sensor_tcp;
+  RobotKinematics kin = ApplyKinematicErrors(nominal, p.errors);
+  kin.T_flange_tcp = kin.T_flange_tcp * p.tcp;
+  return ComputeFrames(kin, q).T_sensor_tcp;
 }
 
 IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
@@ -201,7 +207,12 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   std::vector<bool> identifiable(specs.size(), false);
   const Eigen::VectorXd norms = J0.colwise().norm();
   for (Eigen::Index k = 0; k < J0.cols(); ++k) {
-    if (norms[k] > 0.0) J0.col(k) /= norms[k];
+    // Columns the poses hardly see take no part in the rank decision.
+    if (norms[k] >= o.min_sensitivity && norms[k] > 0.0) {
+      J0.col(k) /= norms[k];
+    } else {
+      J0.col(k).setZero();
+    }
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J0);
   const Eigen::VectorXd pivots = qr.matrixR().diagonal().cwiseAbs();
@@ -209,13 +220,31 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   for (Eigen::Index k = 0; k < pivots.size(); ++k) {
     const int column = qr.colsPermutation().indices()[k];
     identifiable[column] =
-        norms[column] > 0.0 && pivots[k] >= o.identifiability_tolerance * largest;
+        norms[column] >= o.min_sensitivity && pivots[k] >= o.identifiability_tolerance * largest;
   }
   std::vector<int> free;
   for (std::size_t k = 0; k < specs.size(); ++k) {
     if (identifiable[k]) free.push_back(static_cast<int>(k));
   }
   res.rank = static_cast<int>(free.size());
+  // Confounds: an unidentifiable column written in the identifiable ones (least squares on
+  // the normalised columns); a coefficient above 0.05 couples the two.
+  std::vector<std::vector<std::string>> coupled(specs.size());
+  if (!free.empty() && free.size() < specs.size()) {
+    Eigen::MatrixXd Jf(J0.rows(), free.size());
+    for (std::size_t k = 0; k < free.size(); ++k) Jf.col(k) = J0.col(free[k]);
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qf(Jf);
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      if (identifiable[k] || norms[k] < o.min_sensitivity || norms[k] == 0.0) continue;
+      const Eigen::VectorXd beta = qf.solve(J0.col(k));
+      for (std::size_t f = 0; f < free.size(); ++f) {
+        if (std::abs(beta[f]) > 0.05) {
+          coupled[k].push_back(specs[free[f]].name);
+          coupled[free[f]].push_back(specs[k].name);
+        }
+      }
+    }
+  }
 
   std::vector<double> z(free.size(), 0.0);
   if (!free.empty()) {
@@ -272,6 +301,7 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
     p.name = s.name;
     p.unit = s.unit;
     p.identifiable = identifiable[k];
+    p.coupled_with = coupled[k];
     const auto it = std::find(free.begin(), free.end(), static_cast<int>(k));
     const double x = it == free.end() ? 0.0 : z[it - free.begin()] * s.scale;
     const double se = it == free.end() ? 0.0 : se_z[it - free.begin()] * s.scale;

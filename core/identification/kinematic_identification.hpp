@@ -33,6 +33,9 @@ struct IdentificationChoice {
   bool docking = false;       ///< 6: translation (m) and rotation vector (rad)
   bool extrinsics = false;    ///< 6
   bool link_lengths = false;  ///< 14: DH d and a errors (m)
+  /// 6: a right-multiplied correction of the TCP frame (T_flange_tcp): what a hand model's
+  /// origin error looks like to a registration.
+  bool tcp = false;
 };
 
 struct IdentificationSettings {
@@ -46,6 +49,11 @@ struct IdentificationSettings {
   /// A parameter is not identifiable when its pivot in the column-pivoted QR of the
   /// column-normalised Jacobian falls below this fraction of the largest pivot.
   double identifiability_tolerance = 1e-3;
+  /// A parameter is not identifiable either when a change of its typical size (1 mdeg-ish
+  /// offsets, 10 % of a compliance, 1 mm, 1 mrad) moves the stacked residuals by less than
+  /// this many sigmas in all (root sum of squares): the poses hardly see it (e.g. the
+  /// compliance of a joint that carries no torque).
+  double min_sensitivity = 0.05;
   int max_iterations = 100;
 };
 
@@ -55,12 +63,17 @@ struct IdentifiedParameter {
   bool identifiable = false;
   double value = 0.0;  ///< the estimate (stiffness: K itself; others: the error)
   double standard_error = 0.0;
+  /// Confounds: for an unidentifiable parameter, the identifiable ones that absorb its
+  /// effect; for an identifiable one, the unidentifiable ones it absorbs (its estimate is
+  /// then the sum of their effects, not its own value).
+  std::vector<std::string> coupled_with;
 };
 
 /// The full parameter state: kinematic errors and true-compliance estimate.
 struct KinematicParameters {
   KinematicErrors errors;
-  ArmVector compliance = ArmVector::Zero();  ///< c = 1/K (rad/Nm)
+  ArmVector compliance = ArmVector::Zero();               ///< c = 1/K (rad/Nm)
+  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();  ///< T_flange_tcp correction
 };
 
 struct IdentificationResult {

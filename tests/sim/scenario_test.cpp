@@ -196,9 +196,11 @@ TEST(ScenarioError, MalformedYaml) {
 }
 
 TEST(ScenarioError, UnknownTopLevelKey) {
-  ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
-              "unknown key; allowed keys: seed, model, environment, camera_noise, "
-              "sensor_noise, errors, perception, registration, tracker, verification, poses");
+  ExpectError(
+      "unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
+      "unknown key; allowed keys: seed, model, environment, camera_noise, "
+      "sensor_noise, errors, perception, registration, tracker, verification, identification, "
+      "poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {
@@ -495,6 +497,34 @@ TEST(Scenario, ExtendsOverlaysTheBase) {
   EXPECT_NE(LoadError(WriteScenario("ext_cycle.yaml", "extends: ext_cycle.yaml\n"))
                 .find("ext_cycle.yaml: extends: more than 8 levels of extends"),
             std::string::npos);
+}
+
+TEST(Scenario, IdentificationKeys) {
+  const Scenario d = LoadScenario(WriteScenario("ident_default.yaml", Model() + kArmPose));
+  EXPECT_TRUE(d.identification.joint_offsets);
+  EXPECT_TRUE(d.identification.stiffness);
+  EXPECT_FALSE(d.identification.docking);
+  EXPECT_EQ(d.identification.source, "registration");
+  EXPECT_EQ(d.verification.head_range, Eigen::Vector2d::Zero());
+  const Scenario s = LoadScenario(WriteScenario(
+      "ident.yaml", Model() + kArmPose +
+                        "verification:\n  head_range_deg: [20, 10]\n"
+                        "identification:\n  parameters: [docking, extrinsics, tcp]\n"
+                        "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
+                        "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"));
+  EXPECT_FALSE(s.identification.joint_offsets);
+  EXPECT_FALSE(s.identification.stiffness);
+  EXPECT_TRUE(s.identification.docking && s.identification.extrinsics && s.identification.tcp);
+  EXPECT_EQ(s.identification.source, "truth");
+  EXPECT_EQ(s.identification.method, "fpfh");
+  EXPECT_EQ(s.identification.held_out_every, 4);
+  EXPECT_NEAR(s.identification.tolerance_offset, 0.05 * kRadPerDeg, 1e-15);
+  EXPECT_DOUBLE_EQ(s.identification.tolerance_stiffness, 0.1);
+  EXPECT_NEAR(s.verification.head_range[1], 10 * kRadPerDeg, 1e-15);
+  ExpectError("ident_param.yaml", Model() + kArmPose + "identification:\n  parameters: [offsets]\n",
+              "identification.parameters[0]", "expected one of joint_offsets, stiffness");
+  ExpectError("ident_source.yaml", Model() + kArmPose + "identification:\n  source: camera\n",
+              "identification.source", "expected one of registration, tracker, truth");
 }
 
 }  // namespace

@@ -233,3 +233,47 @@ TEST(Cli, CiRegressionCampaignPassesItsVerdict) {
 }
 
 }  // namespace
+
+namespace {
+
+// twinbench recover on a small campaign of the single-offset scenario: the truth recovers
+// the injected offset, the registration comes close, the attribution names joint 4.
+TEST(Cli, RecoverIdentifiesTheInjectedOffset) {
+  const std::filesystem::path tmp = ::testing::TempDir();
+  const std::filesystem::path model = tmp / "cli_recover_model", campaign = tmp / "cli_recover_c",
+                              out = tmp / "cli_recover";
+  for (const auto& d : {model, campaign, out}) std::filesystem::remove_all(d);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/recover_single_offset.yaml");
+  ASSERT_EQ(RunTwinbench("build-model " + twinbench::test::SourcePath("scenarios/default.yaml") +
+                         " --out " + model.string()),
+            0);
+  ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() + " --out " +
+                         campaign.string() + " --poses 12"),
+            0);
+  const std::string args =
+      "recover " + scenario + " --campaign " + campaign.string() + " --out " + out.string();
+  ASSERT_EQ(RunTwinbench(args), 0);
+  const nlohmann::json r = ReadJson(out / "recover.json");
+  auto offset4 = [&](const std::string& source) {
+    for (const auto& p : r["sources"][source]["parameters"]) {
+      if (p["name"] == "joint_offset_4") return p;
+    }
+    return nlohmann::json();
+  };
+  const nlohmann::json truth = offset4("truth");
+  ASSERT_TRUE(truth["identifiable"].get<bool>());
+  EXPECT_NEAR(truth["estimate"].get<double>(), 0.5, 0.01);
+  EXPECT_NEAR(truth["true"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(offset4("registration (fk-icp)")["estimate"].get<double>(), 0.5, 0.1);
+  // The correction holds on poses it did not see: within 1 mm of the true TCP.
+  EXPECT_LT(r["sources"]["registration (fk-icp)"]["held_out_vs_truth_mm"][1].get<double>(), 1.0);
+  EXPECT_LT(r["sources"]["truth"]["held_out_vs_truth_mm"][1].get<double>(), 0.1);
+  // Ch. 8's attribution: joint 4's offset explains most of the true errors.
+  EXPECT_GT(r["attribution"]["truth"]["offset_explained"][3].get<double>(), 0.8);
+  EXPECT_TRUE(std::filesystem::exists(out / "attribution.png"));
+  // --verify follows the verdict; a missing campaign is an error.
+  EXPECT_EQ(RunTwinbench(args + " --verify"), r["verdict"] == "pass" ? 0 : 3);
+  EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + (tmp / "nowhere").string()), 1);
+}
+
+}  // namespace

@@ -1,0 +1,30 @@
+# The base of the recovery scenarios (`twinbench recover`): the default twin with no
+# injected error at all; each recover_*.yaml injects one kind and identifies it. The hand
+# model is the default scenario's (the hand is the same).
+extends: default.yaml
+
+errors:
+  joint_offsets_deg: [0, 0, 0, 0, 0, 0, 0]
+  link_d_errors_mm: [0, 0, 0, 0, 0, 0, 0]
+  link_a_errors_mm: [0, 0, 0, 0, 0, 0, 0]
+  docking:
+    xyz_mm: [0, 0, 0]
+    rpy_deg: [0, 0, 0]
+  extrinsics:
+    xyz_mm: [0, 0, 0]
+    rpy_deg: [0, 0, 0]
+  stiffness_nominal: [20000, 20000, 12000, 12000, 6000, 5000, 5000]
+  stiffness_true: [20000, 20000, 12000, 12000, 6000, 5000, 5000]
+  lateral_stiffness: [0, 0, 0, 0, 0, 0, 0]
+
+# 45 poses: every third is held out, so 30 are fitted.
+verification:
+  poses: 45
+  model_from: default.yaml
+
+# The TCP-frame correction (tcp) absorbs the hand model's origin error, which the
+# registration carries into every pose; it is not judged (no truth).
+identification:
+  parameters: [joint_offsets, tcp]
+  source: registration
+  held_out_every: 3

@@ -1,0 +1,427 @@
+// twinbench recover: from a campaign's kept poses, attribute the TCP errors to joints through
+// the nominal body Jacobian (the thesis's Ch. 8 proposal) and identify the parameters the
+// scenario chooses (core/identification), from the registration, the tracker and the
+// twin's truth in turn; compare the estimates with the injected truth, and check the
+// correction on held-out poses.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "core/identification/kinematic_identification.hpp"
+#include "sim/urdf_kinematics.hpp"
+#include "tools/commands.hpp"
+#include "tools/outputs.hpp"
+#include "tools/plot.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Isometry3d PoseFromJson(const nlohmann::json& j) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  const nlohmann::json& m = j.at("matrix");
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = m.at(4 * r + c).get<double>();
+  }
+  return T;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> Vec(const nlohmann::json& j, double scale) {
+  Eigen::Matrix<double, N, 1> v;
+  if (j.size() != N) throw std::runtime_error("expected " + std::to_string(N) + " numbers");
+  for (int k = 0; k < N; ++k) v[k] = j.at(k).get<double>() * scale;
+  return v;
+}
+
+// The joint data of a campaign pose, with the TCP measurement `T`.
+IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3d& T) {
+  const nlohmann::json& q = pose.at("joints");
+  IdentificationSample s;
+  s.torso_yaw = q.at("torso_deg").get<double>() * kDeg;
+  s.head = Vec<2>(q.at("head_deg"), kDeg);
+  s.motor_angles = Vec<7>(q.at("motor_deg"), kDeg);
+  s.torques = Vec<7>(q.at("torque_nm"), 1.0);
+  s.T_sensor_tcp = T;
+  return s;
+}
+
+// The injected value of a parameter, in its report unit; NaN when it has none.
+double TrueValue(const Scenario& sc, const std::string& name) {
+  auto joint = [&](const char* prefix) {
+    return std::stoi(name.substr(std::string(prefix).size())) - 1;
+  };
+  if (name.rfind("joint_offset_", 0) == 0) {
+    return sc.errors.joint_offsets[joint("joint_offset_")] / kDeg;
+  }
+  if (name.rfind("stiffness_", 0) == 0) return sc.stiffness.k_true[joint("stiffness_")];
+  if (name.rfind("link_d_", 0) == 0) return sc.errors.d_errors[joint("link_d_")] * 1e3;
+  if (name.rfind("link_a_", 0) == 0) return sc.errors.a_errors[joint("link_a_")] * 1e3;
+  for (const bool ext : {false, true}) {
+    const std::string what = ext ? "extrinsics_" : "docking_";
+    if (name.rfind(what, 0) != 0) continue;
+    const Eigen::Isometry3d& T = ext ? sc.errors.extrinsics : sc.errors.docking;
+    const char kind = name[what.size()];
+    const int axis = name[what.size() + 1] - 'x';
+    return kind == 't' ? T.translation()[axis] * 1e3 : RotationLog(T.linear())[axis] / kDeg;
+  }
+  return NAN;
+}
+
+// The parameter's tolerance in its report unit.
+double Tolerance(const IdentificationConfig& c, const std::string& name, double truth) {
+  if (name.rfind("joint_offset_", 0) == 0) return c.tolerance_offset / kDeg;
+  if (name.rfind("stiffness_", 0) == 0) return c.tolerance_stiffness * std::abs(truth);
+  if (name.find("_r") != std::string::npos && name.rfind("link_", 0) != 0) {
+    return c.tolerance_rot / kDeg;
+  }
+  return c.tolerance_t * 1e3;
+}
+
+struct HeldOut {
+  double mean_before = 0.0, mean_after = 0.0;  ///< m: |t| of predicted vs reference
+  int count = 0;
+};
+
+HeldOut Evaluate(const RobotKinematics& nominal, const KinematicParameters& start,
+                 const KinematicParameters& estimate,
+                 const std::vector<IdentificationSample>& samples) {
+  HeldOut h;
+  for (const auto& s : samples) {
+    h.mean_before +=
+        PoseResidual(PredictSensorTcp(nominal, start, s), s.T_sensor_tcp).head<3>().norm();
+    h.mean_after +=
+        PoseResidual(PredictSensorTcp(nominal, estimate, s), s.T_sensor_tcp).head<3>().norm();
+  }
+  h.count = static_cast<int>(samples.size());
+  if (h.count) {
+    h.mean_before /= h.count;
+    h.mean_after /= h.count;
+  }
+  return h;
+}
+
+// Ch. 8: how much of the campaign's 6-D errors one joint's constant offset (column J_i) or
+// its compliance (column tau_i J_i) explains on its own, the errors scaled by the sigmas.
+struct Attribution {
+  ArmVector offset = ArmVector::Zero(), compliance = ArmVector::Zero();  ///< fraction
+  ArmVector offset_value = ArmVector::Zero();                            ///< rad
+};
+
+Attribution Attribute(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                      const std::vector<IdentificationSample>& samples, double sigma_t,
+                      double sigma_rot) {
+  Attribution a;
+  const KinematicParameters start = NominalParameters(k_nominal);
+  std::vector<Vector6d> errors;
+  std::vector<ArmJacobian> jacobians;
+  double total = 0.0;
+  for (const auto& s : samples) {
+    Vector6d e = PoseResidual(PredictSensorTcp(nominal, start, s), s.T_sensor_tcp);
+    ArmJacobian J =
+        ArmTcpBodyJacobian(nominal, s.motor_angles + s.torques.cwiseQuotient(k_nominal));
+    e.head<3>() /= sigma_t;
+    e.tail<3>() /= sigma_rot;
+    J.topRows<3>() /= sigma_t;
+    J.bottomRows<3>() /= sigma_rot;
+    errors.push_back(e);
+    jacobians.push_back(J);
+    total += e.squaredNorm();
+  }
+  for (int i = 0; i < kArmDof; ++i) {
+    for (const bool with_torque : {false, true}) {
+      double num = 0.0, den = 0.0;
+      for (std::size_t p = 0; p < samples.size(); ++p) {
+        const Vector6d col = jacobians[p].col(i) * (with_torque ? samples[p].torques[i] : 1.0);
+        num += col.dot(errors[p]);
+        den += col.squaredNorm();
+      }
+      const double alpha = den > 0.0 ? num / den : 0.0;
+      double left = 0.0;
+      for (std::size_t p = 0; p < samples.size(); ++p) {
+        const Vector6d col = jacobians[p].col(i) * (with_torque ? samples[p].torques[i] : 1.0);
+        left += (errors[p] - alpha * col).squaredNorm();
+      }
+      const double explained = total > 0.0 ? 1.0 - left / total : 0.0;
+      (with_torque ? a.compliance : a.offset)[i] = explained;
+      if (!with_torque) a.offset_value[i] = alpha;
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+int RunRecover(const RecoverOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  const IdentificationConfig& ic = scenario.identification;
+  const std::filesystem::path stem = std::filesystem::path(o.scenario).stem();
+  const std::filesystem::path campaign_dir = o.campaign_dir.empty()
+                                                 ? std::filesystem::path("out") / stem / "campaign"
+                                                 : std::filesystem::path(o.campaign_dir);
+  const std::filesystem::path out = o.out_dir.empty()
+                                        ? std::filesystem::path("out") / stem / "recover"
+                                        : std::filesystem::path(o.out_dir);
+  std::filesystem::create_directories(out);
+  std::printf("twinbench recover %s -> %s\n", scenario.path.c_str(), out.string().c_str());
+  if (o.campaign_dir.empty()) {
+    // The scenario's campaign, resumed: poses already done are not redone.
+    CampaignOptions c;
+    c.scenario = o.scenario;
+    c.out_dir = campaign_dir.string();
+    c.threads = o.threads;
+    c.resume = true;
+    RunCampaign(c);
+    std::printf("\n");
+  }
+  const std::filesystem::path jsonl = campaign_dir / "poses.jsonl";
+  const std::filesystem::path summary_file = campaign_dir / "summary.json";
+  for (const auto& f : {jsonl, summary_file}) {
+    if (!std::filesystem::exists(f)) {
+      throw std::runtime_error(f.string() + ": not there (run the campaign first)");
+    }
+  }
+  std::vector<nlohmann::json> poses;
+  {
+    std::ifstream in(jsonl);
+    int line_no = 0;
+    for (std::string line; std::getline(in, line);) {
+      ++line_no;
+      if (line.empty()) continue;
+      try {
+        poses.push_back(nlohmann::json::parse(line));
+      } catch (const std::exception& e) {
+        throw std::runtime_error(jsonl.string() + ": line " + std::to_string(line_no) +
+                                 " unreadable (" + e.what() + "); rerun the campaign");
+      }
+    }
+  }
+  nlohmann::json summary;
+  {
+    std::ifstream in(summary_file);
+    summary = nlohmann::json::parse(in);
+  }
+  const std::string method = ic.method.empty() ? summary.at("methods").begin().key() : ic.method;
+  if (!summary.at("methods").contains(method)) {
+    throw std::runtime_error(summary_file.string() + ": the campaign has no method '" + method +
+                             "'");
+  }
+  for (const auto& j : poses) {
+    if (!j.contains("joints") || !j.contains("T_sensor_tcp_true")) {
+      throw std::runtime_error(jsonl.string() + ": pose " +
+                               j.value("pose", nlohmann::json()).dump() +
+                               " has no joint data (an older campaign): rerun it without --resume");
+    }
+  }
+  std::vector<int> rejected = summary["methods"][method]["rejected_poses"].get<std::vector<int>>();
+
+  const RobotKinematics nominal =
+      NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path));
+  const ArmVector& k_nominal = scenario.stiffness.k_nominal;
+  const KinematicParameters start = NominalParameters(k_nominal);
+
+  // The samples of each source: the kept registrations, the poses the tracker saw, the
+  // truth at every pose; the truth of every pose for the held-out check.
+  struct Source {
+    std::string name;
+    std::vector<IdentificationSample> fit, held_out, held_out_truth;
+  };
+  std::vector<Source> sources = {{"registration (" + method + ")", {}, {}, {}},
+                                 {"tracker", {}, {}, {}},
+                                 {"truth", {}, {}, {}}};
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    int n = 0;
+    for (const auto& j : poses) {
+      std::optional<Eigen::Isometry3d> T;
+      if (s == 0) {
+        const nlohmann::json& r = j["methods"][method];
+        const bool kept =
+            std::find(rejected.begin(), rejected.end(), j["pose"].get<int>()) == rejected.end();
+        if (kept && r.contains("T_sensor_tcp")) T = PoseFromJson(r["T_sensor_tcp"]);
+      } else if (s == 1) {
+        if (j.contains("tracker") && j["tracker"].value("seen", false)) {
+          T = PoseFromJson(j["tracker"]["T_sensor_tcp"]);
+        }
+      } else {
+        T = PoseFromJson(j["T_sensor_tcp_true"]);
+      }
+      if (!T) continue;
+      const bool hold = ic.held_out_every > 0 && n % ic.held_out_every == ic.held_out_every - 1;
+      ++n;
+      (hold ? sources[s].held_out : sources[s].fit).push_back(SampleOf(j, *T));
+      if (hold) {
+        sources[s].held_out_truth.push_back(SampleOf(j, PoseFromJson(j["T_sensor_tcp_true"])));
+      }
+    }
+  }
+
+  IdentificationSettings settings;
+  settings.choice = {ic.joint_offsets, ic.stiffness,    ic.docking,
+                     ic.extrinsics,    ic.link_lengths, ic.tcp};
+  settings.sigma_t = ic.sigma_t;
+  settings.sigma_rot = ic.sigma_rot;
+  nlohmann::json report;
+  report["scenario"] = scenario.path;
+  report["campaign"] = campaign_dir.string();
+  report["method"] = method;
+  bool pass = true;
+  nlohmann::json reasons = nlohmann::json::array();
+  for (const Source& src : sources) {
+    IdentificationSettings st = settings;
+    // The tracker measures from the head's joint frame: it cannot see the extrinsics.
+    if (src.name == "tracker") st.choice.extrinsics = false;
+    nlohmann::json sj;
+    sj["fit_poses"] = src.fit.size();
+    sj["held_out_poses"] = src.held_out.size();
+    std::printf("\n%s: %zu poses to fit, %zu held out\n", src.name.c_str(), src.fit.size(),
+                src.held_out.size());
+    int residuals = 6 * static_cast<int>(src.fit.size());
+    int chosen = 0;
+    chosen += st.choice.joint_offsets ? 7 : 0;
+    chosen += st.choice.compliance ? 7 : 0;
+    chosen += st.choice.docking ? 6 : 0;
+    chosen += st.choice.extrinsics ? 6 : 0;
+    chosen += st.choice.link_lengths ? 14 : 0;
+    chosen += st.choice.tcp ? 6 : 0;
+    if (src.fit.empty() || residuals < chosen) {
+      std::printf("  too few poses for %d parameters: not identified\n", chosen);
+      sj["identified"] = false;
+      if (src.name.rfind(ic.source, 0) == 0) {
+        pass = false;
+        reasons.push_back(src.name + ": too few poses");
+      }
+      report["sources"][src.name] = sj;
+      continue;
+    }
+    const IdentificationResult r = IdentifyKinematics(nominal, k_nominal, src.fit, st);
+    const HeldOut h_meas = Evaluate(nominal, start, r.estimate, src.held_out);
+    // Against the truth without the TCP-frame correction: that one stands for the
+    // measurement's own bias (the hand model's origin), not for the robot.
+    KinematicParameters robot = r.estimate;
+    robot.tcp = Eigen::Isometry3d::Identity();
+    const HeldOut h_true = Evaluate(nominal, start, robot, src.held_out_truth);
+    std::printf(
+        "  rank %d of %d, condition number %.3g, %d iterations%s; RMS fit residual %.3f -> %.3f "
+        "mm, %.3f -> %.3f deg\n",
+        r.rank, r.chosen, r.condition_number, r.iterations, r.converged ? "" : " (not converged)",
+        r.rms_t_before * 1e3, r.rms_t_after * 1e3, r.rms_rot_before / kDeg, r.rms_rot_after / kDeg);
+    std::printf(
+        "  held out: mean |e_t| against the measurement %.3f -> %.3f mm, against the truth "
+        "%.3f -> %.3f mm\n",
+        h_meas.mean_before * 1e3, h_meas.mean_after * 1e3, h_true.mean_before * 1e3,
+        h_true.mean_after * 1e3);
+    std::printf("  %-18s %12s %10s %12s %10s %8s\n", "parameter", "estimate", "std err", "true",
+                "tolerance", "");
+    const bool judged = src.name.rfind(ic.source, 0) == 0;
+    nlohmann::json params = nlohmann::json::array();
+    for (const IdentifiedParameter& p : r.parameters) {
+      const double truth = TrueValue(scenario, p.name);
+      const double tol = Tolerance(ic, p.name, truth);
+      // Judged: identifiable, with a truth (the TCP frame's has none), not absorbing an
+      // unidentifiable parameter's effect.
+      const bool judge_it = p.identifiable && std::isfinite(truth) && p.coupled_with.empty();
+      const bool ok = !judge_it || std::abs(p.value - truth) <= tol;
+      std::string coupled;
+      for (const auto& c : p.coupled_with) coupled += (coupled.empty() ? "" : ", ") + c;
+      if (p.identifiable) {
+        std::printf("  %-18s %12.4f %10.4f %12.4f %10.4f %8s %s%s%s\n", p.name.c_str(), p.value,
+                    p.standard_error, truth, tol,
+                    !judge_it ? "-"
+                    : ok      ? "ok"
+                              : "OFF",
+                    p.unit.c_str(), coupled.empty() ? "" : "  absorbs ", coupled.c_str());
+      } else {
+        std::printf("  %-18s %12s %10s %12.4f %10s %8s %s  not identifiable%s%s\n", p.name.c_str(),
+                    "-", "-", truth, "-", "", p.unit.c_str(),
+                    coupled.empty() ? "" : ", seen through ", coupled.c_str());
+      }
+      params.push_back({{"name", p.name},
+                        {"unit", p.unit},
+                        {"identifiable", p.identifiable},
+                        {"estimate", p.value},
+                        {"standard_error", p.standard_error},
+                        {"true", std::isfinite(truth) ? nlohmann::json(truth) : nlohmann::json()},
+                        {"coupled_with", p.coupled_with},
+                        {"judged", judge_it},
+                        {"tolerance", tol},
+                        {"within_tolerance", ok}});
+      if (judged && !ok) {
+        pass = false;
+        reasons.push_back(src.name + ": " + p.name + " off by " +
+                          std::to_string(std::abs(p.value - truth)) + " " + p.unit);
+      }
+    }
+    if (judged && h_true.count > 0 && h_true.mean_after > ic.max_held_out_error) {
+      pass = false;
+      reasons.push_back(src.name + ": held-out mean TCP error after correction " +
+                        std::to_string(h_true.mean_after * 1e3) + " mm");
+    }
+    sj["identified"] = true;
+    sj["rank"] = r.rank;
+    sj["chosen"] = r.chosen;
+    sj["condition_number"] = r.condition_number;
+    sj["converged"] = r.converged;
+    sj["rms_fit_mm"] = {r.rms_t_before * 1e3, r.rms_t_after * 1e3};
+    sj["rms_fit_deg"] = {r.rms_rot_before / kDeg, r.rms_rot_after / kDeg};
+    sj["held_out_vs_measurement_mm"] = {h_meas.mean_before * 1e3, h_meas.mean_after * 1e3};
+    sj["held_out_vs_truth_mm"] = {h_true.mean_before * 1e3, h_true.mean_after * 1e3};
+    // What the model cannot express (e.g. lateral compliance) stays in the fit residual.
+    sj["unexplained_rms_mm"] = r.rms_t_after * 1e3;
+    sj["parameters"] = params;
+    report["sources"][src.name] = sj;
+  }
+
+  // Attribution (Ch. 8) on the registration's kept poses, and on the truth beside it.
+  std::vector<std::vector<double>> rows;
+  PlotSpec plot;
+  plot.title = "share of the campaign's TCP errors one joint explains alone (Ch. 8)";
+  plot.xlabel = "joint";
+  plot.ylabel = "explained (%)";
+  plot.extra = {"set boxwidth 0.2", "set style fill solid 0.6", "set xrange [0.5:7.5]",
+                "set yrange [0:100]", "set xtics 1"};
+  const char* names[] = {"registration", "truth"};
+  for (int s = 0; s < 2; ++s) {
+    const Source& src = sources[s == 0 ? 0 : 2];
+    std::vector<IdentificationSample> all = src.fit;
+    all.insert(all.end(), src.held_out.begin(), src.held_out.end());
+    if (all.empty()) continue;
+    const Attribution a = Attribute(nominal, k_nominal, all, ic.sigma_t, ic.sigma_rot);
+    PlotSeries off{std::string(names[s]) + ": offset", {}, {}, "boxes"};
+    PlotSeries com{std::string(names[s]) + ": compliance", {}, {}, "boxes"};
+    std::printf("\nattribution, %s (%zu poses): explained %% by joint offset / compliance alone\n",
+                names[s], all.size());
+    for (int i = 0; i < kArmDof; ++i) {
+      std::printf("  joint %d: %6.1f %% (offset %.3f deg)  %6.1f %%\n", i + 1, 100 * a.offset[i],
+                  a.offset_value[i] / kDeg, 100 * a.compliance[i]);
+      rows.push_back({double(s), double(i + 1), 100 * a.offset[i], a.offset_value[i] / kDeg,
+                      100 * a.compliance[i]});
+      off.x.push_back(i + 1 - 0.3 + 0.4 * s);
+      off.y.push_back(std::max(0.0, 100 * a.offset[i]));
+      com.x.push_back(i + 1 - 0.1 + 0.4 * s);
+      com.y.push_back(std::max(0.0, 100 * a.compliance[i]));
+    }
+    plot.series.push_back(off);
+    plot.series.push_back(com);
+    report["attribution"][names[s]] = {
+        {"offset_explained", std::vector<double>(a.offset.data(), a.offset.data() + kArmDof)},
+        {"compliance_explained",
+         std::vector<double>(a.compliance.data(), a.compliance.data() + kArmDof)}};
+  }
+  WriteCsv(
+      (out / "attribution.csv").string(),
+      {"source", "joint", "offset_explained_percent", "offset_deg", "compliance_explained_percent"},
+      rows);
+  if (!plot.series.empty()) Plot((out / "attribution").string(), plot);
+  report["verdict"] = pass ? "pass" : "fail";
+  report["reasons"] = reasons;
+  WriteJson((out / "recover.json").string(), report);
+  std::printf("\nverdict (%s): %s\n", ic.source.c_str(), pass ? "pass" : "FAIL");
+  for (const auto& r : reasons) std::printf("  %s\n", r.get<std::string>().c_str());
+  std::printf("results in %s\n", out.string().c_str());
+  return (o.verify && !pass) ? 3 : 0;
+}
+
+}  // namespace twinbench
