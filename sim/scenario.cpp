@@ -599,6 +599,7 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
       c.min_success_percent = v->Number(Closed(0, 100));
     }
     if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
+    if (auto v = m.Optional("frames_per_pose")) c.frames_per_pose = v->Int(1, 100);
     if (auto v = m.Optional("head_range_deg")) {
       c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
     }

@@ -125,41 +125,63 @@ PointCloud LoadTarget(const std::string& scenario, const std::string& given_dir,
   return ReadPcd((model_dir / file).string());
 }
 
-// One pose through the pipeline: the hand's cloud, every method from H_fk to the target,
-// the error tuples against FK beside the twin's true one and the registration's own error.
-nlohmann::json ProcessPose(const HandView& v, const Scenario& scenario,
+// One pose through the pipeline: the hand's cloud of each frame (the same held pose, camera
+// noise drawn anew per frame), every method from H_fk to the target on each, the frames'
+// registered TCPs averaged (AveragePoses); the error tuples against FK beside the twin's
+// true one and the registration's own error.
+nlohmann::json ProcessPose(const std::vector<HandView>& frames, const Scenario& scenario,
                            const std::vector<RegistrationMethod>& methods,
                            const std::vector<std::string>& names,
                            const FineRegistrationTarget& target,
                            const RegistrationPipelineSettings& reg) {
   const auto tp = std::chrono::steady_clock::now();
-  const HandCloudResult hand =
-      ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
-                       v.held.T_sensor_tcp_fk, scenario.perception);
+  const HandView& v = frames.front();
+  std::vector<HandCloudResult> hands;
+  double perception_ms = 0.0;
+  for (const HandView& f : frames) {
+    hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
+                                     f.held.T_sensor_tcp_fk, scenario.perception));
+    perception_ms += hands.back().stereo_ms + hands.back().filters_ms;
+  }
   nlohmann::json j;
   j["true_error"] = ErrJson(v.held.tcp_error_sensor);
   j["T_sensor_tcp_true"] = PoseJson(v.held.T_sensor_tcp_true);
   j["T_sensor_tcp_fk"] = PoseJson(v.held.T_sensor_tcp_fk);
-  j["hand_points"] = hand.cloud.size();
-  j["perception_ms"] = hand.stereo_ms + hand.filters_ms;
+  j["hand_points"] = hands.front().cloud.size();
+  j["frames"] = frames.size();
+  j["perception_ms"] = perception_ms;
   const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
   for (std::size_t m = 0; m < methods.size(); ++m) {
     nlohmann::json r;
     const auto ta = std::chrono::steady_clock::now();
-    RegistrationResult res;
-    if (hand.cloud.size() >= 100) {
-      res = RegisterWithMethod(methods[m], hand.cloud, target, H_fk, reg);
-    } else {
-      res.converged = false;
+    std::vector<Eigen::Isometry3d> tcps;
+    double fitness = 0.0;
+    int iterations = 0;
+    bool converged = true;
+    for (const HandCloudResult& hand : hands) {
+      RegistrationResult res;
+      if (hand.cloud.size() >= 100) {
+        res = RegisterWithMethod(methods[m], hand.cloud, target, H_fk, reg);
+      } else {
+        res.converged = false;
+      }
+      converged = converged && res.converged;
+      iterations += res.iterations;
+      // Not converged within the iteration limit is not failed: the fitness decides
+      // (Sec. 6.5).
+      if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
+        tcps.push_back(res.T_target_source.inverse());
+        fitness += res.fitness;
+      }
     }
     r["ms"] =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ta).count();
-    r["converged"] = res.converged;
-    r["fitness"] = std::isfinite(res.fitness) ? res.fitness : -1.0;
-    r["iterations"] = res.iterations;
-    // Not converged within the iteration limit is not failed: the fitness decides (Sec. 6.5).
-    if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
-      const Eigen::Isometry3d tcp_reg = res.T_target_source.inverse();
+    r["converged"] = converged;
+    r["fitness"] = tcps.empty() ? -1.0 : fitness / tcps.size();
+    r["iterations"] = iterations;
+    r["frames_registered"] = tcps.size();
+    if (!tcps.empty()) {
+      const Eigen::Isometry3d tcp_reg = tcps.size() == 1 ? tcps.front() : AveragePoses(tcps);
       r["T_sensor_tcp"] = PoseJson(tcp_reg);
       r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
       r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
@@ -423,7 +445,13 @@ int RunCampaign(const CampaignOptions& o) {
           throw std::runtime_error("campaign: pose " + std::to_string(i) +
                                    " unreachable in 20 draws");
         }
-        nlohmann::json j = ProcessPose(v, scenario, methods, vc.methods, target, reg);
+        // Further frames of the same hold: the camera noise differs, nothing else.
+        std::vector<HandView> frames = {v};
+        for (int f = 1; f < vc.frames_per_pose; ++f) {
+          frames.push_back(
+              w->renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i + 100000ull * f));
+        }
+        nlohmann::json j = ProcessPose(frames, scenario, methods, vc.methods, target, reg);
         j["pose"] = i;
         j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
         j["joints"] = JointsJson(v.held);
@@ -610,7 +638,7 @@ int RunDepthSweep(const DepthSweepOptions& o) {
       std::printf("  %.2f   unreachable\n", z);
       continue;
     }
-    const nlohmann::json j = ProcessPose(v, scenario, methods, names, target, reg);
+    const nlohmann::json j = ProcessPose({v}, scenario, methods, names, target, reg);
     std::printf("  %.2f   %8.2f", z, v.held.tcp_error_sensor.e_t * 1e3);
     std::vector<double> row = {z, v.held.tcp_error_sensor.e_t * 1e3,
                                v.held.tcp_error_sensor.e_theta / kDeg};

@@ -1,2 +1,4 @@
-#Sources of this area, added to twinbench_core(see core / CMakeLists.txt).
-target_sources(twinbench_core PRIVATE identification / kinematic_identification.cpp)
+# Sources of this area, added to twinbench_core (see core/CMakeLists.txt).
+target_sources(twinbench_core PRIVATE
+  identification/kinematic_identification.cpp
+)
