@@ -348,9 +348,39 @@ int RunCampaign(const CampaignOptions& o) {
               model.size(), ModelDir(model_scenario, o.model_dir).string().c_str(),
               FineResidualName(reg.fine.residual), reg.fine.max_correspondence_distance);
 
+  // What the poses depend on: the scenario as read, the methods and the target. A resume
+  // against a different one would mix poses of two campaigns.
+  const nlohmann::json fingerprint = {
+      {"scenario", ResolvedScenarioYaml(scenario.path)},
+      {"methods", vc.methods},
+      {"target", vc.target},
+      {"model", std::filesystem::absolute(ModelDir(model_scenario, o.model_dir)).string()}};
+  const std::filesystem::path fingerprint_file = out / "campaign.json";
+  if (o.resume && std::filesystem::exists(fingerprint_file)) {
+    std::ifstream in(fingerprint_file);
+    nlohmann::json before;
+    try {
+      before = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fingerprint_file.string() + ": unreadable (" + e.what() + ")");
+    }
+    for (const auto& [key, value] : fingerprint.items()) {
+      if (before.value(key, nlohmann::json()) != value) {
+        throw std::runtime_error(out.string() + ": its poses were made with another " + key +
+                                 " than this run's; rerun without --resume (or use another --out)");
+      }
+    }
+  }
+
   // Resume: the poses already in poses.jsonl are kept and not redone.
   const std::filesystem::path jsonl = out / "poses.jsonl";
   std::map<int, nlohmann::json> done;
+  if (o.resume && std::filesystem::exists(jsonl) && !std::filesystem::exists(fingerprint_file)) {
+    throw std::runtime_error(out.string() +
+                             ": poses without a campaign.json (an older "
+                             "campaign): rerun without --resume");
+  }
+  WriteJson(fingerprint_file.string(), fingerprint);
   if (o.resume && std::filesystem::exists(jsonl)) {
     std::ifstream in(jsonl);
     std::string line;

@@ -139,6 +139,7 @@ struct RecoverOptions {
   std::string out_dir;       ///< empty = out/<scenario>/recover
   std::string campaign_dir;  ///< a finished campaign to read; empty = run (resume) the scenario's
   int threads = 0;           ///< for the campaign it runs
+  bool fresh = false;        ///< run the campaign anew instead of resuming it
   bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
 };
 /// Joint attribution (Ch. 8) and parameter identification from a campaign, against the

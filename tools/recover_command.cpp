@@ -3,6 +3,7 @@
 // scenario chooses (core/identification), from the registration, the tracker and the
 // twin's truth in turn; compare the estimates with the injected truth, and check the
 // correction on held-out poses.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -109,6 +110,8 @@ HeldOut Evaluate(const RobotKinematics& nominal, const KinematicParameters& star
 struct Attribution {
   ArmVector offset = ArmVector::Zero(), compliance = ArmVector::Zero();  ///< fraction
   ArmVector offset_value = ArmVector::Zero();                            ///< rad
+  /// Per sample: the same shares for that pose's error alone.
+  std::vector<ArmVector> pose_offset, pose_compliance;
 };
 
 Attribution Attribute(const RobotKinematics& nominal, const ArmVector& k_nominal,
@@ -130,6 +133,21 @@ Attribution Attribute(const RobotKinematics& nominal, const ArmVector& k_nominal
     errors.push_back(e);
     jacobians.push_back(J);
     total += e.squaredNorm();
+  }
+  // Per pose: the best single-joint fit of that pose's error.
+  for (std::size_t p = 0; p < samples.size(); ++p) {
+    ArmVector off = ArmVector::Zero(), com = ArmVector::Zero();
+    const double e2 = errors[p].squaredNorm();
+    for (int i = 0; i < kArmDof && e2 > 0.0; ++i) {
+      for (const bool with_torque : {false, true}) {
+        const Vector6d col = jacobians[p].col(i) * (with_torque ? samples[p].torques[i] : 1.0);
+        const double den = col.squaredNorm();
+        const double alpha = den > 0.0 ? col.dot(errors[p]) / den : 0.0;
+        (with_torque ? com : off)[i] = 1.0 - (errors[p] - alpha * col).squaredNorm() / e2;
+      }
+    }
+    a.pose_offset.push_back(off);
+    a.pose_compliance.push_back(com);
   }
   for (int i = 0; i < kArmDof; ++i) {
     for (const bool with_torque : {false, true}) {
@@ -173,7 +191,7 @@ int RunRecover(const RecoverOptions& o) {
     c.scenario = o.scenario;
     c.out_dir = campaign_dir.string();
     c.threads = o.threads;
-    c.resume = true;
+    c.resume = !o.fresh;
     RunCampaign(c);
     std::printf("\n");
   }
@@ -228,10 +246,12 @@ int RunRecover(const RecoverOptions& o) {
   struct Source {
     std::string name;
     std::vector<IdentificationSample> fit, held_out, held_out_truth;
+    std::vector<int> fit_poses, held_out_poses;  ///< campaign pose indices
   };
-  std::vector<Source> sources = {{"registration (" + method + ")", {}, {}, {}},
-                                 {"tracker", {}, {}, {}},
-                                 {"truth", {}, {}, {}}};
+  std::vector<Source> sources(3);
+  sources[0].name = "registration (" + method + ")";
+  sources[1].name = "tracker";
+  sources[2].name = "truth";
   for (std::size_t s = 0; s < sources.size(); ++s) {
     int n = 0;
     for (const auto& j : poses) {
@@ -252,6 +272,7 @@ int RunRecover(const RecoverOptions& o) {
       const bool hold = ic.held_out_every > 0 && n % ic.held_out_every == ic.held_out_every - 1;
       ++n;
       (hold ? sources[s].held_out : sources[s].fit).push_back(SampleOf(j, *T));
+      (hold ? sources[s].held_out_poses : sources[s].fit_poses).push_back(j["pose"].get<int>());
       if (hold) {
         sources[s].held_out_truth.push_back(SampleOf(j, PoseFromJson(j["T_sensor_tcp_true"])));
       }
@@ -296,7 +317,10 @@ int RunRecover(const RecoverOptions& o) {
       report["sources"][src.name] = sj;
       continue;
     }
+    const auto t_id = std::chrono::steady_clock::now();
     const IdentificationResult r = IdentifyKinematics(nominal, k_nominal, src.fit, st);
+    const double id_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_id).count();
     const HeldOut h_meas = Evaluate(nominal, start, r.estimate, src.held_out);
     // Against the truth without the TCP-frame correction: that one stands for the
     // measurement's own bias (the hand model's origin), not for the robot.
@@ -304,10 +328,11 @@ int RunRecover(const RecoverOptions& o) {
     robot.tcp = Eigen::Isometry3d::Identity();
     const HeldOut h_true = Evaluate(nominal, start, robot, src.held_out_truth);
     std::printf(
-        "  rank %d of %d, condition number %.3g, %d iterations%s; RMS fit residual %.3f -> %.3f "
-        "mm, %.3f -> %.3f deg\n",
+        "  rank %d of %d, condition number %.3g, %d iterations%s in %.0f ms; RMS fit residual %.3f "
+        "-> %.3f mm, %.3f -> %.3f deg\n",
         r.rank, r.chosen, r.condition_number, r.iterations, r.converged ? "" : " (not converged)",
-        r.rms_t_before * 1e3, r.rms_t_after * 1e3, r.rms_rot_before / kDeg, r.rms_rot_after / kDeg);
+        id_ms, r.rms_t_before * 1e3, r.rms_t_after * 1e3, r.rms_rot_before / kDeg,
+        r.rms_rot_after / kDeg);
     std::printf(
         "  held out: mean |e_t| against the measurement %.3f -> %.3f mm, against the truth "
         "%.3f -> %.3f mm\n",
@@ -360,6 +385,7 @@ int RunRecover(const RecoverOptions& o) {
                         std::to_string(h_true.mean_after * 1e3) + " mm");
     }
     sj["identified"] = true;
+    sj["ms"] = id_ms;
     sj["rank"] = r.rank;
     sj["chosen"] = r.chosen;
     sj["condition_number"] = r.condition_number;
@@ -387,6 +413,8 @@ int RunRecover(const RecoverOptions& o) {
     const Source& src = sources[s == 0 ? 0 : 2];
     std::vector<IdentificationSample> all = src.fit;
     all.insert(all.end(), src.held_out.begin(), src.held_out.end());
+    std::vector<int> ids = src.fit_poses;
+    ids.insert(ids.end(), src.held_out_poses.begin(), src.held_out_poses.end());
     if (all.empty()) continue;
     const Attribution a = Attribute(nominal, k_nominal, all, ic.sigma_t, ic.sigma_rot);
     PlotSeries off{std::string(names[s]) + ": offset", {}, {}, "boxes"};
@@ -405,10 +433,20 @@ int RunRecover(const RecoverOptions& o) {
     }
     plot.series.push_back(off);
     plot.series.push_back(com);
-    report["attribution"][names[s]] = {
-        {"offset_explained", std::vector<double>(a.offset.data(), a.offset.data() + kArmDof)},
-        {"compliance_explained",
-         std::vector<double>(a.compliance.data(), a.compliance.data() + kArmDof)}};
+    nlohmann::json per_pose = nlohmann::json::array();
+    for (std::size_t p = 0; p < all.size(); ++p) {
+      per_pose.push_back(
+          {{"pose", ids[p]},
+           {"offset_explained",
+            std::vector<double>(a.pose_offset[p].data(), a.pose_offset[p].data() + kArmDof)},
+           {"compliance_explained", std::vector<double>(a.pose_compliance[p].data(),
+                                                        a.pose_compliance[p].data() + kArmDof)}});
+    }
+    report["attribution"][names[s]]["per_pose"] = per_pose;
+    report["attribution"][names[s]]["offset_explained"] =
+        std::vector<double>(a.offset.data(), a.offset.data() + kArmDof);
+    report["attribution"][names[s]]["compliance_explained"] =
+        std::vector<double>(a.compliance.data(), a.compliance.data() + kArmDof);
   }
   WriteCsv(
       (out / "attribution.csv").string(),

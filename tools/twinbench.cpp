@@ -216,6 +216,7 @@ int main(int argc, char** argv) {
                  "resuming out/<scenario>/campaign)");
   rc->add_option("--threads", rec.threads, "Threads of the campaign it runs")
       ->check(CLI::PositiveNumber);
+  rc->add_flag("--fresh", rec.fresh, "Run the scenario's campaign anew instead of resuming it");
   rc->add_flag("--verify", rec.verify,
                "Exit with 3 when an identified parameter is outside the scenario's tolerance");
 

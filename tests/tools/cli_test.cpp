@@ -190,6 +190,9 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 5 --tolerance-deg 2"),
             0);
   EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 0.001"), 3);
+  // Resuming with other methods would mix two campaigns: refused.
+  EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --methods fpfh"), 1);
+  EXPECT_EQ(CountLines(out / "poses.jsonl"), 4);
   EXPECT_EQ(first["poses"].get<int>(), 3);
   // The design geometry as the target.
   ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() + " --out " +
