@@ -84,7 +84,7 @@ struct IdentificationConfig {
   std::string source = "registration";  ///< registration, tracker or truth: the verdict's
   std::string method;                   ///< registration method; empty: the first one
   int held_out_every = 3;               ///< every k-th kept pose is held out (0: none)
-  double sigma_t = 0.5e-3;              ///< m, residual scaling per axis
+  double sigma_t = 0.3e-3;              ///< m, residual scaling per axis
   double sigma_rot = 0.1 * M_PI / 180.0;
   double tolerance_offset = 0.02 * M_PI / 180.0;  ///< rad
   double tolerance_stiffness = 0.05;              ///< fraction of the true stiffness

@@ -2,7 +2,7 @@
 
 #include <ceres/ceres.h>
 
-#include <Eigen/QR>
+#include <Eigen/QR>  // ColPivHouseholderQR for the confounds
 #include <Eigen/SVD>
 #include <cmath>
 #include <functional>
@@ -199,7 +199,7 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   res.chosen = static_cast<int>(specs.size());
   RmsErrors(nominal, start, samples, &res.rms_t_before, &res.rms_rot_before);
 
-  // Identifiability at the start: column-pivoted QR of the column-normalised Jacobian.
+  // Identifiability at the start, on the column-normalised Jacobian.
   std::vector<int> all(specs.size());
   for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
   Eigen::MatrixXd J0 =
@@ -214,13 +214,23 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
       J0.col(k).setZero();
     }
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J0);
-  const Eigen::VectorXd pivots = qr.matrixR().diagonal().cwiseAbs();
-  const double largest = pivots.size() ? pivots[0] : 0.0;
-  for (Eigen::Index k = 0; k < pivots.size(); ++k) {
-    const int column = qr.colsPermutation().indices()[k];
-    identifiable[column] =
-        norms[column] >= o.min_sensitivity && pivots[k] >= o.identifiability_tolerance * largest;
+  // In the order of the groups (offsets, compliance, docking, extrinsics, link lengths, the
+  // TCP frame), a column is identifiable when it leaves the span of the identifiable ones
+  // before it by more than the tolerance (Gram-Schmidt, orthogonalised twice): of a
+  // confounded set, the robot's own parameters come first and the TCP-frame correction
+  // (the measurement's bias) is the one reported as not identifiable.
+  std::vector<Eigen::VectorXd> basis;
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    if (!(norms[k] >= o.min_sensitivity && norms[k] > 0.0)) continue;
+    Eigen::VectorXd r = J0.col(k);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const auto& q : basis) r -= q.dot(r) * q;
+    }
+    const double left = r.norm();
+    if (left >= o.identifiability_tolerance) {
+      identifiable[k] = true;
+      basis.push_back(r / left);
+    }
   }
   std::vector<int> free;
   for (std::size_t k = 0; k < specs.size(); ++k) {

@@ -6,8 +6,8 @@
 // DH rows with joint offsets and d / a errors, docking and camera extrinsics as
 // right-multiplied rigid corrections (core/kinematics/robot_errors.hpp). The parameters a
 // caller chooses are estimated by robust nonlinear least squares (Ceres, Huber loss) on
-// the 6-D pose residuals; parameters the pose set cannot see (column-pivoted QR of the
-// scaled Jacobian) are reported as such and held at their nominal value.
+// the 6-D pose residuals; parameters the pose set cannot see (ordered Gram-Schmidt on the
+// normalised Jacobian) are reported as such and held at their nominal value.
 
 #include <Eigen/Geometry>
 #include <string>
@@ -46,8 +46,9 @@ struct IdentificationSettings {
   double sigma_rot = 2.0e-3;
   /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
   double huber_sigmas = 3.0;
-  /// A parameter is not identifiable when its pivot in the column-pivoted QR of the
-  /// column-normalised Jacobian falls below this fraction of the largest pivot.
+  /// A parameter is not identifiable when its column of the column-normalised Jacobian lies
+  /// within this distance (the sine of the angle) of the span of the identifiable columns
+  /// before it, in the order of the groups.
   double identifiability_tolerance = 1e-3;
   /// A parameter is not identifiable either when a change of its typical size (1 mdeg-ish
   /// offsets, 10 % of a compliance, 1 mm, 1 mrad) moves the stacked residuals by less than

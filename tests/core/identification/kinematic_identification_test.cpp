@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/kinematics/ik.hpp"
@@ -144,6 +145,14 @@ TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
     }
   }
   EXPECT_EQ(not_identifiable, 7);
+  // Of a confounded set the earlier group stays: joint 1's offset is estimated, the
+  // docking's z rotation is reported as seen through it.
+  EXPECT_TRUE(Find(r, "joint_offset_1").identifiable);
+  const IdentifiedParameter& rz = Find(r, "docking_rz");
+  EXPECT_FALSE(rz.identifiable);
+  EXPECT_NE(std::find(rz.coupled_with.begin(), rz.coupled_with.end(), "joint_offset_1"),
+            rz.coupled_with.end());
+  EXPECT_FALSE(Find(r, "extrinsics_tx").identifiable);
   // What is identifiable still explains the data exactly.
   EXPECT_LT(r.rms_t_after, 1e-9);
   EXPECT_LT(r.rms_rot_after, 1e-9);
