@@ -10,3 +10,4 @@ verification:
   tolerance_deg: 0.35
   min_success_percent: 87.5
   model_from: default.yaml
+  bound_estimator: max       # 8 poses are too few for the 46-parameter error model

@@ -600,6 +600,12 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
     }
     if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
     if (auto v = m.Optional("frames_per_pose")) c.frames_per_pose = v->Int(1, 100);
+    if (auto v = m.Optional("bound_estimator")) {
+      c.bound_estimator = v->String();
+      if (c.bound_estimator != "model" && c.bound_estimator != "max") {
+        v->Fail("expected one of model, max, got " + v->Describe());
+      }
+    }
     if (auto v = m.Optional("head_range_deg")) {
       c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
     }

@@ -75,12 +75,16 @@ struct VerificationConfig {
   /// Stereo frames per pose (camera noise drawn anew), each registered, the registered
   /// TCPs averaged; 1: the thesis.
   int frames_per_pose = 1;
+  /// Which bounds the verdict judges: "model" (the identification's error model fitted to
+  /// the kept poses, its tuples at every pose) or "max" (Eq. 7.1 on the measured tuples,
+  /// the thesis). Both are reported.
+  std::string bound_estimator = "model";
 };
 
 /// What `twinbench recover` identifies from a campaign and how it judges the result.
 struct IdentificationConfig {
-  bool joint_offsets = true, stiffness = true, docking = false, extrinsics = false,
-       link_lengths = false, tcp = false;
+  bool joint_offsets = true, stiffness = true, docking = true, extrinsics = true,
+       link_lengths = true, tcp = true;
   std::string source = "registration";  ///< registration, tracker or truth: the verdict's
   std::string method;                   ///< registration method; empty: the first one
   int held_out_every = 3;               ///< every k-th kept pose is held out (0: none)

@@ -15,6 +15,7 @@ add_executable(twinbench
   build_model_command.cpp
   campaign_command.cpp
   campaign_report.cpp
+  campaign_data.cpp
   recover_command.cpp
   cloud_io.cpp
   pcl_peers.cpp

@@ -22,6 +22,8 @@
 #include "core/registration/pipeline.hpp"
 #include "core/verification/error_bounds.hpp"
 #include "sim/hand_views.hpp"
+#include "sim/urdf_kinematics.hpp"
+#include "tools/campaign_data.hpp"
 #include "tools/campaign_report.hpp"
 #include "tools/cloud_io.hpp"
 #include "tools/commands.hpp"
@@ -206,8 +208,36 @@ nlohmann::json BoundsJson(const ErrorBounds& b) {
 // One method over the campaign (Tables 6.3-6.8): fitness rejection (Sec. 6.5), success
 // rate (Eq. 6.17), bounds (Eq. 7.1) against the true ones, what the rejection got wrong
 // (the registration's own error, which only the twin knows) and the verdict with reasons.
+// Fitted with the identification's error model on the kept poses' registered TCPs, the
+// model-based bounds at every pose; nullopt when the kept poses are too few for the model.
+std::optional<ErrorBounds> MethodModelBounds(const std::string& name,
+                                             const std::vector<nlohmann::json>& poses,
+                                             const std::vector<bool>& kept,
+                                             const Scenario& scenario,
+                                             const RobotKinematics& nominal, int* rank,
+                                             int* chosen) {
+  std::vector<IdentificationSample> samples;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const nlohmann::json& r = poses[k]["methods"][name];
+    if (kept[k] && r.contains("T_sensor_tcp")) {
+      samples.push_back(SampleOf(poses[k], PoseFromJson(r["T_sensor_tcp"])));
+    }
+  }
+  const IdentificationSettings settings = SettingsOf(scenario.identification);
+  const IdentificationChoice& c = settings.choice;
+  *chosen = 7 * (c.joint_offsets + c.compliance) + 6 * (c.docking + c.extrinsics + c.tcp) +
+            14 * c.link_lengths;
+  if (samples.empty() || 6 * static_cast<int>(samples.size()) < 2 * *chosen) return std::nullopt;
+  const IdentificationResult r =
+      IdentifyKinematics(nominal, scenario.stiffness.k_nominal, samples, settings);
+  *rank = r.rank;
+  return ModelBounds(nominal, scenario.stiffness.k_nominal, RobotPart(r.estimate), poses);
+}
+
 nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann::json>& poses,
-                             const ErrorBounds& true_bounds, const VerificationConfig& vc) {
+                             const ErrorBounds& true_bounds, const Scenario& scenario,
+                             const RobotKinematics& nominal) {
+  const VerificationConfig& vc = scenario.verification;
   std::vector<double> fitness;
   std::vector<PoseError> est, tru, regerr;
   double ms = 0.0;
@@ -258,22 +288,48 @@ nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann
                   vc.min_success_percent);
     reasons.push_back(line);
   }
-  if (std::abs(b.max_e_t - true_bounds.max_e_t) > vc.tolerance_t) {
+  // The bounds the verdict judges: the identified model's (default) or Eq. 7.1's.
+  int rank = 0, chosen = 0;
+  const std::optional<ErrorBounds> mb =
+      MethodModelBounds(name, poses, rej.kept, scenario, nominal, &rank, &chosen);
+  const bool by_model = vc.bound_estimator == "model";
+  if (by_model && !mb) {
     std::snprintf(line, sizeof line,
-                  "translational bound %.3f mm is %.3f mm off the true %.3f mm (tolerance %.2f)",
-                  b.max_e_t * 1e3, std::abs(b.max_e_t - true_bounds.max_e_t) * 1e3,
+                  "%d kept poses are too few for the model-based bounds (%d parameters; at "
+                  "least %d poses)",
+                  b.count, chosen, (2 * chosen + 5) / 6);
+    reasons.push_back(line);
+  }
+  const ErrorBounds judged = by_model && mb ? *mb : b;
+  const char* which = by_model ? "model-based" : "Eq. 7.1";
+  if ((!by_model || mb) && std::abs(judged.max_e_t - true_bounds.max_e_t) > vc.tolerance_t) {
+    std::snprintf(line, sizeof line,
+                  "%s translational bound %.3f mm is %.3f mm off the true %.3f mm (tolerance "
+                  "%.2f)",
+                  which, judged.max_e_t * 1e3, std::abs(judged.max_e_t - true_bounds.max_e_t) * 1e3,
                   true_bounds.max_e_t * 1e3, vc.tolerance_t * 1e3);
     reasons.push_back(line);
   }
-  if (std::abs(b.max_e_theta - true_bounds.max_e_theta) > vc.tolerance_theta) {
+  if ((!by_model || mb) &&
+      std::abs(judged.max_e_theta - true_bounds.max_e_theta) > vc.tolerance_theta) {
     std::snprintf(line, sizeof line,
-                  "rotational bound %.3f deg is %.3f deg off the true %.3f deg (tolerance %.2f)",
-                  b.max_e_theta / kDeg, std::abs(b.max_e_theta - true_bounds.max_e_theta) / kDeg,
+                  "%s rotational bound %.3f deg is %.3f deg off the true %.3f deg (tolerance "
+                  "%.2f)",
+                  which, judged.max_e_theta / kDeg,
+                  std::abs(judged.max_e_theta - true_bounds.max_e_theta) / kDeg,
                   true_bounds.max_e_theta / kDeg, vc.tolerance_theta / kDeg);
     reasons.push_back(line);
   }
+  nlohmann::json model_json = nullptr;
+  if (mb) {
+    model_json = BoundsJson(*mb);
+    model_json["rank"] = rank;
+    model_json["parameters"] = chosen;
+  }
   return {{"success_percent", success},
           {"bounds", BoundsJson(b)},
+          {"model_bounds", model_json},
+          {"bound_estimator", vc.bound_estimator},
           {"median_abs_e_t_difference_mm", Median(diffs) * 1e3},
           {"registration_error_max_mm", rb.max_e_t * 1e3},
           {"registration_error_max_deg", rb.max_e_theta / kDeg},
@@ -318,6 +374,7 @@ int RunCampaign(const CampaignOptions& o) {
   VerificationConfig vc = scenario.verification;
   if (!o.methods.empty()) vc.methods = o.methods;
   if (!o.target.empty()) vc.target = o.target;
+  if (!o.bounds.empty()) vc.bound_estimator = o.bounds;
   if (o.poses > 0) vc.poses = o.poses;
   if (o.tolerance_mm > 0.0) vc.tolerance_t = o.tolerance_mm * 1e-3;
   if (o.tolerance_deg > 0.0) vc.tolerance_theta = o.tolerance_deg * kDeg;
@@ -535,6 +592,10 @@ int RunCampaign(const CampaignOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Rejection, bounds and the verdict, per method.
+  const RobotKinematics nominal_model =
+      NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path));
+  Scenario judged_scenario = scenario;  // with the command line's overrides
+  judged_scenario.verification = vc;
   std::vector<nlohmann::json> poses;
   for (const auto& [i, j] : done) poses.push_back(j);
   std::vector<PoseError> truth;
@@ -564,7 +625,8 @@ int RunCampaign(const CampaignOptions& o) {
   std::vector<std::vector<double>> rows;
   for (std::size_t m = 0; m < vc.methods.size(); ++m) {
     const std::string& name = vc.methods[m];
-    const nlohmann::json ms = MethodSummary(name, poses, true_bounds, vc);
+    const nlohmann::json ms =
+        MethodSummary(name, poses, true_bounds, judged_scenario, nominal_model);
     const nlohmann::json& b = ms["bounds"];
     std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n", name.c_str(),
                 ms["success_percent"].get<double>(), b["max_e_t_mm"].get<double>(),
@@ -577,6 +639,14 @@ int RunCampaign(const CampaignOptions& o) {
         "%.1f mm: %d\n",
         ms["rejected"].get<int>(), ms["fitness_threshold"].get<double>(),
         ms["rejected_but_right"].get<int>(), vc.tolerance_t * 1e3, ms["kept_but_wrong"].get<int>());
+    if (!ms["model_bounds"].is_null()) {
+      std::printf(
+          "          model-based bounds (error model fitted to the kept poses, rank %d of %d): "
+          "max |e_t| %.3f mm, max e_theta %.3f deg\n",
+          ms["model_bounds"]["rank"].get<int>(), ms["model_bounds"]["parameters"].get<int>(),
+          ms["model_bounds"]["max_e_t_mm"].get<double>(),
+          ms["model_bounds"]["max_e_theta_deg"].get<double>());
+    }
     for (const auto& r : ms["reasons"]) std::printf("          %s\n", r.get<std::string>().c_str());
     all_pass = all_pass && ms["pass"].get<bool>();
     for (const auto& j : poses) {

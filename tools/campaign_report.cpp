@@ -226,7 +226,10 @@ void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json&
   // The verdict.
   const nlohmann::json& tol = summary["tolerances"];
   h << "<h2>Verdict: <span class=\"" << (pass ? "pass\">pass" : "fail\">FAIL")
-    << "</span></h2>\n<p>Each method passes when its estimated bounds (Eq. 7.1) lie within "
+    << "</span></h2>\n<p>Each method passes when its estimated bounds (the scenario's "
+       "<code>verification.bound_estimator</code>: <i>model</i>, the error model identified from "
+       "the kept poses and evaluated at every pose, or <i>max</i>, Eq. 7.1 on the measured "
+       "tuples) lie within "
     << Num(tol["bound_mm"].get<double>(), 2) << " mm / " << Num(tol["bound_deg"].get<double>(), 2)
     << " deg of the true bounds and its success rate (Eq. 6.17) is at least "
     << Num(tol["min_success_percent"].get<double>(), 0) << " %.</p>\n<ul>\n";
@@ -252,6 +255,12 @@ void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json&
                       std::to_string(ms["rejected"].get<int>()) + "</td><td>" +
                       Num(ms["mean_ms"].get<double>(), 0) + "</td><td>" +
                       Num(ms["success_percent"].get<double>(), 1) + "</td>");
+  }
+  for (const auto& [name, ms] : summary["methods"].items()) {
+    if (ms["model_bounds"].is_null()) continue;
+    h << StatsRow(
+        Html(name) + ", model-based (error model fitted to the kept poses, at every pose)",
+        ms["model_bounds"], "<td colspan=4></td>");
   }
   h << StatsRow("true (twin)", summary["true_bounds"], "<td colspan=4></td>");
   if (summary.contains("tracker")) {

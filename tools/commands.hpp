@@ -119,6 +119,7 @@ struct CampaignOptions {
   // Overrides of the scenario's verification block (empty / <= 0: the scenario's).
   std::vector<std::string> methods;
   std::string target;
+  std::string bounds;  ///< "model" or "max"
   int poses = 0;
   double tolerance_mm = 0.0, tolerance_deg = 0.0;
 };

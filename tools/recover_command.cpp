@@ -12,6 +12,7 @@
 
 #include "core/identification/kinematic_identification.hpp"
 #include "sim/urdf_kinematics.hpp"
+#include "tools/campaign_data.hpp"
 #include "tools/commands.hpp"
 #include "tools/outputs.hpp"
 #include "tools/plot.hpp"
@@ -20,35 +21,6 @@ namespace twinbench {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
-
-Eigen::Isometry3d PoseFromJson(const nlohmann::json& j) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  const nlohmann::json& m = j.at("matrix");
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 4; ++c) T.matrix()(r, c) = m.at(4 * r + c).get<double>();
-  }
-  return T;
-}
-
-template <int N>
-Eigen::Matrix<double, N, 1> Vec(const nlohmann::json& j, double scale) {
-  Eigen::Matrix<double, N, 1> v;
-  if (j.size() != N) throw std::runtime_error("expected " + std::to_string(N) + " numbers");
-  for (int k = 0; k < N; ++k) v[k] = j.at(k).get<double>() * scale;
-  return v;
-}
-
-// The joint data of a campaign pose, with the TCP measurement `T`.
-IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3d& T) {
-  const nlohmann::json& q = pose.at("joints");
-  IdentificationSample s;
-  s.torso_yaw = q.at("torso_deg").get<double>() * kDeg;
-  s.head = Vec<2>(q.at("head_deg"), kDeg);
-  s.motor_angles = Vec<7>(q.at("motor_deg"), kDeg);
-  s.torques = Vec<7>(q.at("torque_nm"), 1.0);
-  s.T_sensor_tcp = T;
-  return s;
-}
 
 // The injected value of a parameter, in its report unit; NaN when it has none.
 double TrueValue(const Scenario& sc, const std::string& name) {
@@ -279,11 +251,7 @@ int RunRecover(const RecoverOptions& o) {
     }
   }
 
-  IdentificationSettings settings;
-  settings.choice = {ic.joint_offsets, ic.stiffness,    ic.docking,
-                     ic.extrinsics,    ic.link_lengths, ic.tcp};
-  settings.sigma_t = ic.sigma_t;
-  settings.sigma_rot = ic.sigma_rot;
+  const IdentificationSettings settings = SettingsOf(ic);
   nlohmann::json report;
   report["scenario"] = scenario.path;
   report["campaign"] = campaign_dir.string();
@@ -324,8 +292,7 @@ int RunRecover(const RecoverOptions& o) {
     const HeldOut h_meas = Evaluate(nominal, start, r.estimate, src.held_out);
     // Against the truth without the TCP-frame correction: that one stands for the
     // measurement's own bias (the hand model's origin), not for the robot.
-    KinematicParameters robot = r.estimate;
-    robot.tcp = Eigen::Isometry3d::Identity();
+    const KinematicParameters robot = RobotPart(r.estimate);
     const HeldOut h_true = Evaluate(nominal, start, robot, src.held_out_truth);
     std::printf(
         "  rank %d of %d, condition number %.3g, %d iterations%s in %.0f ms; RMS fit residual %.3f "
@@ -384,6 +351,17 @@ int RunRecover(const RecoverOptions& o) {
       reasons.push_back(src.name + ": held-out mean TCP error after correction " +
                         std::to_string(h_true.mean_after * 1e3) + " mm");
     }
+    // Beside the thesis's bounds (the max of noisy per-pose tuples, Eq. 7.1): the bounds of
+    // the identified model, its error tuples predicted at every campaign pose.
+    const ErrorBounds mb = ModelBounds(nominal, k_nominal, robot, poses);
+    const double max_t = mb.max_e_t, max_theta = mb.max_e_theta;
+    const double true_t = summary["true_bounds"]["max_e_t_mm"].get<double>();
+    const double true_theta = summary["true_bounds"]["max_e_theta_deg"].get<double>();
+    std::printf(
+        "  model-based bounds (the identified model at all %zu poses): max |e_t| %.3f mm (true "
+        "%.3f), max e_theta %.3f deg (true %.3f)\n",
+        poses.size(), max_t * 1e3, true_t, max_theta / kDeg, true_theta);
+    sj["model_bounds"] = {{"max_e_t_mm", max_t * 1e3}, {"max_e_theta_deg", max_theta / kDeg}};
     sj["identified"] = true;
     sj["ms"] = id_ms;
     sj["rank"] = r.rank;

@@ -177,6 +177,10 @@ int main(int argc, char** argv) {
   cp->add_option("--target", camp.target,
                  "Register to the built model (model) or the hand's design geometry (design)")
       ->check(CLI::IsMember({"model", "design"}));
+  cp->add_option("--bounds", camp.bounds,
+                 "Bounds the verdict judges: model (the identified error model at every pose) "
+                 "or max (Eq. 7.1 on the measured tuples); default: the scenario's")
+      ->check(CLI::IsMember({"model", "max"}));
   cp->add_option("--poses", camp.poses, "Random poses (default: the scenario's verification)")
       ->check(CLI::PositiveNumber);
   cp->add_option("--threads", camp.threads,

@@ -503,7 +503,8 @@ TEST(Scenario, IdentificationKeys) {
   const Scenario d = LoadScenario(WriteScenario("ident_default.yaml", Model() + kArmPose));
   EXPECT_TRUE(d.identification.joint_offsets);
   EXPECT_TRUE(d.identification.stiffness);
-  EXPECT_FALSE(d.identification.docking);
+  EXPECT_TRUE(d.identification.docking && d.identification.link_lengths && d.identification.tcp);
+  EXPECT_EQ(d.verification.bound_estimator, "model");
   EXPECT_EQ(d.identification.source, "registration");
   EXPECT_EQ(d.verification.head_range, Eigen::Vector2d::Zero());
   const Scenario s = LoadScenario(WriteScenario(

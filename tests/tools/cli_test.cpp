@@ -142,8 +142,10 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   std::filesystem::remove_all(out);
   const std::string scenario = twinbench::test::SourcePath("scenarios/default.yaml");
   ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model.string()), 0);
-  const std::string base =
+  // A few poses: Eq. 7.1's bounds (the error model needs >= 16).
+  const std::string campaign =
       "campaign " + scenario + " --model " + model.string() + " --out " + out.string();
+  const std::string base = campaign + " --bounds max";
   ASSERT_EQ(RunTwinbench(base + " --poses 3 --threads 2"), 0);
   EXPECT_EQ(CountLines(out / "poses.jsonl"), 3);
   const nlohmann::json first = ReadJson(out / "summary.json");
@@ -190,9 +192,18 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 5 --tolerance-deg 2"),
             0);
   EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --verify --tolerance-mm 0.001"), 3);
+  // 18 poses: the model-based bounds (the error model fitted to the kept poses, at every
+  // pose) within 1 mm / 0.2 deg of the true bounds.
+  ASSERT_EQ(RunTwinbench(campaign + " --poses 18 --resume --bounds model --verify"), 0);
+  const nlohmann::json m = ReadJson(out / "summary.json");
+  ASSERT_FALSE(m["methods"]["fk-icp"]["model_bounds"].is_null());
+  EXPECT_NEAR(m["methods"]["fk-icp"]["model_bounds"]["max_e_t_mm"].get<double>(),
+              m["true_bounds"]["max_e_t_mm"].get<double>(), 1.0);
+  EXPECT_NEAR(m["methods"]["fk-icp"]["model_bounds"]["max_e_theta_deg"].get<double>(),
+              m["true_bounds"]["max_e_theta_deg"].get<double>(), 0.2);
   // Resuming with other methods would mix two campaigns: refused.
-  EXPECT_EQ(RunTwinbench(base + " --poses 4 --resume --methods fpfh"), 1);
-  EXPECT_EQ(CountLines(out / "poses.jsonl"), 4);
+  EXPECT_EQ(RunTwinbench(base + " --poses 18 --resume --methods fpfh"), 1);
+  EXPECT_EQ(CountLines(out / "poses.jsonl"), 18);
   EXPECT_EQ(first["poses"].get<int>(), 3);
   // The design geometry as the target.
   ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() + " --out " +

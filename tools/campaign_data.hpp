@@ -1,0 +1,35 @@
+#pragma once
+// Reading a campaign's per-pose records (poses.jsonl) back, and what the campaign and
+// `recover` both compute from them: identification samples and the identified model's
+// error bounds.
+
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "core/identification/kinematic_identification.hpp"
+#include "core/verification/error_bounds.hpp"
+#include "sim/scenario.hpp"
+
+namespace twinbench {
+
+/// The pose PoseJson wrote ({"matrix": row-major 4x4, ...}).
+Eigen::Isometry3d PoseFromJson(const nlohmann::json& j);
+
+/// A pose record's joint data (torso, head, measured motor angles and torques) with the
+/// TCP measurement `T`. Throws nlohmann::json exceptions on a record without them.
+IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3d& T);
+
+/// The identification settings of the scenario's `identification:` block.
+IdentificationSettings SettingsOf(const IdentificationConfig& c);
+
+/// The robot part of an estimate: the TCP-frame correction (the measurement's own bias) is
+/// left out.
+KinematicParameters RobotPart(const KinematicParameters& estimate);
+
+/// Beside Eq. 7.1's max of noisy per-pose tuples: the error tuples the identified robot
+/// predicts against FK at every pose record, and their statistics (Eq. 7.1 on them).
+ErrorBounds ModelBounds(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                        const KinematicParameters& robot, const std::vector<nlohmann::json>& poses);
+
+}  // namespace twinbench
