@@ -214,8 +214,8 @@ std::optional<ErrorBounds> MethodModelBounds(const std::string& name,
                                              const std::vector<nlohmann::json>& poses,
                                              const std::vector<bool>& kept,
                                              const Scenario& scenario,
-                                             const RobotKinematics& nominal, int* rank,
-                                             int* chosen) {
+                                             const RobotKinematics& nominal, int* rank, int* chosen,
+                                             std::vector<PoseError>* per_pose) {
   std::vector<IdentificationSample> samples;
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const nlohmann::json& r = poses[k]["methods"][name];
@@ -231,7 +231,8 @@ std::optional<ErrorBounds> MethodModelBounds(const std::string& name,
   const IdentificationResult r =
       IdentifyKinematics(nominal, scenario.stiffness.k_nominal, samples, settings);
   *rank = r.rank;
-  return ModelBounds(nominal, scenario.stiffness.k_nominal, RobotPart(r.estimate), poses);
+  *per_pose = ModelErrors(nominal, scenario.stiffness.k_nominal, RobotPart(r.estimate), poses);
+  return BoundsOf(*per_pose);
 }
 
 nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann::json>& poses,
@@ -290,8 +291,9 @@ nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann
   }
   // The bounds the verdict judges: the identified model's (default) or Eq. 7.1's.
   int rank = 0, chosen = 0;
+  std::vector<PoseError> model_errors;
   const std::optional<ErrorBounds> mb =
-      MethodModelBounds(name, poses, rej.kept, scenario, nominal, &rank, &chosen);
+      MethodModelBounds(name, poses, rej.kept, scenario, nominal, &rank, &chosen, &model_errors);
   const bool by_model = vc.bound_estimator == "model";
   if (by_model && !mb) {
     std::snprintf(line, sizeof line,
@@ -325,6 +327,12 @@ nlohmann::json MethodSummary(const std::string& name, const std::vector<nlohmann
     model_json = BoundsJson(*mb);
     model_json["rank"] = rank;
     model_json["parameters"] = chosen;
+    model_json["per_pose"] = nlohmann::json::array();
+    for (std::size_t k = 0; k < model_errors.size(); ++k) {
+      model_json["per_pose"].push_back({{"pose", poses[k]["pose"]},
+                                        {"e_t_mm", model_errors[k].e_t * 1e3},
+                                        {"e_theta_deg", model_errors[k].e_theta / kDeg}});
+    }
   }
   return {{"success_percent", success},
           {"bounds", BoundsJson(b)},

@@ -53,9 +53,9 @@ KinematicParameters RobotPart(const KinematicParameters& estimate) {
   return robot;
 }
 
-ErrorBounds ModelBounds(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                        const KinematicParameters& robot,
-                        const std::vector<nlohmann::json>& poses) {
+std::vector<PoseError> ModelErrors(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                   const KinematicParameters& robot,
+                                   const std::vector<nlohmann::json>& poses) {
   const KinematicParameters start = NominalParameters(k_nominal);
   std::vector<PoseError> errors;
   for (const auto& j : poses) {
@@ -63,7 +63,13 @@ ErrorBounds ModelBounds(const RobotKinematics& nominal, const ArmVector& k_nomin
     errors.push_back(
         ComputePoseError(PredictSensorTcp(nominal, robot, q), PredictSensorTcp(nominal, start, q)));
   }
-  return BoundsOf(errors);
+  return errors;
+}
+
+ErrorBounds ModelBounds(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                        const KinematicParameters& robot,
+                        const std::vector<nlohmann::json>& poses) {
+  return BoundsOf(ModelErrors(nominal, k_nominal, robot, poses));
 }
 
 }  // namespace twinbench

@@ -27,8 +27,12 @@ IdentificationSettings SettingsOf(const IdentificationConfig& c);
 /// left out.
 KinematicParameters RobotPart(const KinematicParameters& estimate);
 
-/// Beside Eq. 7.1's max of noisy per-pose tuples: the error tuples the identified robot
-/// predicts against FK at every pose record, and their statistics (Eq. 7.1 on them).
+/// The error tuples the identified robot predicts against FK at every pose record.
+std::vector<PoseError> ModelErrors(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                   const KinematicParameters& robot,
+                                   const std::vector<nlohmann::json>& poses);
+
+/// Beside Eq. 7.1's max of noisy per-pose tuples: Eq. 7.1 on ModelErrors.
 ErrorBounds ModelBounds(const RobotKinematics& nominal, const ArmVector& k_nominal,
                         const KinematicParameters& robot, const std::vector<nlohmann::json>& poses);
 

@@ -111,6 +111,15 @@ PlotSpec ErrorPlot(const nlohmann::json& summary, const std::vector<nlohmann::js
     }
     p.series.push_back(kept);
     if (!rejected.x.empty()) p.series.push_back(rejected);
+    // The identified error model's tuples: what the model-based bounds are the max of.
+    if (!ms["model_bounds"].is_null()) {
+      PlotSeries model{name + ", identified model", {}, {}, "points pt 12 ps 1.2"};
+      for (const auto& e : ms["model_bounds"]["per_pose"]) {
+        model.x.push_back(e["pose"].get<double>());
+        model.y.push_back(e[key].get<double>());
+      }
+      p.series.push_back(model);
+    }
   }
   return p;
 }
