@@ -102,10 +102,8 @@ int RunBuildModel(const BuildModelOptions& o) {
   const std::optional<RegistrationMethod> method = ParseMethod(o.method);
   if (!method) throw std::invalid_argument("--method: unknown method '" + o.method + "'");
   const std::filesystem::path out =
-      o.out_dir.empty()
-          ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() /
-                ("model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model))
-          : std::filesystem::path(o.out_dir);
+      OutputDir(o.out_dir, o.scenario,
+                "model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model));
   std::filesystem::create_directories(out);
   std::printf("twinbench build-model %s (%s sequence, %s) -> %s\n", scenario.path.c_str(),
               o.sequence.c_str(), o.method.c_str(), out.string().c_str());

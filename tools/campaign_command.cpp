@@ -62,17 +62,6 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal,
   return p;
 }
 
-// The error tuple and its 6-D vector: dT's translation (mm) and rotation vector (deg), in
-// the frame of T_est (the TCP frame for the pose errors).
-nlohmann::json ErrJson(const PoseError& e) {
-  const Eigen::Vector3d t = e.dT.translation() * 1e3;
-  const Eigen::Vector3d w = RotationLog(e.dT.linear()) / kDeg;
-  return {{"e_t_mm", e.e_t * 1e3},
-          {"e_theta_deg", e.e_theta / kDeg},
-          {"t_mm", {t.x(), t.y(), t.z()}},
-          {"w_deg", {w.x(), w.y(), w.z()}}};
-}
-
 PoseError ErrFromJson(const nlohmann::json& j) {
   PoseError e;
   e.e_t = j.at("e_t_mm").get<double>() * 1e-3;
@@ -98,9 +87,7 @@ nlohmann::json JointsJson(const HeldPose& h) {
 }
 
 std::filesystem::path ModelDir(const std::string& scenario, const std::string& given) {
-  return given.empty() ? std::filesystem::path("out") / std::filesystem::path(scenario).stem() /
-                             "model_upright_fk-icp"
-                       : std::filesystem::path(given);
+  return OutputDir(given, scenario, "model_upright_fk-icp");
 }
 
 // The registration target: the built model (the thesis's) or the hand's design geometry
@@ -146,7 +133,7 @@ nlohmann::json ProcessPose(const std::vector<HandView>& frames, const Scenario& 
     perception_ms += hands.back().stereo_ms + hands.back().filters_ms;
   }
   nlohmann::json j;
-  j["true_error"] = ErrJson(v.held.tcp_error_sensor);
+  j["true_error"] = ErrorJson(v.held.tcp_error_sensor);
   j["T_sensor_tcp_true"] = PoseJson(v.held.T_sensor_tcp_true);
   j["T_sensor_tcp_fk"] = PoseJson(v.held.T_sensor_tcp_fk);
   j["hand_points"] = hands.front().cloud.size();
@@ -185,8 +172,8 @@ nlohmann::json ProcessPose(const std::vector<HandView>& frames, const Scenario& 
     if (!tcps.empty()) {
       const Eigen::Isometry3d tcp_reg = tcps.size() == 1 ? tcps.front() : AveragePoses(tcps);
       r["T_sensor_tcp"] = PoseJson(tcp_reg);
-      r["error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
-      r["registration_error"] = ErrJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
+      r["error"] = ErrorJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_fk));
+      r["registration_error"] = ErrorJson(ComputePoseError(tcp_reg, v.held.T_sensor_tcp_true));
     }
     j["methods"][names[m]] = r;
   }
@@ -224,9 +211,7 @@ std::optional<ErrorBounds> MethodModelBounds(const std::string& name,
     }
   }
   const IdentificationSettings settings = SettingsOf(scenario.identification);
-  const IdentificationChoice& c = settings.choice;
-  *chosen = 7 * (c.joint_offsets + c.compliance) + 6 * (c.docking + c.extrinsics + c.tcp) +
-            14 * c.link_lengths;
+  *chosen = ChosenParameterCount(settings.choice);
   if (samples.empty() || 6 * static_cast<int>(samples.size()) < 2 * *chosen) return std::nullopt;
   const IdentificationResult r =
       IdentifyKinematics(nominal, scenario.stiffness.k_nominal, samples, settings);
@@ -395,10 +380,7 @@ int RunCampaign(const CampaignOptions& o) {
     if (!m) throw std::invalid_argument("--methods: unknown method '" + name + "'");
     methods.push_back(*m);
   }
-  const std::filesystem::path stem = std::filesystem::path(o.scenario).stem();
-  const std::filesystem::path out = o.out_dir.empty()
-                                        ? std::filesystem::path("out") / stem / "campaign"
-                                        : std::filesystem::path(o.out_dir);
+  const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "campaign");
   std::filesystem::create_directories(out);
   std::printf("twinbench campaign %s -> %s (%d poses, methods", scenario.path.c_str(),
               out.string().c_str(), vc.poses);
@@ -487,11 +469,12 @@ int RunCampaign(const CampaignOptions& o) {
     for (const auto& [i, j] : done) d.insert(i);
     return d;
   }();
-  const int todo = vc.poses - static_cast<int>(std::count_if(done_before.begin(), done_before.end(),
-                                                             [&](int i) { return i < vc.poses; }));
+  const int to_process =
+      vc.poses - static_cast<int>(std::count_if(done_before.begin(), done_before.end(),
+                                                [&](int i) { return i < vc.poses; }));
   // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own.
   std::optional<Calibrations> tracker_cal;
-  if (vc.tracker && todo > 0) {
+  if (vc.tracker && to_process > 0) {
     const auto tc = std::chrono::steady_clock::now();
     TrackerRun run(scenario, 0x7a3c1u, vc.tracker_hand_configurations, 1, 10);
     tracker_cal = run.cal;
@@ -501,8 +484,8 @@ int RunCampaign(const CampaignOptions& o) {
   }
 
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int workers = std::min(o.threads > 0 ? o.threads : hw, todo);
-  std::printf("%d poses to process on %d thread%s\n", todo, workers, workers == 1 ? "" : "s");
+  const int workers = std::min(o.threads > 0 ? o.threads : hw, to_process);
+  std::printf("%d poses to process on %d thread%s\n", to_process, workers, workers == 1 ? "" : "s");
   std::mutex mu;  // guards done, log, the counters and stdout
   std::atomic<int> next{0};
   std::atomic<bool> stop{false};
@@ -560,9 +543,9 @@ int RunCampaign(const CampaignOptions& o) {
           j["tracker"] = {
               {"seen", t.ok}, {"head_cameras", t.head_cameras}, {"hand_cameras", t.hand_cameras}};
           if (t.ok) {
-            j["tracker"]["error"] = ErrJson(t.tracker_error);
-            j["tracker"]["vs_truth"] = ErrJson(t.tracker_vs_truth);
-            j["tracker"]["true_error_head_frame"] = ErrJson(t.true_error);
+            j["tracker"]["error"] = ErrorJson(t.tracker_error);
+            j["tracker"]["vs_truth"] = ErrorJson(t.tracker_vs_truth);
+            j["tracker"]["true_error_head_frame"] = ErrorJson(t.true_error);
             // The tracker's TCP in the sensor frame of the nominal model: it cannot see
             // the camera's extrinsic error.
             j["tracker"]["T_sensor_tcp"] = PoseJson(nominal.T_head_sensor.inverse() *
@@ -582,8 +565,8 @@ int RunCampaign(const CampaignOptions& o) {
         const double est_mm =
             first.contains("error") ? first["error"]["e_t_mm"].get<double>() : NAN;
         std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n",
-                    processed, todo, i, vc.methods[0].c_str(), est_mm,
-                    v.held.tcp_error_sensor.e_t * 1e3, rate, (todo - processed) / rate);
+                    processed, to_process, i, vc.methods[0].c_str(), est_mm,
+                    v.held.tcp_error_sensor.e_t * 1e3, rate, (to_process - processed) / rate);
         std::fflush(stdout);
       }
     } catch (...) {
@@ -707,10 +690,7 @@ int RunDepthSweep(const DepthSweepOptions& o) {
   const std::vector<std::string>& names = scenario.verification.methods;
   std::vector<RegistrationMethod> methods;
   for (const auto& n : names) methods.push_back(*ParseMethod(n));
-  const std::filesystem::path out =
-      o.out_dir.empty()
-          ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() / "depth_sweep"
-          : std::filesystem::path(o.out_dir);
+  const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "depth_sweep");
   std::filesystem::create_directories(out);
   std::printf("twinbench depth-sweep %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   const std::string& from = scenario.verification.model_from;

@@ -10,6 +10,7 @@
 #include "core/registration/feature_evaluation.hpp"
 #include "tools/bench_data.hpp"
 #include "tools/commands.hpp"
+#include "tools/outputs.hpp"
 #include "tools/plot.hpp"
 
 namespace twinbench {
@@ -73,10 +74,7 @@ PlotSpec Spec(const std::string& title) {
 
 int RunFeatureEval(const FeatureEvalOptions& o) {
   const Scenario scenario = LoadScenario(o.scenario);
-  const std::filesystem::path out =
-      o.out_dir.empty()
-          ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() / "feature_eval"
-          : std::filesystem::path(o.out_dir);
+  const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "feature_eval");
   std::filesystem::create_directories(out);
   std::printf("twinbench feature-eval %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   // The rendered stereo cloud of the hand, at full density (the sweeps voxelize it).

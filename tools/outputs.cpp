@@ -49,6 +49,7 @@ nlohmann::json ErrorJson(const PoseError& e) {
   return {{"e_t_mm", e.e_t * 1e3},
           {"e_theta_deg", e.e_theta * kRadToDeg},
           {"translation_mm", Vec(e.dT.translation(), 1e3)},
+          {"rotation_vector_deg", Vec(RotationLog(e.dT.linear()), kRadToDeg)},
           {"axis", Vec(e.axis)}};
 }
 
@@ -133,6 +134,13 @@ void WriteJson(const std::string& path, const nlohmann::json& j) {
   if (!f) throw std::runtime_error(path + ": could not open for writing");
   f << j.dump(2) << '\n';
   if (!f) throw std::runtime_error(path + ": could not write");
+}
+
+std::filesystem::path OutputDir(const std::string& given, const std::string& scenario,
+                                const std::string& name) {
+  return given.empty()
+             ? std::filesystem::path("out") / std::filesystem::path(scenario).stem() / name
+             : std::filesystem::path(given);
 }
 
 }  // namespace twinbench

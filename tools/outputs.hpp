@@ -2,6 +2,7 @@
 // Writing the bench's results: JSON for poses and frames, PNG for images.
 
 #include <Eigen/Geometry>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -13,7 +14,9 @@
 namespace twinbench {
 
 nlohmann::json PoseJson(const Eigen::Isometry3d& T);  ///< {matrix (row-major 4x4), xyz_m, rpy_deg}
-nlohmann::json ErrorJson(const PoseError& e);         ///< {e_t_mm, e_theta_deg, axis}
+/// {e_t_mm, e_theta_deg, translation_mm, rotation_vector_deg, axis}: the tuple and dT's 6-D
+/// vector (translation and rotation vector in the frame of T_est).
+nlohmann::json ErrorJson(const PoseError& e);
 nlohmann::json HeldPoseJson(const HeldPose& h);
 nlohmann::json IntrinsicsJson(const CameraIntrinsics& k);
 /// Body id -> {name, segment} for reading a label image; segment is one of
@@ -29,5 +32,10 @@ void WriteDepthPreviewPng(const std::string& path, const cv::Mat& depth, double 
 /// Labels (body ids, CV_32S, -1 = none) as 16-bit PNG of id + 1 (0 = none).
 void WriteLabelPng(const std::string& path, const cv::Mat& labels);
 void WriteJson(const std::string& path, const nlohmann::json& j);
+
+/// A verb's output folder: `given`, or out/<scenario file's stem>/<name> when it is empty.
+/// Not created.
+std::filesystem::path OutputDir(const std::string& given, const std::string& scenario,
+                                const std::string& name);
 
 }  // namespace twinbench

@@ -13,6 +13,7 @@
 #include "core/perception/stereo.hpp"
 #include "sim/hand_views.hpp"
 #include "tools/commands.hpp"
+#include "tools/outputs.hpp"
 #include "tools/plot.hpp"
 #include "tools/timing.hpp"
 
@@ -23,10 +24,7 @@ int RunPerceptionEval(const PerceptionEvalOptions& o) {
   if (!scenario.poses.at(0).T_sensor_tcp) {
     throw std::invalid_argument(scenario.path + ": poses[0] must be a tcp_in_sensor pose");
   }
-  const std::filesystem::path out =
-      o.out_dir.empty() ? std::filesystem::path("out") / std::filesystem::path(o.scenario).stem() /
-                              "perception_eval"
-                        : std::filesystem::path(o.out_dir);
+  const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "perception_eval");
   std::filesystem::create_directories(out);
   std::printf("twinbench perception-eval %s -> %s\n", scenario.path.c_str(), out.string().c_str());
 

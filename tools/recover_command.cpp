@@ -148,13 +148,8 @@ Attribution Attribute(const RobotKinematics& nominal, const ArmVector& k_nominal
 int RunRecover(const RecoverOptions& o) {
   const Scenario scenario = LoadScenario(o.scenario);
   const IdentificationConfig& ic = scenario.identification;
-  const std::filesystem::path stem = std::filesystem::path(o.scenario).stem();
-  const std::filesystem::path campaign_dir = o.campaign_dir.empty()
-                                                 ? std::filesystem::path("out") / stem / "campaign"
-                                                 : std::filesystem::path(o.campaign_dir);
-  const std::filesystem::path out = o.out_dir.empty()
-                                        ? std::filesystem::path("out") / stem / "recover"
-                                        : std::filesystem::path(o.out_dir);
+  const std::filesystem::path campaign_dir = OutputDir(o.campaign_dir, o.scenario, "campaign");
+  const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "recover");
   std::filesystem::create_directories(out);
   std::printf("twinbench recover %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   if (o.campaign_dir.empty()) {
@@ -267,14 +262,8 @@ int RunRecover(const RecoverOptions& o) {
     sj["held_out_poses"] = src.held_out.size();
     std::printf("\n%s: %zu poses to fit, %zu held out\n", src.name.c_str(), src.fit.size(),
                 src.held_out.size());
-    int residuals = 6 * static_cast<int>(src.fit.size());
-    int chosen = 0;
-    chosen += st.choice.joint_offsets ? 7 : 0;
-    chosen += st.choice.compliance ? 7 : 0;
-    chosen += st.choice.docking ? 6 : 0;
-    chosen += st.choice.extrinsics ? 6 : 0;
-    chosen += st.choice.link_lengths ? 14 : 0;
-    chosen += st.choice.tcp ? 6 : 0;
+    const int residuals = 6 * static_cast<int>(src.fit.size());
+    const int chosen = ChosenParameterCount(st.choice);
     if (src.fit.empty() || residuals < chosen) {
       std::printf("  too few poses for %d parameters: not identified\n", chosen);
       sj["identified"] = false;

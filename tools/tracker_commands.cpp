@@ -22,9 +22,7 @@ constexpr double kDeg = M_PI / 180.0;
 
 std::filesystem::path OutDir(const std::string& given, const std::string& scenario,
                              const char* verb) {
-  const std::filesystem::path out =
-      given.empty() ? std::filesystem::path("out") / std::filesystem::path(scenario).stem() / verb
-                    : std::filesystem::path(given);
+  const std::filesystem::path out = OutputDir(given, scenario, verb);
   std::filesystem::create_directories(out);
   return out;
 }

@@ -161,6 +161,10 @@ Vector6d PoseResidual(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b
   return r;
 }
 
+int ChosenParameterCount(const IdentificationChoice& choice) {
+  return static_cast<int>(Specs(choice, ArmVector::Ones()).size());
+}
+
 KinematicParameters NominalParameters(const ArmVector& k_nominal) {
   KinematicParameters p;
   p.compliance = k_nominal.cwiseInverse();

@@ -88,6 +88,10 @@ struct IdentificationResult {
   bool converged = false;
 };
 
+/// How many scalar parameters `choice` selects (7 per joint group, 6 per rigid frame, 14
+/// for the link lengths).
+int ChosenParameterCount(const IdentificationChoice& choice);
+
 /// The parameters with no error: the nominal model and compliance 1/k_nominal.
 KinematicParameters NominalParameters(const ArmVector& k_nominal);
 

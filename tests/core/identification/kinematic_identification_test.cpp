@@ -136,6 +136,7 @@ TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
   o.choice.docking = o.choice.extrinsics = true;
   const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
   EXPECT_EQ(r.chosen, 26);
+  EXPECT_EQ(ChosenParameterCount(o.choice), 26);
   EXPECT_EQ(r.rank, 26 - 7) << "6 for docking = extrinsics, 1 for joint 1 = docking z";
   int not_identifiable = 0;
   for (const auto& p : r.parameters) {
