@@ -1,6 +1,8 @@
 # Recovery: lateral compliance (each link bends about its joint frame's x and y), which the
-# DH model cannot express. The offsets and stiffness must stay at their true values (zero
-# error, nominal stiffness) and the rest must show as unexplained residual.
+# DH model cannot express. Least squares lets the chosen parameters take up the part of it
+# that they can mimic, so the bench must say so: fitted to the true TCPs, the parameters
+# leave a residual above identification.max_unexplained_mm / _deg, reported as unexplained,
+# and no estimate is taken as a recovered value (expect: unexplained).
 extends: recover_base.yaml
 
 errors:
@@ -8,3 +10,4 @@ errors:
 
 identification:
   parameters: [joint_offsets, stiffness, tcp]
+  expect: unexplained

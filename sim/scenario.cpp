@@ -658,6 +658,12 @@ void ReadIdentification(const Field& f, IdentificationConfig& c) {
     if (auto v = m.Optional("held_out_every")) c.held_out_every = v->Int(0, 1000);
     if (auto v = m.Optional("sigma_mm")) c.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
     if (auto v = m.Optional("sigma_deg")) c.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    if (auto v = m.Optional("noise")) {
+      c.noise = v->String();
+      if (c.noise != "estimated" && c.noise != "fixed") {
+        v->Fail("expected estimated or fixed, got " + v->Describe());
+      }
+    }
     if (auto v = m.Optional("tolerance_offset_deg")) {
       c.tolerance_offset = kRadPerDeg * v->Number(OpenClosed(0, 90));
     }
@@ -672,6 +678,18 @@ void ReadIdentification(const Field& f, IdentificationConfig& c) {
     }
     if (auto v = m.Optional("max_held_out_error_mm")) {
       c.max_held_out_error = kMetrePerMm * v->Number(OpenClosed(0, 1000));
+    }
+    if (auto v = m.Optional("max_unexplained_mm")) {
+      c.max_unexplained_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    }
+    if (auto v = m.Optional("max_unexplained_deg")) {
+      c.max_unexplained_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    }
+    if (auto v = m.Optional("expect")) {
+      c.expect = v->String();
+      if (c.expect != "recovery" && c.expect != "unexplained") {
+        v->Fail("expected recovery or unexplained, got " + v->Describe());
+      }
     }
   });
 }
@@ -779,9 +797,11 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
-std::string ResolvedScenarioYaml(const std::string& path) {
+std::string ResolvedScenarioYaml(const std::string& path, bool without_identification) {
+  YAML::Node doc = LoadResolved(path, 0);
+  if (without_identification && doc.IsMap()) doc.remove("identification");
   YAML::Emitter e;
-  e << LoadResolved(path, 0);
+  e << doc;
   return e.c_str();
 }
 

@@ -90,11 +90,21 @@ struct IdentificationConfig {
   int held_out_every = 3;               ///< every k-th kept pose is held out (0: none)
   double sigma_t = 0.3e-3;              ///< m, residual scaling per axis
   double sigma_rot = 0.1 * M_PI / 180.0;
+  /// "estimated": the residual covariance is estimated from the fit and the fit redone
+  /// whitened by it (the sigmas only start it); "fixed": the sigmas weight the fit.
+  std::string noise = "estimated";
   double tolerance_offset = 0.02 * M_PI / 180.0;  ///< rad
   double tolerance_stiffness = 0.05;              ///< fraction of the true stiffness
   double tolerance_t = 0.5e-3;                    ///< m: docking, extrinsics, link lengths
   double tolerance_rot = 0.05 * M_PI / 180.0;     ///< rad: docking, extrinsics
   double max_held_out_error = 1e-3;               ///< m: mean |e_t| on held-out poses after
+  /// Model adequacy: the chosen parameters fitted to the true TCPs may leave at most this
+  /// RMS residual, else the errors hold what the model cannot express.
+  double max_unexplained_t = 0.05e-3;                ///< m
+  double max_unexplained_rot = 0.01 * M_PI / 180.0;  ///< rad
+  /// "recovery": the injected errors are the chosen parameters' (judge the estimates);
+  /// "unexplained": they are not (e.g. lateral compliance), the bench must say so.
+  std::string expect = "recovery";
 };
 
 /// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
@@ -132,8 +142,9 @@ struct Scenario {
   TrackerConfig tracker = TrackerConfig::Default();
 };
 
-/// The scenario file as LoadScenario reads it (its `extends:` chain overlaid), as YAML text.
-std::string ResolvedScenarioYaml(const std::string& path);
+/// The scenario file as LoadScenario reads it (its `extends:` chain overlaid), as YAML text;
+/// optionally without its `identification` block (which no campaign pose depends on).
+std::string ResolvedScenarioYaml(const std::string& path, bool without_identification = false);
 
 /// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and
 /// problem on: unreadable or malformed YAML, unknown key, wrong type, wrong list length,

@@ -395,10 +395,11 @@ int RunCampaign(const CampaignOptions& o) {
               model.size(), ModelDir(model_scenario, o.model_dir).string().c_str(),
               FineResidualName(reg.fine.residual), reg.fine.max_correspondence_distance);
 
-  // What the poses depend on: the scenario as read, the methods and the target. A resume
-  // against a different one would mix poses of two campaigns.
+  // What the poses depend on: the scenario as read (but for its identification block, which
+  // only `recover` reads), the methods and the target. A resume against a different one
+  // would mix poses of two campaigns.
   const nlohmann::json fingerprint = {
-      {"scenario", ResolvedScenarioYaml(scenario.path)},
+      {"scenario", ResolvedScenarioYaml(scenario.path, /*without_identification=*/true)},
       {"methods", vc.methods},
       {"target", vc.target},
       {"model", std::filesystem::absolute(ModelDir(model_scenario, o.model_dir)).string()}};

@@ -44,6 +44,7 @@ IdentificationSettings SettingsOf(const IdentificationConfig& c) {
   s.choice = {c.joint_offsets, c.stiffness, c.docking, c.extrinsics, c.link_lengths, c.tcp};
   s.sigma_t = c.sigma_t;
   s.sigma_rot = c.sigma_rot;
+  s.estimate_noise = c.noise == "estimated";
   return s;
 }
 

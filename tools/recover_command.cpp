@@ -54,6 +54,32 @@ double Tolerance(const IdentificationConfig& c, const std::string& name, double 
   return c.tolerance_t * 1e3;
 }
 
+struct Adequacy {
+  bool known = false, adequate = true;
+  double rms_t = 0.0, rms_rot = 0.0;  ///< m, rad: the truth fit's residual
+};
+
+// The spread of a source's own measurement error about its mean, in the TCP frame (the mean
+// is a constant frame error the TCP correction takes up): RMS of |t| and |w|.
+void MeasurementSpread(const std::vector<IdentificationSample>& measured,
+                       const std::vector<Eigen::Isometry3d>& truth, double* t, double* rot) {
+  std::vector<Vector6d> e;
+  Vector6d mean = Vector6d::Zero();
+  for (std::size_t i = 0; i < measured.size(); ++i) {
+    e.push_back(PoseResidual(truth[i], measured[i].T_sensor_tcp));
+    mean += e.back();
+  }
+  *t = *rot = 0.0;
+  if (e.empty()) return;
+  mean /= static_cast<double>(e.size());
+  for (const auto& v : e) {
+    *t += (v - mean).head<3>().squaredNorm();
+    *rot += (v - mean).tail<3>().squaredNorm();
+  }
+  *t = std::sqrt(*t / e.size());
+  *rot = std::sqrt(*rot / e.size());
+}
+
 struct HeldOut {
   double mean_before = 0.0, mean_after = 0.0;  ///< m: |t| of predicted vs reference
   int count = 0;
@@ -213,6 +239,7 @@ int RunRecover(const RecoverOptions& o) {
   struct Source {
     std::string name;
     std::vector<IdentificationSample> fit, held_out, held_out_truth;
+    std::vector<Eigen::Isometry3d> fit_truth;    ///< the true TCP of each fitted pose
     std::vector<int> fit_poses, held_out_poses;  ///< campaign pose indices
   };
   std::vector<Source> sources(3);
@@ -240,6 +267,7 @@ int RunRecover(const RecoverOptions& o) {
       ++n;
       (hold ? sources[s].held_out : sources[s].fit).push_back(SampleOf(j, *T));
       (hold ? sources[s].held_out_poses : sources[s].fit_poses).push_back(j["pose"].get<int>());
+      if (!hold) sources[s].fit_truth.push_back(PoseFromJson(j["T_sensor_tcp_true"]));
       if (hold) {
         sources[s].held_out_truth.push_back(SampleOf(j, PoseFromJson(j["T_sensor_tcp_true"])));
       }
@@ -247,6 +275,21 @@ int RunRecover(const RecoverOptions& o) {
   }
 
   const IdentificationSettings settings = SettingsOf(ic);
+
+  // Model adequacy, from the twin's truth: fitted to exact TCPs, the chosen parameters
+  // leave only what they cannot express (e.g. lateral compliance). That residual is
+  // reported as unexplained, and estimates that absorb it are not taken as recovered.
+  Adequacy adequacy;
+  if (sources[2].fit.size() * 6 >=
+      static_cast<std::size_t>(ChosenParameterCount(settings.choice))) {
+    const IdentificationResult tr =
+        IdentifyKinematics(nominal, k_nominal, sources[2].fit, settings);
+    adequacy.rms_t = tr.rms_t_after;
+    adequacy.rms_rot = tr.rms_rot_after;
+    adequacy.adequate =
+        adequacy.rms_t <= ic.max_unexplained_t && adequacy.rms_rot <= ic.max_unexplained_rot;
+    adequacy.known = true;
+  }
   nlohmann::json report;
   report["scenario"] = scenario.path;
   report["campaign"] = campaign_dir.string();
@@ -294,6 +337,23 @@ int RunRecover(const RecoverOptions& o) {
         "%.3f -> %.3f mm\n",
         h_meas.mean_before * 1e3, h_meas.mean_after * 1e3, h_true.mean_before * 1e3,
         h_true.mean_after * 1e3);
+    if (r.noise_iterations > 0) {
+      const Vector6d sd = r.noise_covariance.diagonal().cwiseSqrt();
+      std::printf(
+          "  noise estimated from the fit (%d re-weightings), sigma in the TCP frame: %.3f %.3f "
+          "%.3f mm, %.3f %.3f %.3f deg\n",
+          r.noise_iterations, sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3, sd[3] / kDeg, sd[4] / kDeg,
+          sd[5] / kDeg);
+    }
+    double spread_t = 0.0, spread_rot = 0.0;
+    MeasurementSpread(src.fit, src.fit_truth, &spread_t, &spread_rot);
+    if (adequacy.known) {
+      std::printf(
+          "  the measurement's own error (spread about its mean, the twin's truth): %.3f mm, %.3f "
+          "deg; unexplained by the model (its fit to the truth): %.3f mm, %.3f deg%s\n",
+          spread_t * 1e3, spread_rot / kDeg, adequacy.rms_t * 1e3, adequacy.rms_rot / kDeg,
+          adequacy.adequate ? "" : ": the model cannot express the errors");
+    }
     std::printf("  %-18s %12s %10s %12s %10s %8s\n", "parameter", "estimate", "std err", "true",
                 "tolerance", "");
     const bool judged = src.name.rfind(ic.source, 0) == 0;
@@ -303,17 +363,27 @@ int RunRecover(const RecoverOptions& o) {
       const double tol = Tolerance(ic, p.name, truth);
       // Judged: identifiable, with a truth (the TCP frame's has none), not absorbing an
       // unidentifiable parameter's effect.
-      const bool judge_it = p.identifiable && std::isfinite(truth) && p.coupled_with.empty();
+      // Not either when the model cannot express the errors: the estimate then takes up
+      // what it can of the unexplained part.
+      const bool judge_it =
+          p.identifiable && std::isfinite(truth) && p.coupled_with.empty() && adequacy.adequate;
       const bool ok = !judge_it || std::abs(p.value - truth) <= tol;
       std::string coupled;
       for (const auto& c : p.coupled_with) coupled += (coupled.empty() ? "" : ", ") + c;
       if (p.identifiable) {
-        std::printf("  %-18s %12.4f %10.4f %12.4f %10.4f %8s %s%s%s\n", p.name.c_str(), p.value,
+        std::string note = coupled.empty() ? "" : "  absorbs " + coupled;
+        if (!adequacy.adequate && coupled.empty() && std::isfinite(truth)) {
+          char text[96];
+          std::snprintf(text, sizeof text, "  off by %.4f: takes up unexplained error",
+                        std::abs(p.value - truth));
+          note = text;
+        }
+        std::printf("  %-18s %12.4f %10.4f %12.4f %10.4f %8s %s%s\n", p.name.c_str(), p.value,
                     p.standard_error, truth, tol,
                     !judge_it ? "-"
                     : ok      ? "ok"
                               : "OFF",
-                    p.unit.c_str(), coupled.empty() ? "" : "  absorbs ", coupled.c_str());
+                    p.unit.c_str(), note.c_str());
       } else {
         std::printf("  %-18s %12s %10s %12.4f %10s %8s %s  not identifiable%s%s\n", p.name.c_str(),
                     "-", "-", truth, "-", "", p.unit.c_str(),
@@ -361,10 +431,40 @@ int RunRecover(const RecoverOptions& o) {
     sj["rms_fit_deg"] = {r.rms_rot_before / kDeg, r.rms_rot_after / kDeg};
     sj["held_out_vs_measurement_mm"] = {h_meas.mean_before * 1e3, h_meas.mean_after * 1e3};
     sj["held_out_vs_truth_mm"] = {h_true.mean_before * 1e3, h_true.mean_after * 1e3};
-    // What the model cannot express (e.g. lateral compliance) stays in the fit residual.
-    sj["unexplained_rms_mm"] = r.rms_t_after * 1e3;
+    sj["measurement_spread_mm"] = spread_t * 1e3;
+    sj["measurement_spread_deg"] = spread_rot / kDeg;
+    if (r.noise_iterations > 0) {
+      const Vector6d sd = r.noise_covariance.diagonal().cwiseSqrt();
+      sj["noise_sigma_tcp_frame"] = {{"t_mm", {sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3}},
+                                     {"w_deg", {sd[3] / kDeg, sd[4] / kDeg, sd[5] / kDeg}},
+                                     {"reweightings", r.noise_iterations}};
+    }
     sj["parameters"] = params;
     report["sources"][src.name] = sj;
+  }
+
+  if (adequacy.known) {
+    std::printf(
+        "\nmodel adequacy (the chosen parameters fitted to the true TCPs): %.3f mm, %.3f deg "
+        "unexplained (at most %.3f mm, %.3f deg): %s\n",
+        adequacy.rms_t * 1e3, adequacy.rms_rot / kDeg, ic.max_unexplained_t * 1e3,
+        ic.max_unexplained_rot / kDeg,
+        adequacy.adequate ? "the model expresses the errors"
+                          : "UNEXPLAINED residual: the errors include what the model cannot "
+                            "express; its estimates are not recovered values");
+    report["adequacy"] = {{"unexplained_rms_mm", adequacy.rms_t * 1e3},
+                          {"unexplained_rms_deg", adequacy.rms_rot / kDeg},
+                          {"adequate", adequacy.adequate},
+                          {"expect", ic.expect}};
+    const bool want_adequate = ic.expect == "recovery";
+    if (adequacy.adequate != want_adequate) {
+      pass = false;
+      reasons.push_back(want_adequate
+                            ? "the model leaves " + std::to_string(adequacy.rms_t * 1e3) +
+                                  " mm unexplained: the errors are not the chosen parameters'"
+                            : "the scenario expects an unexplained residual, the model "
+                              "explains the errors");
+    }
   }
 
   // Attribution (Ch. 8) on the registration's kept poses, and on the truth beside it.

@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>  // ColPivHouseholderQR for the confounds
 #include <Eigen/SVD>
 #include <cmath>
@@ -93,20 +94,28 @@ KinematicParameters Apply(const KinematicParameters& start, const std::vector<Pa
   return p;
 }
 
+// The whitened residual W r: W = L^-1 for the noise covariance L L^T, so that W r has unit
+// covariance and the Huber loss and the standard errors speak of measurement sigmas.
 Vector6d ScaledResidual(const RobotKinematics& nominal, const KinematicParameters& p,
-                        const IdentificationSample& s, const IdentificationSettings& o) {
-  Vector6d r = PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
-  r.head<3>() /= o.sigma_t;
-  r.tail<3>() /= o.sigma_rot;
-  return r;
+                        const IdentificationSample& s, const Matrix6d& W) {
+  return W * PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
+}
+
+// W for a covariance: the inverse of its Cholesky factor. Throws when it is not positive
+// definite (e.g. exact data: no noise to estimate).
+bool WhiteningOf(const Matrix6d& cov, Matrix6d* W) {
+  const Eigen::LLT<Matrix6d> llt(cov);
+  if (llt.info() != Eigen::Success) return false;
+  const Matrix6d L = llt.matrixL();
+  *W = L.triangularView<Eigen::Lower>().solve(Matrix6d::Identity());
+  return W->allFinite();
 }
 
 // d(scaled residuals) / dz by central differences, all samples stacked.
 Eigen::MatrixXd Jacobian(const RobotKinematics& nominal, const KinematicParameters& start,
                          const std::vector<ParameterSpec>& specs, const std::vector<int>& free,
                          const std::vector<double>& z,
-                         const std::vector<IdentificationSample>& samples,
-                         const IdentificationSettings& o) {
+                         const std::vector<IdentificationSample>& samples, const Matrix6d& W) {
   Eigen::MatrixXd J(6 * samples.size(), free.size());
   const double h = 1e-4;
   for (std::size_t k = 0; k < free.size(); ++k) {
@@ -116,8 +125,8 @@ Eigen::MatrixXd Jacobian(const RobotKinematics& nominal, const KinematicParamete
     const KinematicParameters pp = Apply(start, specs, free, zp.data());
     const KinematicParameters pm = Apply(start, specs, free, zm.data());
     for (std::size_t i = 0; i < samples.size(); ++i) {
-      J.block<6, 1>(6 * i, k) = (ScaledResidual(nominal, pp, samples[i], o) -
-                                 ScaledResidual(nominal, pm, samples[i], o)) /
+      J.block<6, 1>(6 * i, k) = (ScaledResidual(nominal, pp, samples[i], W) -
+                                 ScaledResidual(nominal, pm, samples[i], W)) /
                                 (2 * h);
     }
   }
@@ -130,10 +139,9 @@ struct PoseCost {
   const std::vector<ParameterSpec>* specs;
   const std::vector<int>* free;
   const IdentificationSample* sample;
-  const IdentificationSettings* settings;
+  const Matrix6d* W;
   bool operator()(double const* const* z, double* residuals) const {
-    const Vector6d r =
-        ScaledResidual(*nominal, Apply(*start, *specs, *free, z[0]), *sample, *settings);
+    const Vector6d r = ScaledResidual(*nominal, Apply(*start, *specs, *free, z[0]), *sample, *W);
     for (int k = 0; k < 6; ++k) residuals[k] = r[k];
     return r.allFinite();
   }
@@ -203,11 +211,16 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   res.chosen = static_cast<int>(specs.size());
   RmsErrors(nominal, start, samples, &res.rms_t_before, &res.rms_rot_before);
 
-  // Identifiability at the start, on the column-normalised Jacobian.
+  // Identifiability at the start, on the column-normalised Jacobian, weighted by the
+  // given sigmas.
+  Matrix6d W = Matrix6d::Zero();
+  W.diagonal() << Eigen::Vector3d::Constant(1.0 / o.sigma_t),
+      Eigen::Vector3d::Constant(1.0 / o.sigma_rot);
+  res.noise_covariance = W.diagonal().cwiseInverse().cwiseAbs2().asDiagonal();
   std::vector<int> all(specs.size());
   for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
   Eigen::MatrixXd J0 =
-      Jacobian(nominal, start, specs, all, std::vector<double>(specs.size(), 0.0), samples, o);
+      Jacobian(nominal, start, specs, all, std::vector<double>(specs.size(), 0.0), samples, W);
   std::vector<bool> identifiable(specs.size(), false);
   const Eigen::VectorXd norms = J0.colwise().norm();
   for (Eigen::Index k = 0; k < J0.cols(); ++k) {
@@ -269,27 +282,62 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
       const Eigen::VectorXd sv = svd.singularValues();
       res.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
     }
-    ceres::Problem problem;
-    for (const auto& s : samples) {
-      auto* cost = new ceres::DynamicNumericDiffCostFunction<PoseCost, ceres::CENTRAL>(
-          new PoseCost{&nominal, &start, &specs, &free, &s, &o});
-      cost->AddParameterBlock(static_cast<int>(free.size()));
-      cost->SetNumResiduals(6);
-      problem.AddResidualBlock(
-          cost, o.huber_sigmas > 0.0 ? new ceres::HuberLoss(o.huber_sigmas) : nullptr, z.data());
+    // One robust fit from the current z, weighted by the current W.
+    auto solve = [&]() {
+      ceres::Problem problem;
+      for (const auto& s : samples) {
+        auto* cost = new ceres::DynamicNumericDiffCostFunction<PoseCost, ceres::CENTRAL>(
+            new PoseCost{&nominal, &start, &specs, &free, &s, &W});
+        cost->AddParameterBlock(static_cast<int>(free.size()));
+        cost->SetNumResiduals(6);
+        problem.AddResidualBlock(
+            cost, o.huber_sigmas > 0.0 ? new ceres::HuberLoss(o.huber_sigmas) : nullptr, z.data());
+      }
+      ceres::Solver::Options options;
+      options.linear_solver_type = ceres::DENSE_QR;
+      options.max_num_iterations = o.max_iterations;
+      options.function_tolerance = 1e-16;
+      options.gradient_tolerance = 1e-16;
+      options.parameter_tolerance = 1e-14;
+      options.num_threads = 1;
+      options.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(options, &problem, &summary);
+      res.iterations += static_cast<int>(summary.iterations.size());
+      res.converged = summary.termination_type == ceres::CONVERGENCE;
+    };
+    solve();
+    // Feasible GLS: the residual covariance of the fit (per degree of freedom, robust), its
+    // whitening, a new fit; until the sigmas change by less than 1 %.
+    const double dof = static_cast<double>(samples.size()) - free.size() / 6.0;
+    for (int it = 0; o.estimate_noise && dof >= 6.0 && it < o.max_noise_iterations; ++it) {
+      const KinematicParameters p = Apply(start, specs, free, z.data());
+      // Huber-weighted scatter: a pose whose whitened residual is beyond the 99 % point of
+      // a 6-D Gaussian (|W r| > 4.2) counts with weight 4.2 / |W r|, so that a few failed
+      // registrations do not inflate the noise of all.
+      Matrix6d cov = Matrix6d::Zero();
+      double weights = 0.0;
+      for (const auto& s : samples) {
+        const Vector6d r = PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
+        const double norm = (W * r).norm();
+        const double w = norm > 4.2 ? 4.2 / norm : 1.0;
+        cov += w * r * r.transpose();
+        weights += w;
+      }
+      cov *= static_cast<double>(samples.size()) / (weights * dof);
+      Matrix6d W_new;
+      if (!(cov.diagonal().minCoeff() > 1e-24) || !WhiteningOf(cov, &W_new)) break;
+      const double change = (cov.diagonal().cwiseSqrt().array() /
+                                 res.noise_covariance.diagonal().cwiseSqrt().array() -
+                             1.0)
+                                .abs()
+                                .maxCoeff();
+      W = W_new;
+      res.noise_covariance = cov;
+      res.noise_iterations = it + 1;
+      solve();
+      if (change < 0.01) break;
     }
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_QR;
-    options.max_num_iterations = o.max_iterations;
-    options.function_tolerance = 1e-16;
-    options.gradient_tolerance = 1e-16;
-    options.parameter_tolerance = 1e-14;
-    options.num_threads = 1;
-    options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    res.iterations = static_cast<int>(summary.iterations.size());
-    res.converged = summary.termination_type == ceres::CONVERGENCE;
   } else {
     res.converged = true;
   }
@@ -300,9 +348,9 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   // residual variance per degree of freedom (the residuals are in sigma units).
   Eigen::VectorXd se_z = Eigen::VectorXd::Zero(free.size());
   if (!free.empty()) {
-    const Eigen::MatrixXd J = Jacobian(nominal, start, specs, free, z, samples, o);
+    const Eigen::MatrixXd J = Jacobian(nominal, start, specs, free, z, samples, W);
     double ssr = 0.0;
-    for (const auto& s : samples) ssr += ScaledResidual(nominal, res.estimate, s, o).squaredNorm();
+    for (const auto& s : samples) ssr += ScaledResidual(nominal, res.estimate, s, W).squaredNorm();
     const double dof = static_cast<double>(J.rows() - J.cols());
     const double s2 = dof > 0 ? ssr / dof : 0.0;
     const Eigen::MatrixXd cov =

@@ -44,6 +44,13 @@ struct IdentificationSettings {
   /// the Huber loss and the standard errors speak of measurement sigmas.
   double sigma_t = 0.5e-3;
   double sigma_rot = 2.0e-3;
+  /// When true, the measurement noise is estimated instead: after a first fit with the
+  /// sigmas above, the residuals' 6x6 covariance (in the measured TCP frame, where a
+  /// registration's error is strongly anisotropic) is estimated from the fit and the
+  /// problem is solved again whitened by it (feasible generalised least squares), until
+  /// the covariance settles. The identifiability decision stays the first pass's.
+  bool estimate_noise = false;
+  int max_noise_iterations = 5;
   /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
   double huber_sigmas = 3.0;
   /// A parameter is not identifiable when its column of the column-normalised Jacobian lies
@@ -86,6 +93,10 @@ struct IdentificationResult {
   double rms_rot_before = 0.0, rms_rot_after = 0.0;  ///< rad
   int iterations = 0;
   bool converged = false;
+  /// The residual covariance the final fit was weighted with ([m, rad]^2; with fixed
+  /// sigmas their diagonal), and how many noise re-estimations it took (0: fixed).
+  Matrix6d noise_covariance = Matrix6d::Zero();
+  int noise_iterations = 0;
 };
 
 /// How many scalar parameters `choice` selects (7 per joint group, 6 per rigid frame, 14

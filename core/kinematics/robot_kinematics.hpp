@@ -19,6 +19,7 @@ inline constexpr int kHeadDof = 2;
 using ArmVector = Eigen::Matrix<double, kArmDof, 1>;
 using ArmJacobian = Eigen::Matrix<double, 6, kArmDof>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
 
 struct RobotKinematics {
   std::array<DhRow, kArmDof> arm_dh;    ///< Table 4.1

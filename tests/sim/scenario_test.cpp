@@ -506,13 +506,28 @@ TEST(Scenario, IdentificationKeys) {
   EXPECT_TRUE(d.identification.docking && d.identification.link_lengths && d.identification.tcp);
   EXPECT_EQ(d.verification.bound_estimator, "model");
   EXPECT_EQ(d.identification.source, "registration");
+  EXPECT_EQ(d.identification.noise, "estimated");
+  EXPECT_EQ(d.identification.expect, "recovery");
+  EXPECT_NEAR(d.identification.max_unexplained_t, 0.05e-3, 1e-15);
+  EXPECT_NEAR(d.identification.max_unexplained_rot, 0.01 * kRadPerDeg, 1e-15);
   EXPECT_EQ(d.verification.head_range, Eigen::Vector2d::Zero());
   const Scenario s = LoadScenario(WriteScenario(
       "ident.yaml", Model() + kArmPose +
                         "verification:\n  head_range_deg: [20, 10]\n"
                         "identification:\n  parameters: [docking, extrinsics, tcp]\n"
                         "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
-                        "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"));
+                        "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
+                        "  noise: fixed\n  expect: unexplained\n  max_unexplained_mm: 0.1\n"
+                        "  max_unexplained_deg: 0.02\n"));
+  EXPECT_EQ(s.identification.noise, "fixed");
+  EXPECT_EQ(s.identification.expect, "unexplained");
+  EXPECT_NEAR(s.identification.max_unexplained_t, 0.1e-3, 1e-15);
+  EXPECT_NEAR(s.identification.max_unexplained_rot, 0.02 * kRadPerDeg, 1e-15);
+  // Campaign poses do not depend on the identification block: its fingerprint leaves it out.
+  const std::string ident = ::testing::TempDir() + "/ident.yaml";
+  EXPECT_NE(ResolvedScenarioYaml(ident).find("max_unexplained_mm"), std::string::npos);
+  EXPECT_EQ(ResolvedScenarioYaml(ident, true).find("identification"), std::string::npos);
+  EXPECT_NE(ResolvedScenarioYaml(ident, true).find("head_range_deg"), std::string::npos);
   EXPECT_FALSE(s.identification.joint_offsets);
   EXPECT_FALSE(s.identification.stiffness);
   EXPECT_TRUE(s.identification.docking && s.identification.extrinsics && s.identification.tcp);
@@ -526,6 +541,13 @@ TEST(Scenario, IdentificationKeys) {
               "identification.parameters[0]", "expected one of joint_offsets, stiffness");
   ExpectError("ident_source.yaml", Model() + kArmPose + "identification:\n  source: camera\n",
               "identification.source", "expected one of registration, tracker, truth");
+  ExpectError("ident_noise.yaml", Model() + kArmPose + "identification:\n  noise: guessed\n",
+              "identification.noise", "expected estimated or fixed");
+  ExpectError("ident_expect.yaml", Model() + kArmPose + "identification:\n  expect: nothing\n",
+              "identification.expect", "expected recovery or unexplained");
+  ExpectError("ident_unexpl.yaml",
+              Model() + kArmPose + "identification:\n  max_unexplained_mm: 0\n",
+              "identification.max_unexplained_mm", "expected");
 }
 
 }  // namespace

@@ -288,6 +288,31 @@ TEST(Cli, RecoverIdentifiesTheInjectedOffset) {
   // --verify follows the verdict; a missing campaign is an error.
   EXPECT_EQ(RunTwinbench(args + " --verify"), r["verdict"] == "pass" ? 0 : 3);
   EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + (tmp / "nowhere").string()), 1);
+  // The offset is the model's: fitted to the true TCPs it leaves (almost) nothing.
+  EXPECT_TRUE(r["adequacy"]["adequate"].get<bool>());
+  EXPECT_LT(r["adequacy"]["unexplained_rms_mm"].get<double>(), 0.05);
+
+  // Lateral compliance is not: the bench reports the residual as unexplained and judges no
+  // estimate, and the scenario (expect: unexplained) passes only when it does.
+  const std::string lateral = twinbench::test::SourcePath("scenarios/recover_lateral.yaml");
+  const std::filesystem::path lc = tmp / "cli_recover_lc", lo = tmp / "cli_recover_lo";
+  for (const auto& d : {lc, lo}) std::filesystem::remove_all(d);
+  ASSERT_EQ(RunTwinbench("campaign " + lateral + " --model " + model.string() + " --out " +
+                         lc.string() + " --poses 12"),
+            0);
+  ASSERT_EQ(
+      RunTwinbench("recover " + lateral + " --campaign " + lc.string() + " --out " + lo.string()),
+      0);
+  const nlohmann::json l = ReadJson(lo / "recover.json");
+  EXPECT_FALSE(l["adequacy"]["adequate"].get<bool>());
+  EXPECT_GT(l["adequacy"]["unexplained_rms_mm"].get<double>(), 0.1);
+  for (const auto& [name, source] : l["sources"].items()) {
+    if (!source.value("identified", false)) continue;
+    for (const auto& p : source["parameters"]) EXPECT_FALSE(p["judged"].get<bool>()) << p["name"];
+  }
+  for (const auto& reason : l["reasons"]) {
+    EXPECT_EQ(reason.get<std::string>().find("expects an unexplained residual"), std::string::npos);
+  }
 }
 
 }  // namespace

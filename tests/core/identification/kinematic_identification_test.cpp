@@ -180,6 +180,56 @@ TEST(KinematicIdentification, NoisyDataGivesEstimatesWithinTheirStandardErrors) 
   EXPECT_LT(r.rms_t_after, 0.6e-3);
 }
 
+// A registration's error is strongly anisotropic in the TCP frame (along the hand's long
+// axis several times its error across it); estimating the noise covariance from the fit and
+// whitening by it (feasible GLS) finds the sigmas and estimates better than fixed sigmas.
+TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimates) {
+  const RobotKinematics kin = TestRobot();
+  KinematicParameters truth = Truth();
+  truth.errors.docking = truth.errors.extrinsics = Eigen::Isometry3d::Identity();
+  Vector6d sigma;
+  sigma << 0.05e-3, 0.2e-3, 0.6e-3, 0.2 * kDeg, 0.05 * kDeg, 0.1 * kDeg;
+  double error_fixed = 0.0, error_estimated = 0.0;
+  for (unsigned seed = 10; seed < 15; ++seed) {
+    std::vector<IdentificationSample> samples = Samples(kin, truth, 60, 0.0, 0.0, seed);
+    std::mt19937 rng(100 + seed);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (auto& s : samples) {
+      Vector6d e;
+      for (int k = 0; k < 6; ++k) e[k] = sigma[k] * g(rng);
+      Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+      noise.translation() = e.head<3>();
+      noise.linear() = RotationExp(e.tail<3>());
+      s.T_sensor_tcp = s.T_sensor_tcp * noise;
+    }
+    IdentificationSettings o;
+    o.sigma_t = 0.3e-3;
+    o.sigma_rot = 0.1 * kDeg;
+    const IdentificationResult fixed = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+    o.estimate_noise = true;
+    const IdentificationResult est = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+    EXPECT_EQ(fixed.noise_iterations, 0);
+    EXPECT_GE(est.noise_iterations, 1);
+    ASSERT_EQ(est.rank, 14);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(std::sqrt(est.noise_covariance(k, k)) / sigma[k], 1.0, 0.3)
+          << "axis " << k << ", seed " << seed;
+    }
+    int within = 0;
+    for (int i = 0; i < kArmDof; ++i) {
+      const double truth_deg = truth.errors.joint_offsets[i] / kDeg;
+      const IdentifiedParameter& p = Find(est, "joint_offset_" + std::to_string(i + 1));
+      within += std::abs(p.value - truth_deg) <= 3 * p.standard_error;
+      error_estimated += std::pow(p.value - truth_deg, 2);
+      error_fixed += std::pow(Find(fixed, p.name).value - truth_deg, 2);
+    }
+    EXPECT_GE(within, 6) << "seed " << seed;
+  }
+  EXPECT_LT(error_estimated, 0.5 * error_fixed)
+      << "RMS offset error " << std::sqrt(error_estimated / 35) << " vs "
+      << std::sqrt(error_fixed / 35) << " deg";
+}
+
 TEST(KinematicIdentification, InputContracts) {
   const RobotKinematics kin = TestRobot();
   const auto samples = Samples(kin, Truth(), 3, 0.0, 0.0, 5);
