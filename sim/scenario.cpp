@@ -609,6 +609,10 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
     if (auto v = m.Optional("head_range_deg")) {
       c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
     }
+    if (auto v = m.Optional("payload_kg")) {
+      c.payload = v->Numbers<2>(Closed(0, 50));
+      if (c.payload[0] > c.payload[1]) v->Fail("expected [min, max] with min <= max");
+    }
     if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
     if (auto v = m.Optional("tracker_hand_configurations")) {
       c.tracker_hand_configurations = v->Int(1, 20);

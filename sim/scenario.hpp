@@ -72,6 +72,9 @@ struct VerificationConfig {
   /// Half-ranges (rad) of random head pan and tilt about poses[0]'s, per pose; 0: the
   /// head stays (the thesis). A moving head separates docking from camera extrinsics.
   Eigen::Vector2d head_range = Eigen::Vector2d::Zero();
+  /// Payload held in the hand per pose, drawn uniformly in [min, max] kg (a point mass at
+  /// the TCP, not rendered); [0, 0]: none (the thesis). Varied loads make stiffness show.
+  Eigen::Vector2d payload = Eigen::Vector2d::Zero();
   /// Stereo frames per pose (camera noise drawn anew), each registered, the registered
   /// TCPs averaged; 1: the thesis.
   int frames_per_pose = 1;

@@ -100,6 +100,8 @@ Twin::Twin(const std::string& mjcf_path, const RobotKinematics& nominal,
   check(m->cam_bodyid[cam_left] == head && m->cam_bodyid[cam_right] == head,
         "the cameras' parent body");
   check(m->site_bodyid[tcp_site_] == arm_body_[kArmDof - 1], "the tcp site's body");
+  hand_mass_ = m->body_mass[arm_body_[kArmDof - 1]];
+  hand_com_ = Eigen::Map<const Eigen::Vector3d>(m->body_ipos + 3 * arm_body_[kArmDof - 1]);
 
   // Write the true rigid geometry: links (offsets, d and a errors), docking, extrinsics.
   for (int i = 0; i < kArmDof; ++i) {
@@ -136,6 +138,44 @@ void Twin::SetState(const RobotConfiguration& q,
   mju_zero(d->qvel, m->nv);
   mju_zero(d->ctrl, m->nu);
   mj_forward(m, d);
+}
+
+void Twin::SetPayload(double kg) {
+  if (!std::isfinite(kg) || kg < 0.0) {
+    throw std::invalid_argument("Twin::SetPayload: the mass must be >= 0 kg, got " +
+                                std::to_string(kg));
+  }
+  mjModel* m = model_.get();
+  const int body = arm_body_[kArmDof - 1];
+  const Eigen::Vector3d at(m->site_pos[3 * tcp_site_], m->site_pos[3 * tcp_site_ + 1],
+                           m->site_pos[3 * tcp_site_ + 2]);
+  const double mass = hand_mass_ + kg;
+  // kg = 0 restores the link exactly.
+  const Eigen::Vector3d com = kg == 0.0 ? hand_com_ : (hand_mass_ * hand_com_ + kg * at) / mass;
+  const double delta = mass - m->body_mass[body];
+  m->body_mass[body] = mass;
+  for (int k = 0; k < 3; ++k) m->body_ipos[3 * body + k] = com[k];
+  // The compiler marks geoms and sites that sit at the link's inertial frame (sameframe 2)
+  // and places them at its centre of mass: with a payload they keep their own pose.
+  if (frames_.empty()) {
+    frames_.push_back(m->body_sameframe[body]);
+    for (int g = 0; g < m->ngeom; ++g) frames_.push_back(m->geom_sameframe[g]);
+    for (int s = 0; s < m->nsite; ++s) frames_.push_back(m->site_sameframe[s]);
+  }
+  auto unmark = [&](mjtByte flag, int owner) -> mjtByte {
+    return kg != 0.0 && owner == body && flag == 2 ? 0 : flag;
+  };
+  m->body_sameframe[body] = kg == 0.0 ? frames_[0] : 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    m->geom_sameframe[g] = unmark(frames_[1 + g], m->geom_bodyid[g]);
+  }
+  for (int s = 0; s < m->nsite; ++s) {
+    m->site_sameframe[s] = unmark(frames_[1 + m->ngeom + s], m->site_bodyid[s]);
+  }
+  // The subtree masses (mj_setConst's) of the link and every body above it.
+  for (int b = body; b > 0; b = m->body_parentid[b]) m->body_subtreemass[b] += delta;
+  m->body_subtreemass[0] += delta;
+  payload_ = kg;
 }
 
 ArmVector Twin::GravityTorques() const {

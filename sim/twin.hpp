@@ -14,6 +14,7 @@
 #include <array>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
@@ -72,6 +73,13 @@ class Twin {
   /// Gravity torque on each arm joint (tau, Eq. 4.6 sign) at the current MuJoCo state.
   ArmVector GravityTorques() const;
 
+  /// A payload held in the hand: a point mass (kg) at the TCP, added to the last link's
+  /// mass and centre of mass for the holds that follow (0: the hand alone). It loads the
+  /// joints more, so that their stiffness shows; it is not rendered. Throws
+  /// std::invalid_argument for a negative or non-finite mass.
+  void SetPayload(double kg);
+  double payload() const { return payload_; }
+
  private:
   void SetState(const RobotConfiguration& q, const std::array<Eigen::Vector2d, kArmDof>& lateral);
   std::array<Eigen::Vector2d, kArmDof> LateralDeflections() const;
@@ -86,6 +94,10 @@ class Twin {
   std::array<int, kHeadDof> head_qpos_{};
   std::array<int, kArmDof> arm_qpos_{}, arm_dof_{}, arm_body_{}, arm_joint_{};
   int tcp_site_ = -1, sensor_site_ = -1;
+  double payload_ = 0.0;
+  double hand_mass_ = 0.0;  ///< the last link's own mass and centre of mass
+  Eigen::Vector3d hand_com_ = Eigen::Vector3d::Zero();
+  std::vector<mjtByte> frames_;  ///< the compiled sameframe flags: body, geoms, sites
 };
 
 /// Sets up a twin from a parsed scenario (model files, errors, stiffness, sensor noise).

@@ -507,6 +507,15 @@ int RunCampaign(const CampaignOptions& o) {
         // Every pose draws from its own stream, so resumed and fresh runs agree.
         std::seed_seq pose_seq{scenario.seed, 0xca3u, static_cast<unsigned>(i)};
         std::mt19937 pose_rng(pose_seq);
+        // The payload from a stream of its own (drawn only when there is one, so that
+        // campaigns without keep their poses).
+        double payload = 0.0;
+        if (vc.payload.any()) {
+          std::seed_seq load_seq{scenario.seed, 0x10adu, static_cast<unsigned>(i)};
+          std::mt19937 load_rng(load_seq);
+          payload = std::uniform_real_distribution<double>(vc.payload[0], vc.payload[1])(load_rng);
+        }
+        w->renderer.twin().SetPayload(payload);
         PoseConfig pose;
         HandView v;
         bool ok = false;
@@ -534,6 +543,7 @@ int RunCampaign(const CampaignOptions& o) {
         j["pose"] = i;
         j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
         j["joints"] = JointsJson(v.held);
+        j["joints"]["payload_kg"] = payload;
         if (tracker_cal) {
           std::seed_seq tseq{scenario.seed, 0x7ac4u, static_cast<unsigned>(i)};
           std::mt19937 trng(tseq);

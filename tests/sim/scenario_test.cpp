@@ -513,7 +513,7 @@ TEST(Scenario, IdentificationKeys) {
   EXPECT_EQ(d.verification.head_range, Eigen::Vector2d::Zero());
   const Scenario s = LoadScenario(WriteScenario(
       "ident.yaml", Model() + kArmPose +
-                        "verification:\n  head_range_deg: [20, 10]\n"
+                        "verification:\n  head_range_deg: [20, 10]\n  payload_kg: [1, 4]\n"
                         "identification:\n  parameters: [docking, extrinsics, tcp]\n"
                         "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
                         "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
@@ -537,6 +537,10 @@ TEST(Scenario, IdentificationKeys) {
   EXPECT_NEAR(s.identification.tolerance_offset, 0.05 * kRadPerDeg, 1e-15);
   EXPECT_DOUBLE_EQ(s.identification.tolerance_stiffness, 0.1);
   EXPECT_NEAR(s.verification.head_range[1], 10 * kRadPerDeg, 1e-15);
+  EXPECT_EQ(s.verification.payload, Eigen::Vector2d(1, 4));
+  EXPECT_EQ(d.verification.payload, Eigen::Vector2d::Zero());
+  ExpectError("payload.yaml", Model() + kArmPose + "verification:\n  payload_kg: [4, 1]\n",
+              "verification.payload_kg", "min <= max");
   ExpectError("ident_param.yaml", Model() + kArmPose + "identification:\n  parameters: [offsets]\n",
               "identification.parameters[0]", "expected one of joint_offsets, stiffness");
   ExpectError("ident_source.yaml", Model() + kArmPose + "identification:\n  source: camera\n",

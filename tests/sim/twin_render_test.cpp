@@ -75,5 +75,39 @@ TEST(TwinRender, InjectedExtrinsicErrorMovesTheImage) {
   EXPECT_GT(cv::norm(depths[0], depths[1], cv::NORM_L1), 1.0);
 }
 
+TEST(TwinRender, PayloadLoadsTheJointsButLeavesTheImage) {
+  // The payload is a mass, not a shape: at the same link angles (true = nominal stiffness)
+  // every geom stays where it was and the cameras see the same images, while the torques
+  // grow. (The compiler places geoms that sit at a link's centre of mass there; the payload
+  // moves that centre.)
+  Scenario scenario = LoadScenario(test::SourcePath("scenarios/default.yaml"));
+  scenario.errors = KinematicErrors{};
+  scenario.stiffness.k_true = scenario.stiffness.k_nominal;
+  Twin twin = MakeTwin(scenario);
+  RenderSettings settings;
+  settings.noise.read_sigma = settings.noise.shot_gain = 0.0;
+  StereoRenderer renderer(twin.model(), settings);
+  std::mt19937 rng(1);
+  const RobotConfiguration q = CommandedConfiguration(scenario, 0, twin.nominal());
+  const mjModel* m = twin.model();
+  const ArmVector tau0 = twin.Hold(q, rng).torques;
+  const std::vector<double> geoms0(twin.data()->geom_xpos, twin.data()->geom_xpos + 3 * m->ngeom);
+  const StereoFrame a = renderer.Render(m, twin.data(), 1);
+  twin.SetPayload(5.0);
+  const ArmVector tau5 = twin.Hold(q, rng).torques;
+  const StereoFrame b = renderer.Render(m, twin.data(), 1);
+  for (int g = 0; g < m->ngeom; ++g) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(twin.data()->geom_xpos[3 * g + k], geoms0[3 * g + k], 1e-12) << "geom " << g;
+    }
+  }
+  cv::Mat diff;
+  cv::absdiff(a.left_depth, b.left_depth, diff);
+  double max_diff = 0.0;
+  cv::minMaxLoc(diff, nullptr, &max_diff);
+  EXPECT_LT(max_diff, 1e-6);
+  EXPECT_GT((tau5 - tau0).norm(), 5.0);
+}
+
 }  // namespace
 }  // namespace twinbench

@@ -189,6 +189,36 @@ TEST(Twin, SensorNoiseIsSeeded) {
   EXPECT_GT(ha.tcp_error_world.e_t, 0.0);
 }
 
+TEST(Twin, PayloadAddsThePointMassMomentAtTheTcp) {
+  // A payload of m kg at the TCP adds -m g dz_tcp/dq_i to joint i's gravity torque (the
+  // virtual work of the weight), with dz_tcp/dq by central differences of the TCP height;
+  // 0 kg restores the hand exactly.
+  Twin twin(test::TwinMjcf(), Nominal(), {}, EqualStiffness(), {});
+  std::mt19937 rng(4);
+  const RobotConfiguration q = Pose(0.9, 1.0);
+  const ArmVector tau0 = twin.Hold(q, rng).torques;
+  twin.SetPayload(3.0);
+  EXPECT_DOUBLE_EQ(twin.payload(), 3.0);
+  const ArmVector tau3 = twin.Hold(q, rng).torques;
+  const int site = mj_name2id(twin.model(), mjOBJ_SITE, "tcp");
+  auto height = [&](int i, double h) {
+    RobotConfiguration p = q;
+    p.arm[i] += h;
+    twin.Hold(p, rng);  // equal true and nominal stiffness: the link angles are p's
+    return twin.data()->site_xpos[3 * site + 2];
+  };
+  for (int i = 0; i < kArmDof; ++i) {
+    const double dz = (height(i, 1e-6) - height(i, -1e-6)) / 2e-6;
+    EXPECT_NEAR(tau3[i] - tau0[i], -3.0 * 9.81 * dz, 1e-6) << "joint " << i + 1;
+  }
+  EXPECT_GT(std::abs(tau3[1] - tau0[1]), 1.0);  // the shoulder carries it
+  twin.SetPayload(0.0);
+  const ArmVector again = twin.Hold(q, rng).torques;
+  for (int i = 0; i < kArmDof; ++i) EXPECT_EQ(again[i], tau0[i]) << "joint " << i + 1;
+  EXPECT_THROW(twin.SetPayload(-1.0), std::invalid_argument);
+  EXPECT_THROW(twin.SetPayload(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+}
+
 TEST(Twin, InputContracts) {
   Twin twin(test::TwinMjcf(), Nominal(), {}, EqualStiffness(), {});
   std::mt19937 rng(1);
