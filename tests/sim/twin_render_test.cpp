@@ -2,6 +2,8 @@
 // agree with the twin's true state.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "sim/stereo_renderer.hpp"
 #include "sim/twin.hpp"
 #include "test_paths.hpp"
@@ -107,6 +109,66 @@ TEST(TwinRender, PayloadLoadsTheJointsButLeavesTheImage) {
   cv::minMaxLoc(diff, nullptr, &max_diff);
   EXPECT_LT(max_diff, 1e-6);
   EXPECT_GT((tau5 - tau0).norm(), 5.0);
+}
+
+TEST(TwinRender, RaysThroughPixelCentresHitWhatTheRendererShows) {
+  // The intrinsics' convention (pixel centres at integer coordinates, principal point at
+  // (W/2 - 0.5, H/2 - 0.5)) against MuJoCo's own ray caster: a ray through each pixel
+  // centre hits the body the label image shows there, with fewer mismatches than rays
+  // shifted by half a pixel, and on the palm (a box, rendered exactly) at the rendered depth.
+  Scenario scenario = LoadScenario(test::SourcePath("scenarios/default.yaml"));
+  Twin twin = MakeTwin(scenario);
+  RenderSettings settings;
+  settings.noise.read_sigma = settings.noise.shot_gain = 0.0;
+  StereoRenderer renderer(twin.model(), settings);
+  std::mt19937 rng(1);
+  twin.Hold(CommandedConfiguration(scenario, 0, twin.nominal()), rng);
+  const StereoFrame f = renderer.Render(twin.model(), twin.data(), 1);
+  const CameraIntrinsics k = renderer.intrinsics();
+  const mjModel* m = twin.model();
+  const mjData* d = twin.data();
+  const int cam = mj_name2id(m, mjOBJ_CAMERA, "left");
+  const int palm = mj_name2id(m, mjOBJ_GEOM, "palm");
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->cam_xmat + 9 * cam);
+  const Eigen::Vector3d origin(d->cam_xpos + 3 * cam);
+  auto cast = [&](double u, double v, int* body, double* z) {
+    // Optical (x right, y down, z forward) to MuJoCo's camera frame (y up, z backwards);
+    // with a unit optical z the ray's length parameter is the depth.
+    const Eigen::Vector3d dir = R * Eigen::Vector3d((u - k.cx) / k.fx, -(v - k.cy) / k.fy, -1.0);
+    int geom = -1;
+    *z = mj_ray(m, d, origin.data(), dir.data(), nullptr, 1, -1, &geom);
+    *body = geom >= 0 ? m->geom_bodyid[geom] : -1;
+    return geom;
+  };
+  std::map<std::pair<double, double>, int> mismatches;
+  double palm_error = 0.0;
+  int palm_pixels = 0;
+  for (const double du : {-0.5, 0.0, 0.5}) {
+    for (const double dv : {-0.5, 0.0, 0.5}) {
+      int& n = mismatches[{du, dv}];
+      for (int r = 0; r < k.height; r += 2) {
+        for (int c = 0; c < k.width; c += 2) {
+          int body = -1;
+          double z = 0.0;
+          const int geom = cast(c + du, r + dv, &body, &z);
+          n += body != f.left_labels.at<int>(r, c);
+          if (du == 0.0 && dv == 0.0 && geom == palm) {
+            palm_error += std::abs(f.left_depth.at<float>(r, c) - z);
+            ++palm_pixels;
+          }
+        }
+      }
+    }
+  }
+  const int centred = mismatches[{0.0, 0.0}];
+  EXPECT_LT(centred, 0.002 * (k.width / 2) * (k.height / 2));
+  for (const auto& [shift, n] : mismatches) {
+    if (shift != std::make_pair(0.0, 0.0)) {
+      EXPECT_LT(centred, n) << "shift " << shift.first << ", " << shift.second;
+    }
+  }
+  ASSERT_GT(palm_pixels, 500);
+  EXPECT_LT(palm_error / palm_pixels, 0.02e-3);  // m
 }
 
 }  // namespace
