@@ -3,6 +3,7 @@
 // scenario chooses (core/identification), from the registration, the tracker and the
 // twin's truth in turn; compare the estimates with the injected truth, and check the
 // correction on held-out poses.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -210,6 +211,11 @@ int RunRecover(const RecoverOptions& o) {
       }
     }
   }
+  // In pose order: the lines are appended as the parallel workers finish, and the held-out
+  // split must not depend on which finished first.
+  std::sort(poses.begin(), poses.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+    return a.value("pose", -1) < b.value("pose", -1);
+  });
   nlohmann::json summary;
   {
     std::ifstream in(summary_file);
@@ -340,10 +346,10 @@ int RunRecover(const RecoverOptions& o) {
     if (r.noise_iterations > 0) {
       const Vector6d sd = r.noise_covariance.diagonal().cwiseSqrt();
       std::printf(
-          "  noise estimated from the fit (%d re-weightings), sigma in the TCP frame: %.3f %.3f "
-          "%.3f mm, %.3f %.3f %.3f deg\n",
-          r.noise_iterations, sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3, sd[3] / kDeg, sd[4] / kDeg,
-          sd[5] / kDeg);
+          "  noise estimated from the fit (%s, %d re-weightings), sigma in the TCP frame: %.3f "
+          "%.3f %.3f mm, %.3f %.3f %.3f deg\n",
+          r.noise_full ? "full 6x6 covariance" : "diagonal", r.noise_iterations, sd[0] * 1e3,
+          sd[1] * 1e3, sd[2] * 1e3, sd[3] / kDeg, sd[4] / kDeg, sd[5] / kDeg);
     }
     double spread_t = 0.0, spread_rot = 0.0;
     MeasurementSpread(src.fit, src.fit_truth, &spread_t, &spread_rot);
@@ -437,7 +443,8 @@ int RunRecover(const RecoverOptions& o) {
       const Vector6d sd = r.noise_covariance.diagonal().cwiseSqrt();
       sj["noise_sigma_tcp_frame"] = {{"t_mm", {sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3}},
                                      {"w_deg", {sd[3] / kDeg, sd[4] / kDeg, sd[5] / kDeg}},
-                                     {"reweightings", r.noise_iterations}};
+                                     {"reweightings", r.noise_iterations},
+                                     {"full_covariance", r.noise_full}};
     }
     sj["parameters"] = params;
     report["sources"][src.name] = sj;

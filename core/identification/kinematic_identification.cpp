@@ -309,8 +309,13 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
     solve();
     // Feasible GLS: the residual covariance of the fit (per degree of freedom, robust), its
     // whitening, a new fit; until the sigmas change by less than 1 %.
+    // Few poses estimate a covariance poorly and whitening by it overfits (a direction the
+    // residuals happen not to spread in gets all the weight): the full 6x6 needs many
+    // degrees of freedom, its diagonal fewer, below that the sigmas stay.
     const double dof = static_cast<double>(samples.size()) - free.size() / 6.0;
-    for (int it = 0; o.estimate_noise && dof >= 6.0 && it < o.max_noise_iterations; ++it) {
+    const bool full = dof >= o.full_noise_dof;
+    for (int it = 0; o.estimate_noise && dof >= o.min_noise_dof && it < o.max_noise_iterations;
+         ++it) {
       const KinematicParameters p = Apply(start, specs, free, z.data());
       // Huber-weighted scatter: a pose whose whitened residual is beyond the 99 % point of
       // a 6-D Gaussian (|W r| > 4.2) counts with weight 4.2 / |W r|, so that a few failed
@@ -325,6 +330,8 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
         weights += w;
       }
       cov *= static_cast<double>(samples.size()) / (weights * dof);
+      if (!full) cov = Matrix6d(cov.diagonal().asDiagonal());
+      res.noise_full = full;
       Matrix6d W_new;
       if (!(cov.diagonal().minCoeff() > 1e-24) || !WhiteningOf(cov, &W_new)) break;
       const double change = (cov.diagonal().cwiseSqrt().array() /

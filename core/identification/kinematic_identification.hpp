@@ -51,6 +51,11 @@ struct IdentificationSettings {
   /// the covariance settles. The identifiability decision stays the first pass's.
   bool estimate_noise = false;
   int max_noise_iterations = 5;
+  /// Degrees of freedom (poses less parameters / 6) the estimate needs: at least
+  /// min_noise_dof for the covariance's diagonal (else the sigmas stay), full_noise_dof for
+  /// the full 6x6.
+  double min_noise_dof = 12.0;
+  double full_noise_dof = 20.0;
   /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
   double huber_sigmas = 3.0;
   /// A parameter is not identifiable when its column of the column-normalised Jacobian lies
@@ -97,6 +102,7 @@ struct IdentificationResult {
   /// sigmas their diagonal), and how many noise re-estimations it took (0: fixed).
   Matrix6d noise_covariance = Matrix6d::Zero();
   int noise_iterations = 0;
+  bool noise_full = false;  ///< the full 6x6 was estimated, not only its diagonal
 };
 
 /// How many scalar parameters `choice` selects (7 per joint group, 6 per rigid frame, 14

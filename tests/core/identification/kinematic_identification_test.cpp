@@ -210,6 +210,7 @@ TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimate
     const IdentificationResult est = IdentifyKinematics(kin, NominalStiffness(), samples, o);
     EXPECT_EQ(fixed.noise_iterations, 0);
     EXPECT_GE(est.noise_iterations, 1);
+    EXPECT_TRUE(est.noise_full);  // 60 poses
     ASSERT_EQ(est.rank, 14);
     for (int k = 0; k < 6; ++k) {
       EXPECT_NEAR(std::sqrt(est.noise_covariance(k, k)) / sigma[k], 1.0, 0.3)
@@ -224,6 +225,15 @@ TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimate
       error_fixed += std::pow(Find(fixed, p.name).value - truth_deg, 2);
     }
     EXPECT_GE(within, 6) << "seed " << seed;
+  }
+  // Too few poses to estimate a covariance: the sigmas stay.
+  {
+    const auto few = Samples(kin, truth, 10, 0.3e-3, 0.1 * kDeg, 20);
+    IdentificationSettings o;
+    o.estimate_noise = true;
+    const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), few, o);
+    EXPECT_EQ(r.noise_iterations, 0);
+    EXPECT_FALSE(r.noise_full);
   }
   EXPECT_LT(error_estimated, 0.5 * error_fixed)
       << "RMS offset error " << std::sqrt(error_estimated / 35) << " vs "
