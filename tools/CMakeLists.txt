@@ -15,6 +15,8 @@ add_executable(twinbench
   build_model_command.cpp
   campaign_command.cpp
   campaign_report.cpp
+  recover_report.cpp
+  html.cpp
   campaign_data.cpp
   recover_command.cpp
   cloud_io.cpp

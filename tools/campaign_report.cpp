@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tools/html.hpp"
 #include "tools/plot.hpp"
 
 namespace twinbench {
@@ -13,54 +14,11 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-std::string Html(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '<') {
-      out += "&lt;";
-    } else if (c == '>') {
-      out += "&gt;";
-    } else if (c == '&') {
-      out += "&amp;";
-    } else if (c == '"') {
-      out += "&quot;";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-std::string Num(double v, int digits = 3) {
-  if (!std::isfinite(v)) return "&ndash;";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string Sci(double v) {
-  if (!std::isfinite(v) || v <= 0.0) return "&ndash;";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
-}
-
 std::string Poses(const nlohmann::json& list) {
   if (list.empty()) return "none";
   std::string s;
   for (const auto& p : list) s += (s.empty() ? "" : ", ") + std::to_string(p.get<int>());
   return s;
-}
-
-// The SVG gnuplot wrote, without its XML prologue, to sit inside the page.
-std::string InlineSvg(const std::filesystem::path& svg) {
-  std::ifstream in(svg);
-  if (!in) throw std::runtime_error(svg.string() + ": cannot read the plot");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  const std::size_t at = text.find("<svg");
-  return at == std::string::npos ? text : text.substr(at);
 }
 
 bool Kept(const nlohmann::json& method_summary, int pose) {
@@ -218,14 +176,7 @@ void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json&
 
   std::ostringstream h;
   const bool pass = summary["verdict"] == "pass";
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>twinbench campaign: "
-    << Html(summary["scenario"].get<std::string>()) << "</title>\n<style>\n"
-    << "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}\n"
-    << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px "
-       "8px;text-align:right}th{background:#eee}td:first-child{text-align:left}\n"
-    << ".pass{color:#070;font-weight:bold}.fail{color:#b00;font-weight:bold}\n"
-    << "pre{background:#f6f6f6;padding:1em;overflow:auto;font-size:85%}\n"
-    << "figure{margin:1.5em 0}svg{max-width:100%;height:auto}\n</style></head><body>\n";
+  h << HtmlHead("twinbench campaign: " + summary["scenario"].get<std::string>());
   h << "<h1>Verification campaign</h1>\n<p>Scenario <code>"
     << Html(summary["scenario"].get<std::string>()) << "</code>, " << summary["poses"]
     << " poses, registered to the " << Html(summary["target"].get<std::string>()) << " target; "

@@ -17,6 +17,7 @@
 #include "tools/commands.hpp"
 #include "tools/outputs.hpp"
 #include "tools/plot.hpp"
+#include "tools/recover_report.hpp"
 
 namespace twinbench {
 namespace {
@@ -83,6 +84,7 @@ void MeasurementSpread(const std::vector<IdentificationSample>& measured,
 
 struct HeldOut {
   double mean_before = 0.0, mean_after = 0.0;  ///< m: |t| of predicted vs reference
+  std::vector<double> before, after;           ///< m, per sample
   int count = 0;
 };
 
@@ -91,10 +93,12 @@ HeldOut Evaluate(const RobotKinematics& nominal, const KinematicParameters& star
                  const std::vector<IdentificationSample>& samples) {
   HeldOut h;
   for (const auto& s : samples) {
-    h.mean_before +=
-        PoseResidual(PredictSensorTcp(nominal, start, s), s.T_sensor_tcp).head<3>().norm();
-    h.mean_after +=
-        PoseResidual(PredictSensorTcp(nominal, estimate, s), s.T_sensor_tcp).head<3>().norm();
+    h.before.push_back(
+        PoseResidual(PredictSensorTcp(nominal, start, s), s.T_sensor_tcp).head<3>().norm());
+    h.after.push_back(
+        PoseResidual(PredictSensorTcp(nominal, estimate, s), s.T_sensor_tcp).head<3>().norm());
+    h.mean_before += h.before.back();
+    h.mean_after += h.after.back();
   }
   h.count = static_cast<int>(samples.size());
   if (h.count) {
@@ -437,6 +441,14 @@ int RunRecover(const RecoverOptions& o) {
     sj["rms_fit_deg"] = {r.rms_rot_before / kDeg, r.rms_rot_after / kDeg};
     sj["held_out_vs_measurement_mm"] = {h_meas.mean_before * 1e3, h_meas.mean_after * 1e3};
     sj["held_out_vs_truth_mm"] = {h_true.mean_before * 1e3, h_true.mean_after * 1e3};
+    nlohmann::json per_pose = nlohmann::json::array();
+    for (int k = 0; k < h_true.count; ++k) {
+      per_pose.push_back({{"pose", src.held_out_poses[k]},
+                          {"before_mm", h_true.before[k] * 1e3},
+                          {"after_mm", h_true.after[k] * 1e3}});
+    }
+    sj["held_out_vs_truth_per_pose"] = per_pose;
+    sj["judged"] = judged;
     sj["measurement_spread_mm"] = spread_t * 1e3;
     sj["measurement_spread_deg"] = spread_rot / kDeg;
     if (r.noise_iterations > 0) {
@@ -529,10 +541,12 @@ int RunRecover(const RecoverOptions& o) {
   if (!plot.series.empty()) Plot((out / "attribution").string(), plot);
   report["verdict"] = pass ? "pass" : "fail";
   report["reasons"] = reasons;
+  report["judged_source"] = ic.source;
   WriteJson((out / "recover.json").string(), report);
+  WriteRecoverReport(out, report, scenario);
   std::printf("\nverdict (%s): %s\n", ic.source.c_str(), pass ? "pass" : "FAIL");
   for (const auto& r : reasons) std::printf("  %s\n", r.get<std::string>().c_str());
-  std::printf("results in %s\n", out.string().c_str());
+  std::printf("results in %s (report.html)\n", out.string().c_str());
   return (o.verify && !pass) ? 3 : 0;
 }
 

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -285,6 +287,21 @@ TEST(Cli, RecoverIdentifiesTheInjectedOffset) {
   // Ch. 8's attribution: joint 4's offset explains most of the true errors.
   EXPECT_GT(r["attribution"]["truth"]["offset_explained"][3].get<double>(), 0.8);
   EXPECT_TRUE(std::filesystem::exists(out / "attribution.png"));
+  // The report: verdict, adequacy, the parameter tables and both plots inline.
+  {
+    std::ifstream in(out / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(html.find("Joint deflection recovery"), std::string::npos);
+    EXPECT_NE(html.find("Model adequacy"), std::string::npos);
+    EXPECT_NE(html.find("joint_offset_4"), std::string::npos);
+    EXPECT_GE(std::count_if(html.begin(), html.end(), [](char c) { return c == '<'; }), 100);
+    std::size_t svgs = 0;
+    for (std::size_t at = html.find("<svg"); at != std::string::npos;
+         at = html.find("<svg", at + 1)) {
+      ++svgs;
+    }
+    EXPECT_EQ(svgs, 2u);
+  }
   // --verify follows the verdict; a missing campaign is an error.
   EXPECT_EQ(RunTwinbench(args + " --verify"), r["verdict"] == "pass" ? 0 : 3);
   EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + (tmp / "nowhere").string()), 1);
