@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/identification/kinematic_identification.hpp"
 #include "core/kinematics/ik.hpp"
 #include "core/math/pose.hpp"
 #include "sim/stereo_renderer.hpp"
@@ -89,6 +90,48 @@ int RunBench(const BenchOptions& o) {
   std::printf("inverse kinematics: %d / %d solved (%.1f %%), worst residual %.2g m / %.2g rad\n",
               solved, o.ik_poses, 100.0 * solved / o.ik_poses, worst_p, worst_r);
   Print("SolveArmIk", ik);
+
+  // Identification (issue 7) on 30 held poses, their true TCPs as the measurement.
+  std::vector<IdentificationSample> samples;
+  std::mt19937 id_rng(scenario.seed + 2);
+  while (samples.size() < 30) {
+    RobotConfiguration q = commanded;
+    q.arm = RandomArmConfiguration(twin.nominal(), id_rng);
+    const HeldPose h = twin.Hold(q, id_rng);
+    IdentificationSample s;
+    s.torso_yaw = q.torso_yaw;
+    s.head = q.head;
+    s.motor_angles = h.measured_motor_angles;
+    s.torques = h.measured_torques;
+    s.T_sensor_tcp = h.T_sensor_tcp_true;
+    samples.push_back(s);
+  }
+  struct Case {
+    const char* what;
+    IdentificationChoice choice;
+    bool estimate_noise;
+  };
+  const Case cases[] = {
+      {"offsets + tcp (13), fixed sigmas", {true, false, false, false, false, true}, false},
+      {"offsets + tcp (13), estimated noise", {true, false, false, false, false, true}, true},
+      {"offsets+stiffness+tcp (20), estimated noise",
+       {true, true, false, false, false, true},
+       true},
+      {"all six groups (46), estimated noise", {true, true, true, true, true, true}, true},
+  };
+  std::printf("identification (IdentifyKinematics, 30 held poses, their true TCPs):\n");
+  for (const Case& c : cases) {
+    IdentificationSettings st;
+    st.choice = c.choice;
+    st.estimate_noise = c.estimate_noise;
+    std::vector<double> ms;
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = Clock::now();
+      IdentifyKinematics(twin.nominal(), scenario.stiffness.k_nominal, samples, st);
+      ms.push_back(Ms(t0, Clock::now()));
+    }
+    Print(c.what, ms);
+  }
   return 0;
 }
 
