@@ -210,7 +210,11 @@ std::optional<ErrorBounds> MethodModelBounds(const std::string& name,
       samples.push_back(SampleOf(poses[k], PoseFromJson(r["T_sensor_tcp"])));
     }
   }
-  const IdentificationSettings settings = SettingsOf(scenario.identification);
+  // Weighted by the sigmas, not by an estimated noise: with the default 46 parameters on 30
+  // poses the whitening overfits and the rotation bound came out 0.05-0.09 deg under the
+  // true one on four campaigns (fixed sigmas: -0.01 to +0.06 deg); a bound must not be low.
+  IdentificationSettings settings = SettingsOf(scenario.identification);
+  settings.estimate_noise = false;
   *chosen = ChosenParameterCount(settings.choice);
   if (samples.empty() || 6 * static_cast<int>(samples.size()) < 2 * *chosen) return std::nullopt;
   const IdentificationResult r =
