@@ -47,9 +47,14 @@ poses:
 # twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine
 # stage: GICP, which the ~15 % forearm points the segmentation keeps do not pull off (on the
 # default pose 0.41 mm from the truth where point-to-point ICP lands 4.95 mm off;
-# `twinbench bench registration` shows both).
+# `twinbench bench registration` shows both), followed by a refinement pass that pairs only
+# points within 2 mm of the model: it drops the stereo's background band at the hand's
+# silhouette (10-20 % of the cloud), which in cluttered views pulled registrations mm off
+# (Table 6.2 environments 2-5: kept registrations more than 1 mm off 3/8/8/2 -> 0/1/1/1 of
+# 30, the worst 1.3-3.8 -> 0.95-1.06 mm; 80 -> 140 ms per registration).
 registration:
   fine:
     residual: gicp
+    refine_distance_m: 0.002
   sift:
     min_contrast: 1.0

@@ -392,6 +392,7 @@ void ReadFine(const Field& f, FineRegistrationSettings& fine) {
     if (auto v = m.Optional("max_correspondence_distance_m")) {
       fine.max_correspondence_distance = v->Number(OpenClosed(0, 10));
     }
+    if (auto v = m.Optional("refine_distance_m")) fine.refine_distance = v->Number(Closed(0, 1));
     if (auto v = m.Optional("max_iterations")) fine.max_iterations = v->Int(1, 100000);
     if (auto v = m.Optional("translation_tolerance_m")) {
       fine.translation_tolerance = v->Number(OpenClosed(0, 0.01));

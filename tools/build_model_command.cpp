@@ -140,6 +140,9 @@ int RunBuildModel(const BuildModelOptions& o) {
   // 2. Registration of one view to the model, by the chosen method.
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.max_correspondence_distance = o.max_correspondence_mm * 1e-3;
+  // View to view (or to the growing model) in one pass, as Ch. 4: the refinement pass is
+  // the campaign's, for a cloud against a finished model.
+  reg.fine.refine_distance = 0.0;
   for (const FineResidual r : kFineResiduals) {
     if (o.fine == FineResidualName(r)) reg.fine.residual = r;
   }

@@ -38,6 +38,10 @@ struct FineRegistrationSettings {
   /// the whole source with the tolerances above. RegistrationResult::iterations counts the
   /// whole-source iterations.
   int warm_up_points = 1000;
+  /// A second pass from the first one's result that pairs only points within this distance
+  /// (m; 0 = none): it drops what the first pass took in but lies off the target, e.g. the
+  /// stereo's background band at the hand's silhouette.
+  double refine_distance = 0.0;
   int num_threads = 1;
 };
 

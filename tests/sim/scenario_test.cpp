@@ -307,7 +307,8 @@ TEST(Scenario, RegistrationSettingsDefaultToTheThesisAndCanBeSet) {
       "reg_set.yaml", Model() + kArmPose +
                           "registration:\n"
                           "  fine: {residual: gicp, max_correspondence_distance_m: 0.05,\n"
-                          "         rotation_tolerance_deg: 0.001, gicp_epsilon: 0.001}\n"
+                          "         rotation_tolerance_deg: 0.001, gicp_epsilon: 0.001,\n"
+                          "         refine_distance_m: 0.002}\n"
                           "  sift: {octaves: 3, min_contrast: 2.5}\n"
                           "  shot: {feature_radius_m: 0.04, max_iterations: 200,\n"
                           "         voxel_leaf_m: 0.0015, keypoint_spacing_m: 0}\n"));
@@ -315,6 +316,8 @@ TEST(Scenario, RegistrationSettingsDefaultToTheThesisAndCanBeSet) {
   EXPECT_DOUBLE_EQ(s.registration.fine.max_correspondence_distance, 0.05);
   EXPECT_DOUBLE_EQ(s.registration.fine.rotation_tolerance, 0.001 * kRadPerDeg);
   EXPECT_DOUBLE_EQ(s.registration.fine.gicp_epsilon, 0.001);
+  EXPECT_DOUBLE_EQ(s.registration.fine.refine_distance, 0.002);
+  EXPECT_DOUBLE_EQ(d.registration.fine.refine_distance, 0.0);
   EXPECT_EQ(s.registration.sift.octaves, 3);
   EXPECT_DOUBLE_EQ(s.registration.shot.feature_radius, 0.04);
   EXPECT_EQ(s.registration.shot.max_iterations, 200);

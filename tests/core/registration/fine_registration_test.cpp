@@ -16,6 +16,7 @@
 
 #include "core/math/pose.hpp"
 #include "core/registration/kdtree.hpp"
+#include "core/registration/pipeline.hpp"
 #include "support/rendered_hand.hpp"
 
 namespace twinbench {
@@ -259,6 +260,46 @@ TEST(FineRegistration, RenderedHandRecoversTenDegreesTwoCentimetres) {
               << " (worst " << worst_deg << " deg, " << worst_mm << " mm; " << target.size()
               << " points)\n";
   }
+}
+
+// The stereo's background band at the hand's silhouette: points on one side of the hand
+// that lie beside its surface, 3-6 mm off. The single pass (d_max 1 m) is pulled toward
+// them; the refinement pass (pairs within 2 mm) drops them.
+TEST(FineRegistration, RefinementPassDropsABandBesideTheSurface) {
+  const PointCloud& target = HandTarget();
+  const Eigen::Vector3d c = Centroid(target);
+  std::mt19937 rng(7);
+  const Eigen::Isometry3d T_source_target = RandomMotion(rng, c, 2.0 * kDeg, 0.005);
+  PointCloud source = MovedCopy(target, T_source_target, 0.0003, rng);
+  // 15 % extra points: copies of the left-most fifth of the hand, shifted 3-6 mm left.
+  std::vector<float> xs;
+  for (const auto& p : target.points) xs.push_back(p.x());
+  std::nth_element(xs.begin(), xs.begin() + xs.size() / 5, xs.end());
+  const float left = xs[xs.size() / 5];
+  std::uniform_real_distribution<double> off(0.003, 0.006);
+  for (std::size_t i = 0; i < target.size(); i += 1) {
+    if (target.points[i].x() > left || source.size() > target.size() * 1.15) continue;
+    const Eigen::Vector3d q = target.points[i].cast<double>() - Eigen::Vector3d(off(rng), 0, 0);
+    source.points.push_back((T_source_target * q).cast<float>());
+  }
+  RegistrationPipelineSettings settings;
+  settings.fine = Settings(FineResidual::kGeneralized);
+  const FineRegistrationTarget prepared(target, settings.fine);
+  const RegistrationResult single = RegisterWithMethod(RegistrationMethod::kFkIcp, source, prepared,
+                                                       Eigen::Isometry3d::Identity(), settings);
+  settings.fine.refine_distance = 0.002;
+  const RegistrationResult refined = RegisterWithMethod(
+      RegistrationMethod::kFkIcp, source, prepared, Eigen::Isometry3d::Identity(), settings);
+  const PoseError e1 = ComputePoseError(single.T_target_source, T_source_target.inverse());
+  const PoseError e2 = ComputePoseError(refined.T_target_source, T_source_target.inverse());
+  std::cout << "band beside the hand: single pass " << e1.e_t * 1e3 << " mm / " << e1.e_theta / kDeg
+            << " deg, refined " << e2.e_t * 1e3 << " mm / " << e2.e_theta / kDeg << " deg\n";
+  // GICP's covariances already resist the band (0.18 mm, 0.05 deg); the refinement halves
+  // what is left.
+  EXPECT_GT(e1.e_t, 0.15e-3);
+  EXPECT_LT(e2.e_t, 0.5 * e1.e_t);
+  EXPECT_LT(e2.e_theta, 0.5 * e1.e_theta);
+  EXPECT_GT(refined.iterations, single.iterations);
 }
 
 // ---------------------------------------------------------------------------------------
