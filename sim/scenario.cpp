@@ -614,6 +614,7 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
       c.payload = v->Numbers<2>(Closed(0, 50));
       if (c.payload[0] > c.payload[1]) v->Fail("expected [min, max] with min <= max");
     }
+    if (auto v = m.Optional("payload_offset_m")) c.payload_offset = v->Numbers<3>(Closed(-1, 1));
     if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
     if (auto v = m.Optional("tracker_hand_configurations")) {
       c.tracker_hand_configurations = v->Int(1, 20);

@@ -75,6 +75,8 @@ struct VerificationConfig {
   /// Payload held in the hand per pose, drawn uniformly in [min, max] kg (a point mass at
   /// the TCP, not rendered); [0, 0]: none (the thesis). Varied loads make stiffness show.
   Eigen::Vector2d payload = Eigen::Vector2d::Zero();
+  /// Where the payload's mass sits, in the TCP frame (m).
+  Eigen::Vector3d payload_offset = Eigen::Vector3d::Zero();
   /// Stereo frames per pose (camera noise drawn anew), each registered, the registered
   /// TCPs averaged; 1: the thesis.
   int frames_per_pose = 1;

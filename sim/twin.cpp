@@ -140,15 +140,23 @@ void Twin::SetState(const RobotConfiguration& q,
   mj_forward(m, d);
 }
 
-void Twin::SetPayload(double kg) {
+void Twin::SetPayload(double kg, const Eigen::Vector3d& offset_tcp) {
   if (!std::isfinite(kg) || kg < 0.0) {
     throw std::invalid_argument("Twin::SetPayload: the mass must be >= 0 kg, got " +
                                 std::to_string(kg));
   }
+  if (!offset_tcp.allFinite()) {
+    throw std::invalid_argument("Twin::SetPayload: the offset must be finite");
+  }
   mjModel* m = model_.get();
   const int body = arm_body_[kArmDof - 1];
-  const Eigen::Vector3d at(m->site_pos[3 * tcp_site_], m->site_pos[3 * tcp_site_ + 1],
-                           m->site_pos[3 * tcp_site_ + 2]);
+  // The mass's position in the link's frame: the TCP site's pose applied to the offset.
+  const Eigen::Quaterniond q(m->site_quat[4 * tcp_site_], m->site_quat[4 * tcp_site_ + 1],
+                             m->site_quat[4 * tcp_site_ + 2], m->site_quat[4 * tcp_site_ + 3]);
+  const Eigen::Vector3d at =
+      Eigen::Vector3d(m->site_pos[3 * tcp_site_], m->site_pos[3 * tcp_site_ + 1],
+                      m->site_pos[3 * tcp_site_ + 2]) +
+      q.normalized() * offset_tcp;
   const double mass = hand_mass_ + kg;
   // kg = 0 restores the link exactly.
   const Eigen::Vector3d com = kg == 0.0 ? hand_com_ : (hand_mass_ * hand_com_ + kg * at) / mass;

@@ -73,11 +73,12 @@ class Twin {
   /// Gravity torque on each arm joint (tau, Eq. 4.6 sign) at the current MuJoCo state.
   ArmVector GravityTorques() const;
 
-  /// A payload held in the hand: a point mass (kg) at the TCP, added to the last link's
-  /// mass and centre of mass for the holds that follow (0: the hand alone). It loads the
-  /// joints more, so that their stiffness shows; it is not rendered. Throws
-  /// std::invalid_argument for a negative or non-finite mass.
-  void SetPayload(double kg);
+  /// A payload held in the hand: a point mass (kg) at `offset_tcp` (m, in the TCP frame),
+  /// added to the last link's mass and centre of mass for the holds that follow (0: the
+  /// hand alone). It loads the joints more, so that their stiffness shows (an offset from
+  /// the TCP loads the wrist); it is not rendered. Throws std::invalid_argument for a
+  /// negative or non-finite mass or a non-finite offset.
+  void SetPayload(double kg, const Eigen::Vector3d& offset_tcp = Eigen::Vector3d::Zero());
   double payload() const { return payload_; }
 
  private:

@@ -519,7 +519,7 @@ int RunCampaign(const CampaignOptions& o) {
           std::mt19937 load_rng(load_seq);
           payload = std::uniform_real_distribution<double>(vc.payload[0], vc.payload[1])(load_rng);
         }
-        if (vc.payload.any()) w->renderer.twin().SetPayload(payload);
+        if (vc.payload.any()) w->renderer.twin().SetPayload(payload, vc.payload_offset);
         PoseConfig pose;
         HandView v;
         bool ok = false;

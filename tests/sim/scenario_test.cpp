@@ -517,6 +517,7 @@ TEST(Scenario, IdentificationKeys) {
   const Scenario s = LoadScenario(WriteScenario(
       "ident.yaml", Model() + kArmPose +
                         "verification:\n  head_range_deg: [20, 10]\n  payload_kg: [1, 4]\n"
+                        "  payload_offset_m: [0, 0, 0.1]\n"
                         "identification:\n  parameters: [docking, extrinsics, tcp]\n"
                         "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
                         "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
@@ -541,6 +542,7 @@ TEST(Scenario, IdentificationKeys) {
   EXPECT_DOUBLE_EQ(s.identification.tolerance_stiffness, 0.1);
   EXPECT_NEAR(s.verification.head_range[1], 10 * kRadPerDeg, 1e-15);
   EXPECT_EQ(s.verification.payload, Eigen::Vector2d(1, 4));
+  EXPECT_EQ(s.verification.payload_offset, Eigen::Vector3d(0, 0, 0.1));
   EXPECT_EQ(d.verification.payload, Eigen::Vector2d::Zero());
   ExpectError("payload.yaml", Model() + kArmPose + "verification:\n  payload_kg: [4, 1]\n",
               "verification.payload_kg", "min <= max");

@@ -212,11 +212,28 @@ TEST(Twin, PayloadAddsThePointMassMomentAtTheTcp) {
     EXPECT_NEAR(tau3[i] - tau0[i], -3.0 * 9.81 * dz, 1e-6) << "joint " << i + 1;
   }
   EXPECT_GT(std::abs(tau3[1] - tau0[1]), 1.0);  // the shoulder carries it
+  // Held 10 cm along the TCP's z (a tool beyond the fingers): the same at that point.
+  const Eigen::Vector3d offset(0.0, 0.0, 0.1);
+  twin.SetPayload(2.0, offset);
+  const ArmVector tau2 = twin.Hold(q, rng).torques;
+  auto offset_height = [&](int i, double h) {
+    RobotConfiguration p = q;
+    p.arm[i] += h;
+    twin.Hold(p, rng);
+    const mjData* d = twin.data();
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->site_xmat + 9 * site);
+    return d->site_xpos[3 * site + 2] + (R * offset).z();
+  };
+  for (int i = 0; i < kArmDof; ++i) {
+    const double dz = (offset_height(i, 1e-6) - offset_height(i, -1e-6)) / 2e-6;
+    EXPECT_NEAR(tau2[i] - tau0[i], -2.0 * 9.81 * dz, 1e-6) << "joint " << i + 1 << ", offset";
+  }
   twin.SetPayload(0.0);
   const ArmVector again = twin.Hold(q, rng).torques;
   for (int i = 0; i < kArmDof; ++i) EXPECT_EQ(again[i], tau0[i]) << "joint " << i + 1;
   EXPECT_THROW(twin.SetPayload(-1.0), std::invalid_argument);
   EXPECT_THROW(twin.SetPayload(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(twin.SetPayload(1.0, Eigen::Vector3d(0, NAN, 0)), std::invalid_argument);
 }
 
 TEST(Twin, InputContracts) {
