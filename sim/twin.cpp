@@ -102,6 +102,9 @@ Twin::Twin(const std::string& mjcf_path, const RobotKinematics& nominal,
   check(m->site_bodyid[tcp_site_] == arm_body_[kArmDof - 1], "the tcp site's body");
   hand_mass_ = m->body_mass[arm_body_[kArmDof - 1]];
   hand_com_ = Eigen::Map<const Eigen::Vector3d>(m->body_ipos + 3 * arm_body_[kArmDof - 1]);
+  frames_.push_back(m->body_sameframe[arm_body_[kArmDof - 1]]);
+  for (int g = 0; g < m->ngeom; ++g) frames_.push_back(m->geom_sameframe[g]);
+  for (int s = 0; s < m->nsite; ++s) frames_.push_back(m->site_sameframe[s]);
 
   // Write the true rigid geometry: links (offsets, d and a errors), docking, extrinsics.
   for (int i = 0; i < kArmDof; ++i) {
@@ -165,11 +168,6 @@ void Twin::SetPayload(double kg, const Eigen::Vector3d& offset_tcp) {
   for (int k = 0; k < 3; ++k) m->body_ipos[3 * body + k] = com[k];
   // The compiler marks geoms and sites that sit at the link's inertial frame (sameframe 2)
   // and places them at its centre of mass: with a payload they keep their own pose.
-  if (frames_.empty()) {
-    frames_.push_back(m->body_sameframe[body]);
-    for (int g = 0; g < m->ngeom; ++g) frames_.push_back(m->geom_sameframe[g]);
-    for (int s = 0; s < m->nsite; ++s) frames_.push_back(m->site_sameframe[s]);
-  }
   auto unmark = [&](mjtByte flag, int owner) -> mjtByte {
     return kg != 0.0 && owner == body && flag == 2 ? 0 : flag;
   };

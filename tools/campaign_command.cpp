@@ -434,21 +434,7 @@ int RunCampaign(const CampaignOptions& o) {
   }
   WriteJson(fingerprint_file.string(), fingerprint);
   if (o.resume && std::filesystem::exists(jsonl)) {
-    std::ifstream in(jsonl);
-    std::string line;
-    int line_no = 0;
-    while (std::getline(in, line)) {
-      ++line_no;
-      if (line.empty()) continue;
-      try {
-        const nlohmann::json j = nlohmann::json::parse(line);
-        done[j.at("pose").get<int>()] = j;
-      } catch (const std::exception& e) {
-        // A line cut short by an interruption: that pose is redone.
-        std::printf("  %s: line %d unreadable, its pose is redone (%s)\n", jsonl.string().c_str(),
-                    line_no, e.what());
-      }
-    }
+    done = ReadPoseRecords(jsonl, /*skip_unreadable=*/true);  // a cut line's pose is redone
     std::printf("resume: %zu poses already done\n", done.size());
   } else {
     std::ofstream(jsonl, std::ios::trunc);

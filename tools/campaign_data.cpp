@@ -1,6 +1,8 @@
 #include "tools/campaign_data.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +20,29 @@ Eigen::Matrix<double, N, 1> Vec(const nlohmann::json& j, double scale) {
 }
 
 }  // namespace
+
+std::map<int, nlohmann::json> ReadPoseRecords(const std::filesystem::path& jsonl,
+                                              bool skip_unreadable) {
+  std::map<int, nlohmann::json> records;
+  std::ifstream in(jsonl);
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (line.empty()) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      records[j.at("pose").get<int>()] = j;
+    } catch (const std::exception& e) {
+      if (!skip_unreadable) {
+        throw std::runtime_error(jsonl.string() + ": line " + std::to_string(line_no) +
+                                 " unreadable (" + e.what() + "); rerun the campaign");
+      }
+      std::printf("  %s: line %d unreadable, its pose is redone (%s)\n", jsonl.string().c_str(),
+                  line_no, e.what());
+    }
+  }
+  return records;
+}
 
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& j) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

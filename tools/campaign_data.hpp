@@ -4,6 +4,8 @@
 // error bounds.
 
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -12,6 +14,13 @@
 #include "sim/scenario.hpp"
 
 namespace twinbench {
+
+/// A campaign's poses.jsonl, one record per pose index (the lines are appended as the
+/// parallel workers finish, in no fixed order). A line that cannot be read (cut short by an
+/// interruption) is skipped with a message when `skip_unreadable`, else a
+/// std::runtime_error naming the file and line. A missing file reads as no records.
+std::map<int, nlohmann::json> ReadPoseRecords(const std::filesystem::path& jsonl,
+                                              bool skip_unreadable);
 
 /// The pose PoseJson wrote ({"matrix": row-major 4x4, ...}).
 Eigen::Isometry3d PoseFromJson(const nlohmann::json& j);

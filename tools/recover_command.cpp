@@ -200,26 +200,11 @@ int RunRecover(const RecoverOptions& o) {
       throw std::runtime_error(f.string() + ": not there (run the campaign first)");
     }
   }
+  // In pose order: the held-out split must not depend on which worker finished first.
   std::vector<nlohmann::json> poses;
-  {
-    std::ifstream in(jsonl);
-    int line_no = 0;
-    for (std::string line; std::getline(in, line);) {
-      ++line_no;
-      if (line.empty()) continue;
-      try {
-        poses.push_back(nlohmann::json::parse(line));
-      } catch (const std::exception& e) {
-        throw std::runtime_error(jsonl.string() + ": line " + std::to_string(line_no) +
-                                 " unreadable (" + e.what() + "); rerun the campaign");
-      }
-    }
+  for (auto& [index, record] : ReadPoseRecords(jsonl, /*skip_unreadable=*/false)) {
+    poses.push_back(std::move(record));
   }
-  // In pose order: the lines are appended as the parallel workers finish, and the held-out
-  // split must not depend on which finished first.
-  std::sort(poses.begin(), poses.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
-    return a.value("pose", -1) < b.value("pose", -1);
-  });
   nlohmann::json summary;
   {
     std::ifstream in(summary_file);
@@ -248,13 +233,18 @@ int RunRecover(const RecoverOptions& o) {
   // truth at every pose; the truth of every pose for the held-out check.
   struct Source {
     std::string name;
+    bool sees_extrinsics = true;  ///< the tracker measures from the head's joint frame
     std::vector<IdentificationSample> fit, held_out, held_out_truth;
     std::vector<Eigen::Isometry3d> fit_truth;    ///< the true TCP of each fitted pose
     std::vector<int> fit_poses, held_out_poses;  ///< campaign pose indices
+    IdentificationSettings settings;
+    std::optional<IdentificationResult> result;  ///< none: too few poses
+    double ms = 0.0;
   };
   std::vector<Source> sources(3);
   sources[0].name = "registration (" + method + ")";
   sources[1].name = "tracker";
+  sources[1].sees_extrinsics = false;
   sources[2].name = "truth";
   for (std::size_t s = 0; s < sources.size(); ++s) {
     int n = 0;
@@ -284,18 +274,25 @@ int RunRecover(const RecoverOptions& o) {
     }
   }
 
-  const IdentificationSettings settings = SettingsOf(ic);
+  // Each source identified once.
+  for (Source& src : sources) {
+    src.settings = SettingsOf(ic);
+    if (!src.sees_extrinsics) src.settings.choice.extrinsics = false;
+    const int chosen = ChosenParameterCount(src.settings.choice);
+    if (src.fit.empty() || 6 * static_cast<int>(src.fit.size()) < chosen) continue;
+    const auto t_id = std::chrono::steady_clock::now();
+    src.result = IdentifyKinematics(nominal, k_nominal, src.fit, src.settings);
+    src.ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_id).count();
+  }
 
   // Model adequacy, from the twin's truth: fitted to exact TCPs, the chosen parameters
   // leave only what they cannot express (e.g. lateral compliance). That residual is
   // reported as unexplained, and estimates that absorb it are not taken as recovered.
   Adequacy adequacy;
-  if (sources[2].fit.size() * 6 >=
-      static_cast<std::size_t>(ChosenParameterCount(settings.choice))) {
-    const IdentificationResult tr =
-        IdentifyKinematics(nominal, k_nominal, sources[2].fit, settings);
-    adequacy.rms_t = tr.rms_t_after;
-    adequacy.rms_rot = tr.rms_rot_after;
+  if (const auto& tr = sources[2].result) {
+    adequacy.rms_t = tr->rms_t_after;
+    adequacy.rms_rot = tr->rms_rot_after;
     adequacy.adequate =
         adequacy.rms_t <= ic.max_unexplained_t && adequacy.rms_rot <= ic.max_unexplained_rot;
     adequacy.known = true;
@@ -307,18 +304,14 @@ int RunRecover(const RecoverOptions& o) {
   bool pass = true;
   nlohmann::json reasons = nlohmann::json::array();
   for (const Source& src : sources) {
-    IdentificationSettings st = settings;
-    // The tracker measures from the head's joint frame: it cannot see the extrinsics.
-    if (src.name == "tracker") st.choice.extrinsics = false;
     nlohmann::json sj;
     sj["fit_poses"] = src.fit.size();
     sj["held_out_poses"] = src.held_out.size();
     std::printf("\n%s: %zu poses to fit, %zu held out\n", src.name.c_str(), src.fit.size(),
                 src.held_out.size());
-    const int residuals = 6 * static_cast<int>(src.fit.size());
-    const int chosen = ChosenParameterCount(st.choice);
-    if (src.fit.empty() || residuals < chosen) {
-      std::printf("  too few poses for %d parameters: not identified\n", chosen);
+    if (!src.result) {
+      std::printf("  too few poses for %d parameters: not identified\n",
+                  ChosenParameterCount(src.settings.choice));
       sj["identified"] = false;
       if (src.name.rfind(ic.source, 0) == 0) {
         pass = false;
@@ -327,10 +320,8 @@ int RunRecover(const RecoverOptions& o) {
       report["sources"][src.name] = sj;
       continue;
     }
-    const auto t_id = std::chrono::steady_clock::now();
-    const IdentificationResult r = IdentifyKinematics(nominal, k_nominal, src.fit, st);
-    const double id_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_id).count();
+    const IdentificationResult& r = *src.result;
+    const double id_ms = src.ms;
     const HeldOut h_meas = Evaluate(nominal, start, r.estimate, src.held_out);
     // Against the truth without the TCP-frame correction: that one stands for the
     // measurement's own bias (the hand model's origin), not for the robot.
