@@ -222,7 +222,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   rc->add_flag("--fresh", rec.fresh, "Run the scenario's campaign anew instead of resuming it");
   rc->add_flag("--verify", rec.verify,
-               "Exit with 3 when an identified parameter is outside the scenario's tolerance");
+               "Exit with 3 when the verdict fails: a judged parameter outside the scenario's "
+               "tolerance, the held-out error too large, or the model's adequacy not what "
+               "identification.expect says");
 
   CLI11_PARSE(app, argc, argv);
   try {
