@@ -430,6 +430,8 @@ void ReadStereo(const Field& f, StereoMatcherSettings& st) {
       st.discontinuity_jump = v->Number(Closed(0, 100));
     }
     if (auto v = m.Optional("discontinuity_radius_px")) st.discontinuity_radius = v->Int(1, 20);
+    if (auto v = m.Optional("subpixel_radius_px")) st.subpixel_radius = v->Int(0, 10);
+    if (auto v = m.Optional("subpixel_iterations")) st.subpixel_iterations = v->Int(1, 20);
     if (auto v = m.Optional("census_aggregation")) {
       st.census_aggregation = v->Int(1, 21);
       if (st.census_aggregation % 2 == 0) v->Fail("expected an odd integer, got " + v->Describe());

@@ -14,6 +14,10 @@
 namespace twinbench {
 namespace {
 
+// The 99 % point of the norm of a 6-D standard Gaussian: beyond it a pose's whitened
+// residual counts as an outlier in the noise and scale estimates.
+constexpr double kOutlierNorm = 4.2;
+
 constexpr double kDeg = M_PI / 180.0;
 
 Eigen::Matrix3d ExpSo3(const Eigen::Vector3d& w) {
@@ -317,19 +321,18 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
     for (int it = 0; o.estimate_noise && dof >= o.min_noise_dof && it < o.max_noise_iterations;
          ++it) {
       const KinematicParameters p = Apply(start, specs, free, z.data());
-      // Huber-weighted scatter: a pose whose whitened residual is beyond the 99 % point of
-      // a 6-D Gaussian (|W r| > 4.2) counts with weight 4.2 / |W r|, so that a few failed
-      // registrations do not inflate the noise of all.
+      // Winsorized scatter: a pose whose whitened residual is beyond the 99 % point of a
+      // 6-D Gaussian (|W r| > 4.2) counts as if it were on that point, so that a failed
+      // registration (a 5 deg outlier among 0.1 deg ones) cannot inflate the noise of all.
+      // A Huber weight 4.2 / |W r| is not enough: the outlier's share still grows as |r|.
       Matrix6d cov = Matrix6d::Zero();
-      double weights = 0.0;
       for (const auto& s : samples) {
         const Vector6d r = PoseResidual(PredictSensorTcp(nominal, p, s), s.T_sensor_tcp);
         const double norm = (W * r).norm();
-        const double w = norm > 4.2 ? 4.2 / norm : 1.0;
-        cov += w * r * r.transpose();
-        weights += w;
+        const double c = norm > kOutlierNorm ? kOutlierNorm / norm : 1.0;
+        cov += (c * c) * r * r.transpose();
       }
-      cov *= static_cast<double>(samples.size()) / (weights * dof);
+      cov /= dof;
       if (!full) cov = Matrix6d(cov.diagonal().asDiagonal());
       res.noise_full = full;
       Matrix6d W_new;
@@ -357,7 +360,11 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
   if (!free.empty()) {
     const Eigen::MatrixXd J = Jacobian(nominal, start, specs, free, z, samples, W);
     double ssr = 0.0;
-    for (const auto& s : samples) ssr += ScaledResidual(nominal, res.estimate, s, W).squaredNorm();
+    // Winsorized like the noise: an outlier pose would otherwise scale every error bar.
+    for (const auto& s : samples) {
+      ssr += std::min(ScaledResidual(nominal, res.estimate, s, W).squaredNorm(),
+                      kOutlierNorm * kOutlierNorm);
+    }
     const double dof = static_cast<double>(J.rows() - J.cols());
     const double s2 = dof > 0 ? ssr / dof : 0.0;
     const Eigen::MatrixXd cov =

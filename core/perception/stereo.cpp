@@ -59,6 +59,12 @@ void CheckSettings(const StereoMatcherSettings& s) {
   if (!(s.max_depth > s.min_depth) || !std::isfinite(s.max_depth)) {
     field("max_depth", s.max_depth, "> min_depth and finite");
   }
+  if (s.subpixel_radius < 0 || s.subpixel_radius > 10) {
+    field("subpixel_radius", s.subpixel_radius, "0 (off) to 10 px");
+  }
+  if (s.subpixel_iterations < 1 || s.subpixel_iterations > 20) {
+    field("subpixel_iterations", s.subpixel_iterations, "1 to 20");
+  }
   if (s.mode == StereoMode::kCensusSgm) {
     if (s.block_size < 3 || s.block_size > 7 || s.block_size % 2 == 0) {
       field("block_size", s.block_size, "3, 5 or 7 for the census window");
@@ -439,6 +445,68 @@ cv::Mat CensusSgmDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb, Di
   return FixedToFloat(disp16, range.min);
 }
 
+// Sub-pixel refinement (StereoMatcherSettings::subpixel_radius). With R_d(p) the right
+// image resampled at p - (D(p), 0) and g(p) = dR_d / dD = -dR/dx at the same place, each
+// step moves D(c) by sum_w e g / sum_w g^2 over the window w around c (e = L - R_d), the
+// Gauss-Newton step for one shift common to the window. Every window pixel is resampled at
+// its own disparity, so slanted surfaces are followed; invalid pixels weigh nothing. A step
+// is clamped to 0.5 px; a pixel whose refined disparity left its match by more than 1 px
+// keeps the match. Windows over the hand's silhouette are refined too: leaving them as
+// matched (where the window's disparities span more than 1 px) brought the joint-1 bias
+// of the recover scenarios back (-0.01 to -0.018 deg instead of within 0.003).
+void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                    int radius, int iterations) {
+  cv::Mat grey_l, grey_r, left, right, grad;
+  cv::cvtColor(left_rgb, grey_l, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(right_rgb, grey_r, cv::COLOR_RGB2GRAY);
+  grey_l.convertTo(left, CV_32F);
+  grey_r.convertTo(right, CV_32F);
+  cv::Sobel(right, grad, CV_32F, 1, 0, 1, 0.5);  // central difference dR/dx
+  const cv::Mat valid = disparity > 0.0f;
+  cv::Mat weight;
+  valid.convertTo(weight, CV_32F, 1.0 / 255.0);
+  const cv::Mat matched = disparity.clone();
+  cv::Mat map_x(disparity.size(), CV_32F), map_y(disparity.size(), CV_32F);
+  for (int r = 0; r < disparity.rows; ++r) {
+    float* my = map_y.ptr<float>(r);
+    for (int c = 0; c < disparity.cols; ++c) my[c] = static_cast<float>(r);
+  }
+  const cv::Size box(2 * radius + 1, 2 * radius + 1);
+  cv::Mat warped, warped_grad, eg, gg;
+  for (int it = 0; it < iterations; ++it) {
+    for (int r = 0; r < disparity.rows; ++r) {
+      const float* d = disparity.ptr<float>(r);
+      float* mx = map_x.ptr<float>(r);
+      for (int c = 0; c < disparity.cols; ++c) mx[c] = d[c] > 0.0f ? c - d[c] : c;
+    }
+    cv::remap(right, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(grad, warped_grad, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const cv::Mat e = left - warped;
+    const cv::Mat g = -warped_grad;
+    cv::multiply(e.mul(g), weight, eg);
+    cv::multiply(g.mul(g), weight, gg);
+    cv::boxFilter(eg, eg, CV_32F, box, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    cv::boxFilter(gg, gg, CV_32F, box, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    for (int r = 0; r < disparity.rows; ++r) {
+      float* d = disparity.ptr<float>(r);
+      const float* m = matched.ptr<float>(r);
+      const float* b = eg.ptr<float>(r);
+      const float* a = gg.ptr<float>(r);
+      for (int c = 0; c < disparity.cols; ++c) {
+        if (!(m[c] > 0.0f) || !(a[c] > 1e-3f)) continue;
+        d[c] += std::clamp(b[c] / a[c], -0.5f, 0.5f);
+      }
+    }
+  }
+  for (int r = 0; r < disparity.rows; ++r) {
+    float* d = disparity.ptr<float>(r);
+    const float* m = matched.ptr<float>(r);
+    for (int c = 0; c < disparity.cols; ++c) {
+      if (m[c] > 0.0f && std::abs(d[c] - m[c]) > 1.0f) d[c] = m[c];
+    }
+  }
+}
+
 }  // namespace
 
 StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
@@ -470,6 +538,10 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
   result.disparity = settings.mode == StereoMode::kCensusSgm
                          ? CensusSgmDisparity(left_rgb, right_rgb, range, settings)
                          : SgbmDisparity(left_rgb, right_rgb, range, settings);
+  if (settings.subpixel_radius > 0 && settings.subpixel_iterations > 0) {
+    RefineSubpixel(result.disparity, left_rgb, right_rgb, settings.subpixel_radius,
+                   settings.subpixel_iterations);
+  }
   if (settings.discontinuity_jump > 0.0) {
     RemoveDiscontinuities(result.disparity, settings.discontinuity_jump,
                           settings.discontinuity_radius);

@@ -48,6 +48,14 @@ struct StereoMatcherSettings {
   /// more than this (px) from a valid disparity within discontinuity_radius px. 0: off.
   double discontinuity_jump = 0.0;
   int discontinuity_radius = 2;  ///< px
+  /// Sub-pixel refinement of every valid disparity after matching: > 0 is the half-side
+  /// (px) of the window over which the grey-level difference between the left image and
+  /// the right image resampled at each pixel's own disparity is minimised by Gauss-Newton
+  /// in a common shift of the window's disparities (at most 1 px from the match). On the
+  /// twin's hand it lowers the median depth error, on a fronto-parallel plane it
+  /// over-corrects (core/perception/README.md). 0: off.
+  int subpixel_radius = 0;
+  int subpixel_iterations = 3;  ///< Gauss-Newton steps of the refinement
   /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
   /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.
   int census_aggregation = 5;

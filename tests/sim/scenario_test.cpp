@@ -379,7 +379,8 @@ TEST(Scenario, PerceptionKeysDefaultToTheThesisAndCanBeSet) {
       "perc_set.yaml",
       Model() + kArmPose +
           "perception:\n"
-          "  stereo: {mode: census-sgm, min_depth_m: 0.3, max_depth_m: 0.8, block_size: 7}\n"
+          "  stereo: {mode: census-sgm, min_depth_m: 0.3, max_depth_m: 0.8, block_size: 7,\n"
+          "           subpixel_radius_px: 4, subpixel_iterations: 2}\n"
           "  pass_through_max_m: 0.65\n"
           "  voxel_leaf_m: 0\n"
           "  outlier_removal: {enabled: false, k: 30, d_thres: 2, two_sided: true}\n"
@@ -390,6 +391,9 @@ TEST(Scenario, PerceptionKeysDefaultToTheThesisAndCanBeSet) {
   EXPECT_DOUBLE_EQ(s.perception.stereo.min_depth, 0.3);
   EXPECT_DOUBLE_EQ(s.perception.stereo.max_depth, 0.8);
   EXPECT_EQ(s.perception.stereo.block_size, 7);
+  EXPECT_EQ(s.perception.stereo.subpixel_radius, 4);
+  EXPECT_EQ(s.perception.stereo.subpixel_iterations, 2);
+  EXPECT_EQ(d.perception.stereo.subpixel_radius, 0);
   EXPECT_DOUBLE_EQ(s.perception.pass_through.max, 0.65);
   EXPECT_DOUBLE_EQ(s.perception.voxel_leaf, 0.0);
   EXPECT_FALSE(s.perception.remove_outliers);
@@ -404,6 +408,9 @@ TEST(Scenario, PerceptionKeysDefaultToTheThesisAndCanBeSet) {
 }
 
 TEST(ScenarioError, PerceptionKeys) {
+  ExpectError("perc_subpixel.yaml",
+              Model() + kArmPose + "perception:\n  stereo: {subpixel_radius_px: 11}\n",
+              "perception.stereo.subpixel_radius_px", "11");
   ExpectError("perc_mode.yaml", Model() + kArmPose + "perception:\n  stereo: {mode: bm}\n",
               "perception.stereo.mode",
               "expected one of sgbm-3way, sgbm, hh, census-sgm, got 'bm'");

@@ -240,6 +240,52 @@ TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimate
       << std::sqrt(error_fixed / 35) << " deg";
 }
 
+// A failed registration among good ones (10 mm / 5 deg off, where the rest scatter by
+// 0.05-0.6 mm / 0.05-0.2 deg) must not inflate the estimated noise or the standard errors:
+// the scatter and the scale are winsorized at the 99 % point (a Huber weight alone still let
+// the outlier's share grow with its size: three sigmas off by more than 35 %, the
+// standard errors 1.4-1.8x the clean ones).
+TEST(KinematicIdentification, AnOutlierPoseDoesNotInflateTheEstimatedNoise) {
+  const RobotKinematics kin = TestRobot();
+  KinematicParameters truth = Truth();
+  truth.errors.docking = truth.errors.extrinsics = Eigen::Isometry3d::Identity();
+  Vector6d sigma;
+  sigma << 0.05e-3, 0.2e-3, 0.6e-3, 0.2 * kDeg, 0.05 * kDeg, 0.1 * kDeg;
+  std::vector<IdentificationSample> samples = Samples(kin, truth, 60, 0.0, 0.0, 12);
+  std::mt19937 rng(112);
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto perturb = [](IdentificationSample& s, const Vector6d& e) {
+    Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+    noise.translation() = e.head<3>();
+    noise.linear() = RotationExp(e.tail<3>());
+    s.T_sensor_tcp = s.T_sensor_tcp * noise;
+  };
+  for (auto& s : samples) {
+    Vector6d e;
+    for (int k = 0; k < 6; ++k) e[k] = sigma[k] * g(rng);
+    perturb(s, e);
+  }
+  IdentificationSettings o;
+  o.sigma_t = 0.3e-3;
+  o.sigma_rot = 0.1 * kDeg;
+  o.estimate_noise = true;
+  const IdentificationResult clean = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  Vector6d gross;
+  gross << 6e-3, -8e-3, 0.0, 5.0 * kDeg, 0.0, -1.0 * kDeg;
+  perturb(samples[17], gross);
+  const IdentificationResult dirty = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(std::sqrt(dirty.noise_covariance(k, k)) / sigma[k], 1.0, 0.35) << "axis " << k;
+  }
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "joint_offset_" + std::to_string(i + 1);
+    const IdentifiedParameter& c = Find(clean, name);
+    const IdentifiedParameter& d = Find(dirty, name);
+    EXPECT_LT(d.standard_error, 1.5 * c.standard_error) << name;
+    EXPECT_NEAR(d.value, truth.errors.joint_offsets[i] / kDeg, 4 * d.standard_error) << name;
+  }
+}
+
 TEST(KinematicIdentification, InputContracts) {
   const RobotKinematics kin = TestRobot();
   const auto samples = Samples(kin, Truth(), 3, 0.0, 0.0, 5);

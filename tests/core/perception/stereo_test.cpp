@@ -345,6 +345,40 @@ INSTANTIATE_TEST_SUITE_P(Modes, StereoHand,
                                                   : "Sgbm3Way");
                          });
 
+// Sub-pixel refinement on the twin's hand view (SGBM): the median depth error falls
+// (measured 0.58 -> 0.45 mm, +31 ms), no pixel moves by more than 1 px from its match and none
+// gains or loses validity; off, the disparity is the matcher's. On the rendered plane it
+// over-corrects instead (0.76 mm too far -> 0.68 mm too near, residual 0.30 -> 1.0 mm): it
+// is a choice of the recover scenarios, not a default (scenarios/README.md).
+TEST(Stereo, SubpixelRefinementOnTheHand) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  StereoMatcherSettings settings;
+  const StereoResult matched =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  settings.subpixel_radius = 5;
+  const StereoResult refined =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  auto median = [&](const StereoResult& r) {
+    const cv::Mat depth = DepthFromDisparity(r.disparity, h.camera, h.baseline);
+    return EvaluateDepth(depth, h.left_depth, h.hand_mask, h.camera.fx, h.baseline).all.median_abs;
+  };
+  const double m0 = median(matched), m1 = median(refined);
+  std::printf("hand, median |z - z_true|: %.3f -> %.3f mm, %.1f -> %.1f ms\n", m0 * 1e3, m1 * 1e3,
+              matched.ms, refined.ms);
+  EXPECT_LT(m1, 0.9 * m0);
+  const cv::Mat valid0 = matched.disparity > 0.0f, valid1 = refined.disparity > 0.0f;
+  EXPECT_EQ(cv::countNonZero(valid0 != valid1), 0);
+  cv::Mat moved = cv::abs(refined.disparity - matched.disparity);
+  double max_moved = 0.0;
+  cv::minMaxLoc(moved, nullptr, &max_moved, nullptr, nullptr, valid0);
+  EXPECT_LE(max_moved, 1.0 + 1e-6);
+  EXPECT_GT(max_moved, 0.01);
+  settings.subpixel_radius = 0;
+  const StereoResult off =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  EXPECT_EQ(cv::countNonZero(off.disparity != matched.disparity), 0);
+}
+
 TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
   // Around the hand (its mask grown by 10 px), pixels more than 1 cm off the true depth are
   // phantoms (mixed pixels between the hand and the background, whatever the background's
@@ -421,6 +455,12 @@ TEST(Stereo, InputContracts) {
   s = ok;
   s.discontinuity_jump = -1.0;
   throws(rgb, rgb, 0.05, s, "discontinuity_jump");
+  s = StereoMatcherSettings{};
+  s.subpixel_radius = 11;
+  throws(rgb, rgb, 0.05, s, "subpixel_radius");
+  s = StereoMatcherSettings{};
+  s.subpixel_iterations = 0;
+  throws(rgb, rgb, 0.05, s, "subpixel_iterations");
 
   EXPECT_THROW(DepthFromDisparity(cv::Mat(2, 2, CV_16SC1), cam, 0.05), std::invalid_argument);
   EXPECT_THROW(DepthFromDisparity(cv::Mat(2, 2, CV_32FC1), cam, -0.05), std::invalid_argument);
