@@ -666,6 +666,12 @@ void ReadIdentification(const Field& f, IdentificationConfig& c) {
     if (auto v = m.Optional("held_out_every")) c.held_out_every = v->Int(0, 1000);
     if (auto v = m.Optional("sigma_mm")) c.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
     if (auto v = m.Optional("sigma_deg")) c.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    if (auto v = m.Optional("outlier_sigmas")) {
+      c.outlier_sigmas = v->Number(Closed(0, 1000));
+      if (c.outlier_sigmas > 0.0 && c.outlier_sigmas < 4.0) {
+        v->Fail("expected 0 (off) or at least 4 (sigmas of a 6-D residual), got " + v->Describe());
+      }
+    }
     if (auto v = m.Optional("noise")) {
       c.noise = v->String();
       if (c.noise != "estimated" && c.noise != "fixed") {

@@ -98,6 +98,9 @@ struct IdentificationConfig {
   /// "estimated": the residual covariance is estimated from the fit and the fit redone
   /// whitened by it (the sigmas only start it); "fixed": the sigmas weight the fit.
   std::string noise = "estimated";
+  /// Registered poses whose whitened residual exceeds this many sigmas are dropped as gross
+  /// outliers and reported (0: none dropped).
+  double outlier_sigmas = 8.0;
   double tolerance_offset = 0.02 * M_PI / 180.0;  ///< rad
   double tolerance_stiffness = 0.05;              ///< fraction of the true stiffness
   double tolerance_t = 0.5e-3;                    ///< m: docking, extrinsics, link lengths

@@ -464,14 +464,24 @@ int RunCampaign(const CampaignOptions& o) {
       vc.poses - static_cast<int>(std::count_if(done_before.begin(), done_before.end(),
                                                 [&](int i) { return i < vc.poses; }));
   // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own.
+  // When the targets cannot be calibrated (no reference pose shows a target to enough
+  // cameras) the campaign goes on without the tracker and says so in its summary.
   std::optional<Calibrations> tracker_cal;
+  std::string tracker_failure;
   if (vc.tracker && to_process > 0) {
     const auto tc = std::chrono::steady_clock::now();
-    TrackerRun run(scenario, 0x7a3c1u, vc.tracker_hand_configurations, 1, 10);
-    tracker_cal = run.cal;
-    std::printf("tracker targets calibrated in %.1f s (%ld frames)\n",
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count(),
-                run.frame);
+    try {
+      TrackerRun run(scenario, 0x7a3c1u, vc.tracker_hand_configurations, 1, 10);
+      tracker_cal = run.cal;
+      std::printf("tracker targets calibrated in %.1f s (%ld frames)\n",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count(),
+                  run.frame);
+    } catch (const std::runtime_error& e) {
+      tracker_failure = e.what();
+      std::fflush(stdout);
+      std::fprintf(stderr, "\nwarning: %s: the campaign goes on without the tracker\n",
+                   tracker_failure.c_str());
+    }
   }
 
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -609,7 +619,10 @@ int RunCampaign(const CampaignOptions& o) {
   summary["tolerances"] = {{"bound_mm", vc.tolerance_t * 1e3},
                            {"bound_deg", vc.tolerance_theta / kDeg},
                            {"min_success_percent", vc.min_success_percent}};
-  if (vc.tracker) summary["tracker"] = TrackerSummary(poses);
+  if (vc.tracker) {
+    summary["tracker"] = TrackerSummary(poses);
+    if (!tracker_failure.empty()) summary["tracker"]["calibration_failure"] = tracker_failure;
+  }
 
   std::printf("\n  %-7s %8s %9s %9s %9s %9s %9s %10s %10s %9s\n", "method", "success", "max e_t",
               "true", "max e_th", "true", "med |de_t|", "reg err max", "mean ms", "verdict");
@@ -673,6 +686,9 @@ int RunCampaign(const CampaignOptions& o) {
         t["bounds"]["max_e_theta_deg"].get<double>(),
         t["true_bounds"]["max_e_theta_deg"].get<double>(), t["vs_truth_max_mm"].get<double>(),
         t["vs_truth_max_deg"].get<double>());
+    if (t.contains("calibration_failure")) {
+      std::printf("tracker not used: %s\n", t["calibration_failure"].get<std::string>().c_str());
+    }
   }
   WriteCampaignReport(out, summary, poses, scenario);
   std::printf(

@@ -70,6 +70,7 @@ IdentificationSettings SettingsOf(const IdentificationConfig& c) {
   s.sigma_t = c.sigma_t;
   s.sigma_rot = c.sigma_rot;
   s.estimate_noise = c.noise == "estimated";
+  s.outlier_sigmas = c.outlier_sigmas;
   return s;
 }
 

@@ -333,6 +333,14 @@ int RunRecover(const RecoverOptions& o) {
         r.rank, r.chosen, r.condition_number, r.iterations, r.converged ? "" : " (not converged)",
         id_ms, r.rms_t_before * 1e3, r.rms_t_after * 1e3, r.rms_rot_before / kDeg,
         r.rms_rot_after / kDeg);
+    nlohmann::json outliers = nlohmann::json::array();
+    for (int k : r.outliers) {
+      outliers.push_back({{"pose", src.fit_poses[k]}, {"sigmas", r.residual_sigmas[k]}});
+      std::printf(
+          "  pose %d dropped as a gross outlier: its residual is %.1f sigmas (limit %.1f)\n",
+          src.fit_poses[k], r.residual_sigmas[k], src.settings.outlier_sigmas);
+    }
+    sj["outlier_poses"] = outliers;
     std::printf(
         "  held out: mean |e_t| against the measurement %.3f -> %.3f mm, against the truth "
         "%.3f -> %.3f mm\n",

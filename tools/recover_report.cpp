@@ -120,7 +120,14 @@ void WriteRecoverReport(const std::filesystem::path& out, const nlohmann::json& 
        "sigma (TCP frame) mm / deg</th><th>model bounds mm / deg</th></tr>\n";
   for (const auto& [name, src] : report["sources"].items()) {
     h << "<tr><td>" << Html(name) << "</td><td>" << src["fit_poses"] << " / "
-      << src["held_out_poses"] << "</td>";
+      << src["held_out_poses"];
+    if (src.contains("outlier_poses") && !src["outlier_poses"].empty()) {
+      h << "<br>dropped as gross outliers: pose";
+      for (const auto& o : src["outlier_poses"]) {
+        h << " " << o["pose"] << " (" << Num(o["sigmas"].get<double>(), 1) << " sigmas)";
+      }
+    }
+    h << "</td>";
     if (!src.value("identified", false)) {
       h << "<td colspan=\"9\">too few poses: not identified</td></tr>\n";
       continue;

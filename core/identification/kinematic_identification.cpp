@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/QR>  // ColPivHouseholderQR for the confounds
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -194,9 +195,11 @@ Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const Kinemat
   return ComputeFrames(kin, q).T_sensor_tcp;
 }
 
-IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                        const std::vector<IdentificationSample>& samples,
-                                        const IdentificationSettings& o) {
+namespace {
+
+IdentificationResult IdentifyOnce(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                  const std::vector<IdentificationSample>& samples,
+                                  const IdentificationSettings& o) {
   if (samples.empty()) throw std::invalid_argument("IdentifyKinematics: no samples");
   if (!(k_nominal.array() > 0.0).all()) {
     throw std::invalid_argument("IdentifyKinematics: nominal stiffness must be > 0");
@@ -391,6 +394,63 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
     }
     res.parameters.push_back(p);
   }
+  return res;
+}
+
+// The whitened residual norm of each sample at the result's estimate.
+std::vector<double> ResidualSigmas(const RobotKinematics& nominal,
+                                   const std::vector<IdentificationSample>& samples,
+                                   const IdentificationResult& r) {
+  std::vector<double> out(samples.size(), 0.0);
+  Matrix6d W;
+  if (!WhiteningOf(r.noise_covariance, &W)) return out;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    out[i] = (W * PoseResidual(PredictSensorTcp(nominal, r.estimate, samples[i]),
+                               samples[i].T_sensor_tcp))
+                 .norm();
+  }
+  return out;
+}
+
+}  // namespace
+
+IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                        const std::vector<IdentificationSample>& samples,
+                                        const IdentificationSettings& o) {
+  if (o.outlier_sigmas < 0.0 || !std::isfinite(o.outlier_sigmas)) {
+    throw std::invalid_argument("IdentifyKinematics: outlier_sigmas must be >= 0");
+  }
+  IdentificationResult res = IdentifyOnce(nominal, k_nominal, samples, o);
+  res.residual_sigmas = ResidualSigmas(nominal, samples, res);
+  if (!(o.outlier_sigmas > 0.0)) return res;
+  // Drop, fit again, until no sample is beyond the threshold of the new fit's weighting; a
+  // set with more than a fifth beyond it is not one of a few failed measurements, and its
+  // fit is kept as it is.
+  const std::size_t max_dropped = samples.size() / 5;
+  std::vector<int> kept(samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) kept[i] = static_cast<int>(i);
+  std::vector<int> dropped;
+  std::vector<double> kept_sigmas = res.residual_sigmas;
+  for (int round = 0; round < 10; ++round) {
+    std::vector<int> next, out;
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      (kept_sigmas[k] > o.outlier_sigmas ? out : next).push_back(kept[k]);
+    }
+    if (out.empty() || dropped.size() + out.size() > max_dropped ||
+        6 * next.size() < static_cast<std::size_t>(res.chosen)) {
+      break;
+    }
+    std::vector<IdentificationSample> subset;
+    for (int i : next) subset.push_back(samples[i]);
+    IdentificationResult refit = IdentifyOnce(nominal, k_nominal, subset, o);
+    kept_sigmas = ResidualSigmas(nominal, subset, refit);
+    dropped.insert(dropped.end(), out.begin(), out.end());
+    kept = next;
+    res = std::move(refit);
+  }
+  std::sort(dropped.begin(), dropped.end());
+  res.outliers = dropped;
+  res.residual_sigmas = ResidualSigmas(nominal, samples, res);
   return res;
 }
 

@@ -58,6 +58,12 @@ struct IdentificationSettings {
   double full_noise_dof = 20.0;
   /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
   double huber_sigmas = 3.0;
+  /// Gross outliers (a registration in a wrong minimum): > 0 drops every sample whose
+  /// whitened residual at the estimate is longer than this (in sigmas of the final
+  /// weighting, the 6-D norm; a Gaussian pose exceeds 8 once in ~10^10) and fits again,
+  /// until none is left, at most a fifth of the samples; the dropped ones are reported.
+  /// 0: off.
+  double outlier_sigmas = 0.0;
   /// A parameter is not identifiable when its column of the column-normalised Jacobian lies
   /// within this distance (the sine of the angle) of the span of the identifiable columns
   /// before it, in the order of the groups.
@@ -103,6 +109,12 @@ struct IdentificationResult {
   Matrix6d noise_covariance = Matrix6d::Zero();
   int noise_iterations = 0;
   bool noise_full = false;  ///< the full 6x6 was estimated, not only its diagonal
+  /// Samples dropped as gross outliers (indices into the given samples, ascending); the
+  /// other figures are those of the fit without them.
+  std::vector<int> outliers;
+  /// Whitened residual norm of each given sample at the estimate (sigmas of the final
+  /// weighting).
+  std::vector<double> residual_sigmas;
 };
 
 /// How many scalar parameters `choice` selects (7 per joint group, 6 per rigid frame, 14

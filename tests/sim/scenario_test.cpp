@@ -529,7 +529,9 @@ TEST(Scenario, IdentificationKeys) {
                         "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
                         "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
                         "  noise: fixed\n  expect: unexplained\n  max_unexplained_mm: 0.1\n"
-                        "  max_unexplained_deg: 0.02\n"));
+                        "  max_unexplained_deg: 0.02\n  outlier_sigmas: 12\n"));
+  EXPECT_DOUBLE_EQ(s.identification.outlier_sigmas, 12.0);
+  EXPECT_DOUBLE_EQ(d.identification.outlier_sigmas, 8.0);
   EXPECT_EQ(s.identification.noise, "fixed");
   EXPECT_EQ(s.identification.expect, "unexplained");
   EXPECT_NEAR(s.identification.max_unexplained_t, 0.1e-3, 1e-15);
@@ -561,6 +563,8 @@ TEST(Scenario, IdentificationKeys) {
               "identification.noise", "expected estimated or fixed");
   ExpectError("ident_expect.yaml", Model() + kArmPose + "identification:\n  expect: nothing\n",
               "identification.expect", "expected recovery or unexplained");
+  ExpectError("ident_outlier.yaml", Model() + kArmPose + "identification:\n  outlier_sigmas: 2\n",
+              "identification.outlier_sigmas", "expected 0 (off) or at least 4");
   ExpectError("ident_unexpl.yaml",
               Model() + kArmPose + "identification:\n  max_unexplained_mm: 0\n",
               "identification.max_unexplained_mm", "expected");

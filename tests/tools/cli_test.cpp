@@ -221,6 +221,29 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   EXPECT_TRUE(std::filesystem::exists(sweep / "depth_sweep.png"));
   // A model folder without a model is an error.
   EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + tmp.string() + " --poses 1"), 1);
+  // A tracker whose targets cannot be calibrated (a pose needs all six cameras, four work):
+  // the campaign goes on without it and says why.
+  {
+    std::ifstream in(scenario);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string models = twinbench::test::SourcePath("models") + "/";
+    for (std::size_t at = text.find("../models/"); at != std::string::npos;
+         at = text.find("../models/", at)) {
+      text.replace(at, 10, models);
+    }
+    const std::filesystem::path blind = tmp / "cli_blind_tracker.yaml";
+    std::ofstream(blind) << text << "\ntracker:\n  min_cameras: 6\n";
+    const std::filesystem::path blind_out = tmp / "cli_campaign_blind";
+    std::filesystem::remove_all(blind_out);
+    ASSERT_EQ(RunTwinbench("campaign " + blind.string() + " --model " + model.string() + " --out " +
+                           blind_out.string() + " --poses 1 --bounds max"),
+              0);
+    const nlohmann::json b = ReadJson(blind_out / "summary.json");
+    EXPECT_EQ(b["tracker"]["seen"].get<int>(), 0);
+    EXPECT_NE(b["tracker"]["calibration_failure"].get<std::string>().find("calibration"),
+              std::string::npos);
+    EXPECT_FALSE(PosesByIndex(blind_out / "poses.jsonl").at(0).contains("tracker"));
+  }
 }
 
 }  // namespace

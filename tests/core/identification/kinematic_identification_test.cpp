@@ -245,7 +245,7 @@ TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimate
 // the scatter and the scale are winsorized at the 99 % point (a Huber weight alone still let
 // the outlier's share grow with its size: three sigmas off by more than 35 %, the
 // standard errors 1.4-1.8x the clean ones).
-TEST(KinematicIdentification, AnOutlierPoseDoesNotInflateTheEstimatedNoise) {
+TEST(KinematicIdentification, AnOutlierPoseDoesNotInflateTheEstimatedNoiseAndCanBeDropped) {
   const RobotKinematics kin = TestRobot();
   KinematicParameters truth = Truth();
   truth.errors.docking = truth.errors.extrinsics = Eigen::Isometry3d::Identity();
@@ -284,6 +284,31 @@ TEST(KinematicIdentification, AnOutlierPoseDoesNotInflateTheEstimatedNoise) {
     EXPECT_LT(d.standard_error, 1.5 * c.standard_error) << name;
     EXPECT_NEAR(d.value, truth.errors.joint_offsets[i] / kDeg, 4 * d.standard_error) << name;
   }
+  EXPECT_TRUE(dirty.outliers.empty());  // dropping is off by default
+  EXPECT_GT(dirty.residual_sigmas[17], 20.0);
+
+  // Dropping gross outliers: the failed one goes, nothing else, and the fit is the clean
+  // one's (the same 59 good poses plus nothing).
+  o.outlier_sigmas = 8.0;
+  const IdentificationResult dropped = IdentifyKinematics(kin, NominalStiffness(), samples, o);
+  EXPECT_EQ(dropped.outliers, std::vector<int>{17});
+  ASSERT_EQ(dropped.residual_sigmas.size(), samples.size());
+  EXPECT_GT(dropped.residual_sigmas[17], 20.0);
+  const IdentificationResult none = IdentifyKinematics(
+      kin, NominalStiffness(),
+      [&] {
+        auto clean_samples = samples;
+        clean_samples.erase(clean_samples.begin() + 17);
+        return clean_samples;
+      }(),
+      o);
+  EXPECT_TRUE(none.outliers.empty());
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "joint_offset_" + std::to_string(i + 1);
+    EXPECT_NEAR(Find(dropped, name).value, Find(none, name).value, 1e-9) << name;
+  }
+  o.outlier_sigmas = -1.0;
+  EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), samples, o), std::invalid_argument);
 }
 
 TEST(KinematicIdentification, InputContracts) {
