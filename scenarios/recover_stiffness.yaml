@@ -1,9 +1,14 @@
 # Recovery: the true gear stiffness differs from the nominal (+10 %, -15 %, +15 %, -15 %,
 # +20 %, -10 %, +12 %); identified with the offsets (which are zero here). The hand holds a
-# payload of 0-10 kg per pose, 10 cm beyond the TCP along the fingers (a tool): without one
-# the mismatch moves the TCP by 0.17 mm RMS, under the registration's spread, and the loads
-# vary too little from pose to pose to tell compliance from offsets; at the TCP itself it
-# hardly loads the wrist.
+# payload of 0-10 kg per pose on a bar 10 cm along the fingers and 20 cm out to the side in
+# x and y (a tool): without one the mismatch moves the TCP by 0.17 mm RMS, under the
+# registration's spread; at the TCP itself or straight along the fingers it hardly loads
+# the wrist (joint 5 then saw torques spread by 5-8 Nm, and its stiffness came out 10-13 %
+# off on seeds 42, 1, 2, with standard errors of 9 %).
+#
+# The fitted poses are designed (verification.pose_design): 30 of 300 candidate poses,
+# chosen for the stiffness and offsets' standard errors in units of their tolerances; the
+# 15 held-out poses stay random.
 extends: recover_base.yaml
 
 errors:
@@ -11,7 +16,9 @@ errors:
 
 verification:
   payload_kg: [0, 10]
-  payload_offset_m: [0, 0, 0.1]
+  payload_offset_m: [0.2, 0.2, 0.1]
+  pose_design:
+    candidates: 300
 
 identification:
   parameters: [joint_offsets, stiffness, tcp]

@@ -51,13 +51,19 @@ HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, st
   return v;
 }
 
+RobotConfiguration CommandedForPose(const Scenario& scenario, const PoseConfig& pose,
+                                    unsigned stream, const RobotKinematics& nominal) {
+  Scenario s = scenario;
+  s.poses.assign(1, pose);
+  s.seed = scenario.seed ^ (0x9e3779b9u * (stream + 1));
+  return CommandedConfiguration(s, 0, nominal);
+}
+
 HandView HandViewRenderer::RenderPose(const PoseConfig& pose, unsigned stream,
                                       std::uint64_t noise_seed) {
-  Scenario s = scenario_;
-  s.poses.assign(1, pose);
-  s.seed = scenario_.seed ^ (0x9e3779b9u * (stream + 1));
-  const RobotConfiguration commanded = CommandedConfiguration(s, 0, twin_.nominal());
-  std::seed_seq seq{s.seed, stream, 3u};
+  const RobotConfiguration commanded = CommandedForPose(scenario_, pose, stream, twin_.nominal());
+  const unsigned seed = scenario_.seed ^ (0x9e3779b9u * (stream + 1));
+  std::seed_seq seq{seed, stream, 3u};
   std::mt19937 rng(seq);
   return HoldAndRender(commanded, rng, noise_seed);
 }

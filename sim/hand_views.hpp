@@ -49,4 +49,10 @@ class HandViewRenderer {
   std::unique_ptr<StereoRenderer> renderer_;
 };
 
+/// The commanded configuration HandViewRenderer::RenderPose(pose, stream) holds: the IK on
+/// the nominal model with the null-space stream of (scenario seed, stream). Throws
+/// std::runtime_error when the arm cannot reach the pose.
+RobotConfiguration CommandedForPose(const Scenario& scenario, const PoseConfig& pose,
+                                    unsigned stream, const RobotKinematics& nominal);
+
 }  // namespace twinbench

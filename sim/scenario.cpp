@@ -617,6 +617,17 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
       if (c.payload[0] > c.payload[1]) v->Fail("expected [min, max] with min <= max");
     }
     if (auto v = m.Optional("payload_offset_m")) c.payload_offset = v->Numbers<3>(Closed(-1, 1));
+    if (auto v = m.Optional("pose_design")) {
+      v->ReadMap([&](MapReader& d) {
+        if (auto w = d.Optional("candidates")) c.design_candidates = w->Int(0, 100000);
+        if (auto w = d.Optional("sigma_mm")) {
+          c.design_sigma_t = kMetrePerMm * w->Numbers<3>(OpenClosed(0, 100));
+        }
+        if (auto w = d.Optional("sigma_deg")) {
+          c.design_sigma_rot = kRadPerDeg * w->Numbers<3>(OpenClosed(0, 90));
+        }
+      });
+    }
     if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
     if (auto v = m.Optional("tracker_hand_configurations")) {
       c.tracker_hand_configurations = v->Int(1, 20);

@@ -84,6 +84,15 @@ struct VerificationConfig {
   /// the kept poses, its tuples at every pose) or "max" (Eq. 7.1 on the measured tuples,
   /// the thesis). Both are reported.
   std::string bound_estimator = "model";
+  /// Pose design for `recover` (core/identification/pose_design.hpp): > 0 draws this many
+  /// candidate poses and takes the poses the identification fits (all but the held-out
+  /// ones, identification.held_out_every) from them, chosen for the identification's
+  /// parameters and tolerances; the held-out poses stay random. 0: every pose random.
+  int design_candidates = 0;
+  /// The registration's noise the design assumes, per axis in the TCP frame (m, rad): the
+  /// recover scenarios' estimated noise.
+  Eigen::Vector3d design_sigma_t = Eigen::Vector3d(0.02e-3, 0.12e-3, 0.16e-3);
+  Eigen::Vector3d design_sigma_rot = Eigen::Vector3d(0.09, 0.03, 0.04) * M_PI / 180.0;
 };
 
 /// What `twinbench recover` identifies from a campaign and how it judges the result.

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/identification/kinematic_identification.hpp"
+#include "core/identification/pose_design.hpp"
 #include "core/kinematics/ik.hpp"
 #include "core/math/pose.hpp"
 #include "sim/stereo_renderer.hpp"
@@ -92,9 +93,8 @@ int RunBench(const BenchOptions& o) {
   Print("SolveArmIk", ik);
 
   // Identification (issue 7) on 30 held poses, their true TCPs as the measurement.
-  std::vector<IdentificationSample> samples;
   std::mt19937 id_rng(scenario.seed + 2);
-  while (samples.size() < 30) {
+  auto held_sample = [&] {
     RobotConfiguration q = commanded;
     q.arm = RandomArmConfiguration(twin.nominal(), id_rng);
     const HeldPose h = twin.Hold(q, id_rng);
@@ -104,8 +104,10 @@ int RunBench(const BenchOptions& o) {
     s.motor_angles = h.measured_motor_angles;
     s.torques = h.measured_torques;
     s.T_sensor_tcp = h.T_sensor_tcp_true;
-    samples.push_back(s);
-  }
+    return s;
+  };
+  std::vector<IdentificationSample> samples;
+  while (samples.size() < 30) samples.push_back(held_sample());
   struct Case {
     const char* what;
     IdentificationChoice choice;
@@ -131,6 +133,25 @@ int RunBench(const BenchOptions& o) {
       ms.push_back(Ms(t0, Clock::now()));
     }
     Print(c.what, ms);
+  }
+
+  // Pose design (verification.pose_design): 30 of 300 held candidates, offsets + stiffness +
+  // TCP frame (20 parameters) and all six groups (46).
+  std::vector<IdentificationSample> candidates = samples;
+  while (candidates.size() < 300) candidates.push_back(held_sample());
+  std::printf("pose design (DesignPoses, 30 of 300 held candidates):\n");
+  for (const Case& c : {cases[2], cases[3]}) {
+    PoseDesignSettings ds;
+    ds.choice = c.choice;
+    std::vector<double> ms;
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = Clock::now();
+      DesignPoses(twin.nominal(), scenario.stiffness.k_nominal, candidates, 30, ds);
+      ms.push_back(Ms(t0, Clock::now()));
+    }
+    char what[96];
+    std::snprintf(what, sizeof what, "%d parameters", ChosenParameterCount(c.choice));
+    Print(what, ms);
   }
   return 0;
 }

@@ -16,6 +16,7 @@
 #include <set>
 #include <thread>
 
+#include "core/identification/pose_design.hpp"
 #include "core/kinematics/ik.hpp"
 #include "core/math/statistics.hpp"
 #include "core/perception/hand_cloud.hpp"
@@ -60,6 +61,148 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal,
   p.T_sensor_tcp = T;
   p.ik_preferred = RandomArmConfiguration(nominal, rng);
   return p;
+}
+
+// A pose the design chose: where the hand goes, the payload it holds and the IK's stream.
+struct DesignedPose {
+  PoseConfig pose;
+  double payload = 0.0;
+  unsigned stream = 0;
+  int candidate = 0;
+};
+
+// The tolerance of each chosen parameter in its report unit (percent for a stiffness), 0
+// for the TCP frame (never judged): the design's weights.
+std::vector<double> DesignTolerances(const IdentificationChoice& choice,
+                                     const IdentificationConfig& ic) {
+  std::vector<double> out;
+  for (const auto& [name, unit] : ChosenParameterNames(choice)) {
+    if (name.rfind("tcp_", 0) == 0) {
+      out.push_back(0.0);
+    } else if (name.rfind("joint_offset_", 0) == 0) {
+      out.push_back(ic.tolerance_offset / kDeg);
+    } else if (name.rfind("stiffness_", 0) == 0) {
+      out.push_back(100.0 * ic.tolerance_stiffness);
+    } else if (unit == "mm") {
+      out.push_back(ic.tolerance_t * 1e3);
+    } else {
+      out.push_back(ic.tolerance_rot / kDeg);
+    }
+  }
+  return out;
+}
+
+// Pose design (verification.pose_design): candidates drawn like random campaign poses, each
+// on its own stream, reached by IK and held on a twin of its own for the joint data the
+// robot would report (motor angles and torques, with its payload); the identification's
+// parameters chosen among them for the poses it fits. Returns the designed poses by
+// campaign index and, in *report, what the design predicts beside random poses.
+std::map<int, DesignedPose> DesignCampaignPoses(const Scenario& scenario,
+                                                const VerificationConfig& vc,
+                                                nlohmann::json* report) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const IdentificationConfig& ic = scenario.identification;
+  std::vector<int> fitted;
+  for (int i = 0; i < vc.poses; ++i) {
+    if (!HeldOutPose(i, ic.held_out_every)) fitted.push_back(i);
+  }
+  if (vc.design_candidates < static_cast<int>(fitted.size())) {
+    throw ScenarioError(scenario.path + ": verification.pose_design.candidates: " +
+                        std::to_string(vc.design_candidates) + " candidates for " +
+                        std::to_string(fitted.size()) + " fitted poses (expected at least " +
+                        std::to_string(fitted.size()) + ")");
+  }
+  Twin twin = MakeTwin(scenario);
+  const RobotKinematics& nominal = twin.nominal();
+  std::vector<IdentificationSample> samples;
+  std::vector<DesignedPose> candidates;
+  int unreachable = 0;
+  for (int c = 0; c < vc.design_candidates; ++c) {
+    std::seed_seq seq{scenario.seed, 0xde51u, static_cast<unsigned>(c)};
+    std::mt19937 rng(seq);
+    DesignedPose d;
+    d.candidate = c;
+    d.stream = 0x40000000u + static_cast<unsigned>(c);
+    if (vc.payload.any()) {
+      std::seed_seq load_seq{scenario.seed, 0xde5au, static_cast<unsigned>(c)};
+      std::mt19937 load_rng(load_seq);
+      d.payload = std::uniform_real_distribution<double>(vc.payload[0], vc.payload[1])(load_rng);
+    }
+    std::optional<RobotConfiguration> q;
+    for (int attempt = 0; attempt < 20 && !q; ++attempt) {
+      d.pose = RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, rng);
+      try {
+        q = CommandedForPose(scenario, d.pose, d.stream, nominal);
+      } catch (const std::runtime_error&) {
+        ++unreachable;
+      }
+    }
+    if (!q) continue;
+    if (vc.payload.any()) twin.SetPayload(d.payload, vc.payload_offset);
+    const HeldPose h = twin.Hold(*q, rng);
+    IdentificationSample s;
+    s.torso_yaw = q->torso_yaw;
+    s.head = q->head;
+    s.motor_angles = h.measured_motor_angles;
+    s.torques = h.measured_torques;
+    samples.push_back(s);
+    candidates.push_back(d);
+  }
+  if (samples.size() < fitted.size()) {
+    throw std::runtime_error("pose design: only " + std::to_string(samples.size()) + " of " +
+                             std::to_string(vc.design_candidates) +
+                             " candidates reachable, fewer than the " +
+                             std::to_string(fitted.size()) + " poses to design");
+  }
+  PoseDesignSettings ds;
+  ds.choice = SettingsOf(ic).choice;
+  ds.sigma << vc.design_sigma_t, vc.design_sigma_rot;
+  ds.tolerance = DesignTolerances(ds.choice, ic);
+  const PoseDesign design = DesignPoses(nominal, scenario.stiffness.k_nominal, samples,
+                                        static_cast<int>(fitted.size()), ds);
+  std::map<int, DesignedPose> out;
+  for (std::size_t k = 0; k < fitted.size(); ++k) out[fitted[k]] = candidates[design.chosen[k]];
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+
+  nlohmann::json params = nlohmann::json::array();
+  std::printf(
+      "pose design: %d of %zu candidates (%d unreachable draws) for the fitted poses, in "
+      "%.0f ms;\n  predicted standard errors, random poses -> designed (all candidates):\n",
+      static_cast<int>(fitted.size()), samples.size(), unreachable, ms);
+  for (std::size_t k = 0; k < design.names.size(); ++k) {
+    const bool stiffness = design.names[k].rfind("stiffness_", 0) == 0;
+    const std::string unit = stiffness ? "%" : design.units[k];
+    params.push_back({{"name", design.names[k]},
+                      {"unit", unit},
+                      {"tolerance", ds.tolerance[k]},
+                      {"in_criterion", static_cast<bool>(design.in_criterion[k])},
+                      {"se_random", design.se_first[k]},
+                      {"se_designed", design.se_design[k]},
+                      {"se_all_candidates", design.se_all[k]}});
+    std::printf("    %-16s %9.4f -> %9.4f (%9.4f) %-3s%s\n", design.names[k].c_str(),
+                design.se_first[k], design.se_design[k], design.se_all[k], unit.c_str(),
+                design.in_criterion[k] ? "" : "  not in the criterion");
+  }
+  std::printf("  criterion (sum of (se / tolerance)^2): %.3f -> %.3f\n", design.criterion_first,
+              design.criterion_design);
+  std::vector<int> chosen;
+  for (const auto& [i, d] : out) chosen.push_back(d.candidate);
+  *report = {
+      {"candidates", vc.design_candidates},
+      {"reachable", samples.size()},
+      {"fitted_poses", fitted},
+      {"chosen_candidates", chosen},
+      {"sigma_mm", std::vector<double>{vc.design_sigma_t[0] * 1e3, vc.design_sigma_t[1] * 1e3,
+                                       vc.design_sigma_t[2] * 1e3}},
+      {"sigma_deg",
+       std::vector<double>{vc.design_sigma_rot[0] / kDeg, vc.design_sigma_rot[1] / kDeg,
+                           vc.design_sigma_rot[2] / kDeg}},
+      {"criterion_random", design.criterion_first},
+      {"criterion_designed", design.criterion_design},
+      {"parameters", params},
+      {"ms", ms}};
+  return out;
 }
 
 PoseError ErrFromJson(const nlohmann::json& j) {
@@ -403,7 +546,9 @@ int RunCampaign(const CampaignOptions& o) {
   // only `recover` reads), the methods and the target. A resume against a different one
   // would mix poses of two campaigns.
   const nlohmann::json fingerprint = {
-      {"scenario", ResolvedScenarioYaml(scenario.path, /*without_identification=*/true)},
+      // A pose design chooses the poses for the identification block's parameters.
+      {"scenario", ResolvedScenarioYaml(scenario.path,
+                                        /*without_identification=*/vc.design_candidates == 0)},
       {"methods", vc.methods},
       {"target", vc.target},
       {"model", std::filesystem::absolute(ModelDir(model_scenario, o.model_dir)).string()}};
@@ -419,7 +564,7 @@ int RunCampaign(const CampaignOptions& o) {
     for (const auto& [key, value] : fingerprint.items()) {
       if (before.value(key, nlohmann::json()) != value) {
         throw std::runtime_error(out.string() + ": its poses were made with another " + key +
-                                 " than this run's; rerun without --resume (or use another --out)");
+                                 " than this run's; " + o.rerun_hint + " (or use another --out)");
       }
     }
   }
@@ -430,7 +575,8 @@ int RunCampaign(const CampaignOptions& o) {
   if (o.resume && std::filesystem::exists(jsonl) && !std::filesystem::exists(fingerprint_file)) {
     throw std::runtime_error(out.string() +
                              ": poses without a campaign.json (an older "
-                             "campaign): rerun without --resume");
+                             "campaign): " +
+                             o.rerun_hint);
   }
   WriteJson(fingerprint_file.string(), fingerprint);
   if (o.resume && std::filesystem::exists(jsonl)) {
@@ -484,6 +630,12 @@ int RunCampaign(const CampaignOptions& o) {
     }
   }
 
+  nlohmann::json design_report;
+  std::map<int, DesignedPose> designed;
+  if (vc.design_candidates > 0) {
+    designed = DesignCampaignPoses(scenario, vc, &design_report);
+  }
+
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int workers = std::min(o.threads > 0 ? o.threads : hw, to_process);
   std::printf("%d poses to process on %d thread%s\n", to_process, workers, workers == 1 ? "" : "s");
@@ -509,8 +661,11 @@ int RunCampaign(const CampaignOptions& o) {
         std::mt19937 pose_rng(pose_seq);
         // The payload from a stream of its own (drawn only when there is one, so that
         // campaigns without keep their poses).
+        const auto designed_pose = designed.find(i);
         double payload = 0.0;
-        if (vc.payload.any()) {
+        if (designed_pose != designed.end()) {
+          payload = designed_pose->second.payload;
+        } else if (vc.payload.any()) {
           std::seed_seq load_seq{scenario.seed, 0x10adu, static_cast<unsigned>(i)};
           std::mt19937 load_rng(load_seq);
           payload = std::uniform_real_distribution<double>(vc.payload[0], vc.payload[1])(load_rng);
@@ -520,30 +675,37 @@ int RunCampaign(const CampaignOptions& o) {
         HandView v;
         bool ok = false;
         int misses = 0;
-        for (int attempt = 0; attempt < 20 && !ok; ++attempt) {
-          pose = RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
+        // A designed pose is the candidate's, reached by the same IK stream as in the design.
+        const bool is_designed = designed_pose != designed.end();
+        const unsigned ik_stream =
+            is_designed ? designed_pose->second.stream : static_cast<unsigned>(i);
+        for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !ok; ++attempt) {
+          pose = is_designed
+                     ? designed_pose->second.pose
+                     : RandomPose(scenario, nominal, vc, 28.0 * kDeg, 21.6 * kDeg, pose_rng);
           try {
-            v = w->renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i);
+            v = w->renderer.RenderPose(pose, ik_stream, 100 + i);
             ok = true;
           } catch (const std::runtime_error&) {
             ++misses;
           }
         }
         if (!ok) {
-          throw std::runtime_error("campaign: pose " + std::to_string(i) +
-                                   " unreachable in 20 draws");
+          throw std::runtime_error(
+              "campaign: pose " + std::to_string(i) +
+              (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
         }
         // Further frames of the same hold: the camera noise differs, nothing else.
         std::vector<HandView> frames = {v};
         for (int f = 1; f < vc.frames_per_pose; ++f) {
-          frames.push_back(
-              w->renderer.RenderPose(pose, static_cast<unsigned>(i), 100 + i + 100000ull * f));
+          frames.push_back(w->renderer.RenderPose(pose, ik_stream, 100 + i + 100000ull * f));
         }
         nlohmann::json j = ProcessPose(frames, scenario, methods, vc.methods, target, reg);
         j["pose"] = i;
         j["T_sensor_tcp_commanded"] = PoseJson(*pose.T_sensor_tcp);
         j["joints"] = JointsJson(v.held);
         j["joints"]["payload_kg"] = payload;
+        if (is_designed) j["design_candidate"] = designed_pose->second.candidate;
         if (tracker_cal) {
           std::seed_seq tseq{scenario.seed, 0x7ac4u, static_cast<unsigned>(i)};
           std::mt19937 trng(tseq);
@@ -619,6 +781,7 @@ int RunCampaign(const CampaignOptions& o) {
   summary["tolerances"] = {{"bound_mm", vc.tolerance_t * 1e3},
                            {"bound_deg", vc.tolerance_theta / kDeg},
                            {"min_success_percent", vc.min_success_percent}};
+  if (!design_report.is_null()) summary["pose_design"] = design_report;
   if (vc.tracker) {
     summary["tracker"] = TrackerSummary(poses);
     if (!tracker_failure.empty()) summary["tracker"]["calibration_failure"] = tracker_failure;

@@ -32,6 +32,10 @@ IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3
 /// The identification settings of the scenario's `identification:` block.
 IdentificationSettings SettingsOf(const IdentificationConfig& c);
 
+/// Whether `recover` holds campaign pose `pose` out of the fit: every k-th pose by index
+/// (identification.held_out_every; 0: none).
+inline bool HeldOutPose(int pose, int every) { return every > 0 && pose % every == every - 1; }
+
 /// The robot part of an estimate: the TCP-frame correction (the measurement's own bias) is
 /// left out.
 KinematicParameters RobotPart(const KinematicParameters& estimate);

@@ -115,6 +115,8 @@ struct CampaignOptions {
   std::string model_dir;  ///< empty = out/<scenario>/model_upright_fk-icp (built if missing)
   int threads = 0;        ///< poses in parallel; 0 = the machine's cores
   bool resume = false;
+  /// What an error about finished poses that cannot be resumed tells the user to do.
+  std::string rerun_hint = "rerun without --resume";
   bool verify = false;  ///< exit code 3 when the verdict fails
   // Overrides of the scenario's verification block (empty / <= 0: the scenario's).
   std::vector<std::string> methods;

@@ -190,6 +190,7 @@ int RunRecover(const RecoverOptions& o) {
     c.out_dir = campaign_dir.string();
     c.threads = o.threads;
     c.resume = !o.fresh;
+    c.rerun_hint = "rerun recover with --fresh";
     RunCampaign(c);
     std::printf("\n");
   }
@@ -247,7 +248,6 @@ int RunRecover(const RecoverOptions& o) {
   sources[1].sees_extrinsics = false;
   sources[2].name = "truth";
   for (std::size_t s = 0; s < sources.size(); ++s) {
-    int n = 0;
     for (const auto& j : poses) {
       std::optional<Eigen::Isometry3d> T;
       if (s == 0) {
@@ -263,8 +263,8 @@ int RunRecover(const RecoverOptions& o) {
         T = PoseFromJson(j["T_sensor_tcp_true"]);
       }
       if (!T) continue;
-      const bool hold = ic.held_out_every > 0 && n % ic.held_out_every == ic.held_out_every - 1;
-      ++n;
+      // By pose index, so that a designed campaign's fitted poses are the designed ones.
+      const bool hold = HeldOutPose(j["pose"].get<int>(), ic.held_out_every);
       (hold ? sources[s].held_out : sources[s].fit).push_back(SampleOf(j, *T));
       (hold ? sources[s].held_out_poses : sources[s].fit_poses).push_back(j["pose"].get<int>());
       if (!hold) sources[s].fit_truth.push_back(PoseFromJson(j["T_sensor_tcp_true"]));
@@ -367,6 +367,8 @@ int RunRecover(const RecoverOptions& o) {
                 "tolerance", "");
     const bool judged = src.name.rfind(ic.source, 0) == 0;
     nlohmann::json params = nlohmann::json::array();
+    std::vector<std::string> undetermined;
+    int judged_count = 0;
     for (const IdentifiedParameter& p : r.parameters) {
       const double truth = TrueValue(scenario, p.name);
       const double tol = Tolerance(ic, p.name, truth);
@@ -374,13 +376,21 @@ int RunRecover(const RecoverOptions& o) {
       // unidentifiable parameter's effect.
       // Not either when the model cannot express the errors: the estimate then takes up
       // what it can of the unexplained part.
-      const bool judge_it =
-          p.identifiable && std::isfinite(truth) && p.coupled_with.empty() && adequacy.adequate;
+      // Nor when its standard error exceeds the tolerance: the poses see it, but too little
+      // to tell an estimate within the tolerance from one outside (e.g. the stiffness of a
+      // joint the loads hardly reach); it is reported as undetermined.
+      const bool determined = p.standard_error <= tol;
+      const bool judge_it = p.identifiable && std::isfinite(truth) && p.coupled_with.empty() &&
+                            adequacy.adequate && determined;
       const bool ok = !judge_it || std::abs(p.value - truth) <= tol;
       std::string coupled;
       for (const auto& c : p.coupled_with) coupled += (coupled.empty() ? "" : ", ") + c;
       if (p.identifiable) {
         std::string note = coupled.empty() ? "" : "  absorbs " + coupled;
+        if (coupled.empty() && std::isfinite(truth) && !determined && adequacy.adequate) {
+          note = "  undetermined: std err over the tolerance";
+          if (judged) undetermined.push_back(p.name);
+        }
         if (!adequacy.adequate && coupled.empty() && std::isfinite(truth)) {
           char text[96];
           std::snprintf(text, sizeof text, "  off by %.4f: takes up unexplained error",
@@ -406,13 +416,26 @@ int RunRecover(const RecoverOptions& o) {
                         {"true", std::isfinite(truth) ? nlohmann::json(truth) : nlohmann::json()},
                         {"coupled_with", p.coupled_with},
                         {"judged", judge_it},
+                        {"determined", determined},
                         {"tolerance", tol},
                         {"within_tolerance", ok}});
+      if (judged && judge_it) ++judged_count;
       if (judged && !ok) {
         pass = false;
         reasons.push_back(src.name + ": " + p.name + " off by " +
                           std::to_string(std::abs(p.value - truth)) + " " + p.unit);
       }
+    }
+    if (!undetermined.empty()) {
+      std::string list;
+      for (const auto& n : undetermined) list += (list.empty() ? "" : ", ") + n;
+      std::printf("  not judged, undetermined (standard error over the tolerance): %s\n",
+                  list.c_str());
+    }
+    sj["undetermined"] = undetermined;
+    if (judged && adequacy.adequate && ic.expect == "recovery" && judged_count == 0) {
+      pass = false;
+      reasons.push_back(src.name + ": no parameter determined to its tolerance");
     }
     if (judged && h_true.count > 0 && h_true.mean_after > ic.max_held_out_error) {
       pass = false;

@@ -40,6 +40,8 @@ std::string ParameterTable(const nlohmann::json& params) {
       verdict = "not judged: absorbs " + coupled;
     } else if (!has_truth) {
       verdict = "not judged: no truth";
+    } else if (!p.value("determined", true)) {
+      verdict = "not judged: undetermined (standard error over the tolerance)";
     } else {
       verdict = "not judged: takes up unexplained error";
     }

@@ -178,6 +178,34 @@ int ChosenParameterCount(const IdentificationChoice& choice) {
   return static_cast<int>(Specs(choice, ArmVector::Ones()).size());
 }
 
+std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
+    const IdentificationChoice& choice) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const ParameterSpec& s : Specs(choice, ArmVector::Ones())) out.emplace_back(s.name, s.unit);
+  return out;
+}
+
+Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                   const IdentificationSample& sample,
+                                   const IdentificationChoice& choice, const Matrix6d& W) {
+  if (!(k_nominal.array() > 0.0).all()) {
+    throw std::invalid_argument("NominalSensitivity: nominal stiffness must be > 0");
+  }
+  const std::vector<ParameterSpec> specs = Specs(choice, k_nominal);
+  std::vector<int> all(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
+  Eigen::MatrixXd J = Jacobian(nominal, NominalParameters(k_nominal), specs, all,
+                               std::vector<double>(specs.size(), 0.0), {sample}, W);
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const ParameterSpec& s = specs[k];
+    // The state change of one report unit: K one percent up is c = 1 / (1.01 K) ~ c - 0.01 c.
+    const double x_per_unit =
+        s.stiffness_joint >= 0 ? -0.01 / k_nominal[s.stiffness_joint] : 1.0 / s.report_factor;
+    J.col(k) *= x_per_unit / s.scale;
+  }
+  return J;
+}
+
 KinematicParameters NominalParameters(const ArmVector& k_nominal) {
   KinematicParameters p;
   p.compliance = k_nominal.cwiseInverse();

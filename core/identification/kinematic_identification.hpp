@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/kinematics/robot_errors.hpp"
@@ -134,6 +135,19 @@ Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const Kinemat
 IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
                                         const std::vector<IdentificationSample>& samples,
                                         const IdentificationSettings& settings = {});
+
+/// The chosen parameters' names and units (deg, mm, Nm/rad), in the order IdentifyKinematics
+/// reports them.
+std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
+    const IdentificationChoice& choice);
+
+/// How a sample's whitened residual W r (r = PoseResidual(predicted, measured)) changes with
+/// the chosen parameters at the nominal ones: 6 x P, per unit of each parameter in its
+/// report unit (deg, mm; a stiffness per percent of its nominal). The information a pose
+/// adds is its J^T J (pose design, core/identification/pose_design.hpp).
+Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                   const IdentificationSample& sample,
+                                   const IdentificationChoice& choice, const Matrix6d& W);
 
 /// The 6-D pose error dT = T_a^-1 T_b as [t; rotation vector] (m, rad).
 Vector6d PoseResidual(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b);

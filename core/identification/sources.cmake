@@ -1,4 +1,5 @@
 # Sources of this area, added to twinbench_core (see core/CMakeLists.txt).
 target_sources(twinbench_core PRIVATE
   identification/kinematic_identification.cpp
+  identification/pose_design.cpp
 )

@@ -525,6 +525,8 @@ TEST(Scenario, IdentificationKeys) {
       "ident.yaml", Model() + kArmPose +
                         "verification:\n  head_range_deg: [20, 10]\n  payload_kg: [1, 4]\n"
                         "  payload_offset_m: [0, 0, 0.1]\n"
+                        "  pose_design:\n    candidates: 250\n    sigma_mm: [0.1, 0.2, 0.3]\n"
+                        "    sigma_deg: [0.04, 0.05, 0.06]\n"
                         "identification:\n  parameters: [docking, extrinsics, tcp]\n"
                         "  source: truth\n  method: fpfh\n  held_out_every: 4\n"
                         "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
@@ -553,6 +555,17 @@ TEST(Scenario, IdentificationKeys) {
   EXPECT_EQ(s.verification.payload, Eigen::Vector2d(1, 4));
   EXPECT_EQ(s.verification.payload_offset, Eigen::Vector3d(0, 0, 0.1));
   EXPECT_EQ(d.verification.payload, Eigen::Vector2d::Zero());
+  EXPECT_EQ(s.verification.design_candidates, 250);
+  EXPECT_NEAR(s.verification.design_sigma_t[2], 0.3e-3, 1e-15);
+  EXPECT_NEAR(s.verification.design_sigma_rot[0], 0.04 * kRadPerDeg, 1e-15);
+  EXPECT_EQ(d.verification.design_candidates, 0);
+  EXPECT_NEAR(d.verification.design_sigma_t[1], 0.12e-3, 1e-15);
+  ExpectError("design.yaml",
+              Model() + kArmPose + "verification:\n  pose_design:\n    candidates: -5\n",
+              "verification.pose_design.candidates", "expected");
+  ExpectError("design_sigma.yaml",
+              Model() + kArmPose + "verification:\n  pose_design:\n    sigma_mm: [0.1, 0, 0.1]\n",
+              "verification.pose_design.sigma_mm[1]", "expected");
   ExpectError("payload.yaml", Model() + kArmPose + "verification:\n  payload_kg: [4, 1]\n",
               "verification.payload_kg", "min <= max");
   ExpectError("ident_param.yaml", Model() + kArmPose + "identification:\n  parameters: [offsets]\n",

@@ -355,4 +355,53 @@ TEST(Cli, RecoverIdentifiesTheInjectedOffset) {
   }
 }
 
+// Issue 7's targets on the twin's own noisy data (seed 42, 45 poses of which 30 fitted):
+// all joint offsets within 0.02 deg, the stiffness of every joint the loads determine within
+// 5 % (the fitted poses designed, verification.pose_design), held-out TCP error under 1 mm.
+TEST(Cli, RecoverScenariosMeetTheTargets) {
+  const std::filesystem::path tmp = ::testing::TempDir();
+  const std::filesystem::path model = tmp / "cli_targets_model";
+  std::filesystem::remove_all(model);
+  ASSERT_EQ(RunTwinbench("build-model " + twinbench::test::SourcePath("scenarios/default.yaml") +
+                         " --out " + model.string()),
+            0);
+  for (const std::string name : {"recover_all_offsets", "recover_stiffness"}) {
+    SCOPED_TRACE(name);
+    const std::string scenario = twinbench::test::SourcePath("scenarios/" + name + ".yaml");
+    const std::filesystem::path campaign = tmp / ("cli_targets_c_" + name),
+                                out = tmp / ("cli_targets_" + name);
+    for (const auto& d : {campaign, out}) std::filesystem::remove_all(d);
+    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model.string() +
+                           " --target design --out " + campaign.string()),
+              0);
+    EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + campaign.string() + " --out " +
+                           out.string() + " --verify"),
+              0);
+    const nlohmann::json r = ReadJson(out / "recover.json");
+    const nlohmann::json& reg = r["sources"]["registration (fk-icp)"];
+    EXPECT_EQ(reg["fit_poses"].get<int>(), 30);
+    int offsets = 0, stiffness = 0;
+    for (const auto& p : reg["parameters"]) {
+      const std::string n = p["name"].get<std::string>();
+      if (!p["judged"].get<bool>()) continue;
+      offsets += n.rfind("joint_offset_", 0) == 0;
+      stiffness += n.rfind("stiffness_", 0) == 0;
+      EXPECT_TRUE(p["within_tolerance"].get<bool>()) << n;
+    }
+    EXPECT_GE(offsets, 6);  // joint 7's offset is confounded with the TCP frame's z turn
+    EXPECT_LT(reg["held_out_vs_truth_mm"][1].get<double>(), 0.1);
+    if (name == "recover_stiffness") {
+      EXPECT_GE(stiffness, 6);
+      // The design: fitted poses from the candidates, held-out ones random, and the
+      // predicted criterion well under the random poses'.
+      const nlohmann::json summary = ReadJson(campaign / "summary.json");
+      const nlohmann::json& d = summary["pose_design"];
+      EXPECT_LT(d["criterion_designed"].get<double>(), 0.5 * d["criterion_random"].get<double>());
+      for (const auto& [i, pose] : PosesByIndex(campaign / "poses.jsonl")) {
+        EXPECT_EQ(pose.contains("design_candidate"), i % 3 != 2) << "pose " << i;
+      }
+    }
+  }
+}
+
 }  // namespace
