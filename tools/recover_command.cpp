@@ -484,6 +484,41 @@ int RunRecover(const RecoverOptions& o) {
     report["sources"][src.name] = sj;
   }
 
+  // A designed campaign: what the design predicted beside what the registration's fit got.
+  if (summary.contains("pose_design") && report["sources"].contains(sources[0].name) &&
+      report["sources"][sources[0].name].value("identified", false)) {
+    const nlohmann::json& reg = report["sources"][sources[0].name]["parameters"];
+    nlohmann::json rows = nlohmann::json::array();
+    std::printf(
+        "\npose design (%d of %d candidates): standard errors predicted for random poses, for "
+        "the design, and the registration's\n",
+        static_cast<int>(summary["pose_design"]["fitted_poses"].size()),
+        summary["pose_design"]["candidates"].get<int>());
+    for (const auto& d : summary["pose_design"]["parameters"]) {
+      if (!d["in_criterion"].get<bool>()) continue;
+      const std::string name = d["name"].get<std::string>();
+      double achieved = NAN;
+      for (const auto& p : reg) {
+        if (p["name"] != name || !p["identifiable"].get<bool>()) continue;
+        achieved = p["standard_error"].get<double>();
+        if (name.rfind("stiffness_", 0) == 0) {
+          achieved *= 100.0 / k_nominal[std::stoi(name.substr(10)) - 1];
+        }
+      }
+      rows.push_back(
+          {{"name", name},
+           {"unit", d["unit"]},
+           {"tolerance", d["tolerance"]},
+           {"se_random", d["se_random"]},
+           {"se_designed", d["se_designed"]},
+           {"se_achieved", std::isfinite(achieved) ? nlohmann::json(achieved) : nlohmann::json()}});
+      std::printf("  %-16s %9.4f %9.4f %9.4f %s (tolerance %.4f)\n", name.c_str(),
+                  d["se_random"].get<double>(), d["se_designed"].get<double>(), achieved,
+                  d["unit"].get<std::string>().c_str(), d["tolerance"].get<double>());
+    }
+    report["pose_design"] = rows;
+  }
+
   if (adequacy.known) {
     std::printf(
         "\nmodel adequacy (the chosen parameters fitted to the true TCPs): %.3f mm, %.3f deg "

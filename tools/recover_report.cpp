@@ -164,6 +164,23 @@ void WriteRecoverReport(const std::filesystem::path& out, const nlohmann::json& 
          "of each source's corrected model (the TCP-frame correction, the measurement's own "
          "bias, left out).</figcaption></figure>\n";
   }
+  if (report.contains("pose_design")) {
+    h << "<h2>Pose design</h2>\n<p>The fitted poses were chosen from candidate poses for the "
+         "parameters below (verification.pose_design); the held-out ones are random. Standard "
+         "errors predicted for random poses and for the design under the assumed noise, and "
+         "the registration's fit's own.</p>\n<table><tr><th>parameter</th><th>unit</th>"
+         "<th>tolerance</th><th>random (predicted)</th><th>designed (predicted)</th>"
+         "<th>achieved</th></tr>\n";
+    for (const auto& d : report["pose_design"]) {
+      h << "<tr><td>" << Html(d["name"].get<std::string>()) << "</td><td>"
+        << Html(d["unit"].get<std::string>()) << "</td><td>" << Num(d["tolerance"].get<double>())
+        << "</td><td>" << Num(d["se_random"].get<double>()) << "</td><td>"
+        << Num(d["se_designed"].get<double>()) << "</td><td>"
+        << (d["se_achieved"].is_null() ? "&ndash;" : Num(d["se_achieved"].get<double>()))
+        << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
   if (std::filesystem::exists(out / "attribution.svg")) {
     h << "<h2>Attribution (Ch. 8)</h2>\n<figure>" << InlineSvg(out / "attribution.svg")
       << "<figcaption>Share of the campaign's 6-D TCP errors that one joint's offset or "

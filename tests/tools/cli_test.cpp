@@ -397,6 +397,13 @@ TEST(Cli, RecoverScenariosMeetTheTargets) {
       const nlohmann::json summary = ReadJson(campaign / "summary.json");
       const nlohmann::json& d = summary["pose_design"];
       EXPECT_LT(d["criterion_designed"].get<double>(), 0.5 * d["criterion_random"].get<double>());
+      // recover sets the achieved standard errors beside the predicted ones.
+      ASSERT_TRUE(r.contains("pose_design"));
+      for (const auto& p : r["pose_design"]) {
+        if (p["name"] == "stiffness_5") {
+          EXPECT_LT(p["se_achieved"].get<double>(), 5.0);
+        }
+      }
       for (const auto& [i, pose] : PosesByIndex(campaign / "poses.jsonl")) {
         EXPECT_EQ(pose.contains("design_candidate"), i % 3 != 2) << "pose " << i;
       }
