@@ -8,7 +8,9 @@
 #
 # The fitted poses are designed (verification.pose_design): 30 of 300 candidate poses,
 # chosen for the stiffness and offsets' standard errors in units of their tolerances; the
-# 15 held-out poses stay random.
+# 15 held-out poses stay random. Three stereo frames per pose: the designed poses carry much
+# weight each, and averaging the frames' camera noise took the stiffness standard errors
+# down by a third (seed 2: K5 +10.7 % -> +5.6 %, five frames +5.2 %).
 extends: recover_base.yaml
 
 errors:
@@ -17,6 +19,7 @@ errors:
 verification:
   payload_kg: [0, 10]
   payload_offset_m: [0.2, 0.2, 0.1]
+  frames_per_pose: 3
   pose_design:
     candidates: 300
 
