@@ -182,6 +182,17 @@ void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json&
     << " poses, registered to the " << Html(summary["target"].get<std::string>()) << " target; "
     << Num(summary["wall_s"].get<double>(), 1) << " s for the " << summary["processed_now"]
     << " poses processed in this run on " << summary["threads"] << " thread(s).</p>\n";
+  if (summary.contains("pose_design")) {
+    const nlohmann::json& d = summary["pose_design"];
+    h << "<p>Pose design (<code>verification.pose_design</code>): the " << d["fitted_poses"].size()
+      << " poses the identification fits were chosen from " << d["reachable"]
+      << " reachable candidates, for the predicted standard errors in units "
+         "of their tolerances (criterion "
+      << Num(d["criterion_random"].get<double>()) << " for random poses, "
+      << Num(d["criterion_designed"].get<double>())
+      << " designed); the others are random. The bounds below are therefore not those of "
+         "random poses alone.</p>\n";
+  }
 
   // The verdict.
   const nlohmann::json& tol = summary["tolerances"];

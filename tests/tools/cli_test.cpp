@@ -397,6 +397,10 @@ TEST(Cli, RecoverScenariosMeetTheTargets) {
       const nlohmann::json summary = ReadJson(campaign / "summary.json");
       const nlohmann::json& d = summary["pose_design"];
       EXPECT_LT(d["criterion_designed"].get<double>(), 0.5 * d["criterion_random"].get<double>());
+      std::ifstream in(campaign / "report.html");
+      const std::string html((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      EXPECT_NE(html.find("Pose design"), std::string::npos);
       // recover sets the achieved standard errors beside the predicted ones.
       ASSERT_TRUE(r.contains("pose_design"));
       for (const auto& p : r["pose_design"]) {
