@@ -365,6 +365,16 @@ TEST(Cli, RecoverScenariosMeetTheTargets) {
   ASSERT_EQ(RunTwinbench("build-model " + twinbench::test::SourcePath("scenarios/default.yaml") +
                          " --out " + model.string()),
             0);
+  // A design needs at least as many candidates as poses to fit.
+  {
+    const std::filesystem::path few = tmp / "cli_targets_few.yaml";
+    std::ofstream(few) << "extends: "
+                       << twinbench::test::SourcePath("scenarios/recover_stiffness.yaml")
+                       << "\nverification:\n  pose_design:\n    candidates: 5\n";
+    EXPECT_EQ(RunTwinbench("campaign " + few.string() + " --model " + model.string() +
+                           " --poses 12 --out " + (tmp / "cli_targets_few").string()),
+              2);
+  }
   for (const std::string name : {"recover_all_offsets", "recover_stiffness"}) {
     SCOPED_TRACE(name);
     const std::string scenario = twinbench::test::SourcePath("scenarios/" + name + ".yaml");
