@@ -172,11 +172,13 @@ void WriteRecoverReport(const std::filesystem::path& out, const nlohmann::json& 
          "<th>tolerance</th><th>random (predicted)</th><th>designed (predicted)</th>"
          "<th>achieved</th></tr>\n";
     for (const auto& d : report["pose_design"]) {
+      const int digits = d["unit"] == "%" ? 2 : 4;
       h << "<tr><td>" << Html(d["name"].get<std::string>()) << "</td><td>"
-        << Html(d["unit"].get<std::string>()) << "</td><td>" << Num(d["tolerance"].get<double>())
-        << "</td><td>" << Num(d["se_random"].get<double>()) << "</td><td>"
-        << Num(d["se_designed"].get<double>()) << "</td><td>"
-        << (d["se_achieved"].is_null() ? "&ndash;" : Num(d["se_achieved"].get<double>()))
+        << Html(d["unit"].get<std::string>()) << "</td><td>"
+        << Num(d["tolerance"].get<double>(), digits) << "</td><td>"
+        << Num(d["se_random"].get<double>(), digits) << "</td><td>"
+        << Num(d["se_designed"].get<double>(), digits) << "</td><td>"
+        << (d["se_achieved"].is_null() ? "&ndash;" : Num(d["se_achieved"].get<double>(), digits))
         << "</td></tr>\n";
     }
     h << "</table>\n";
