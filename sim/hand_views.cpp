@@ -51,19 +51,25 @@ HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, st
   return v;
 }
 
+namespace {
+// The seed of an off-scenario pose's streams (its IK null space, its hold's sensor noise).
+unsigned StreamSeed(unsigned scenario_seed, unsigned stream) {
+  return scenario_seed ^ (0x9e3779b9u * (stream + 1));
+}
+}  // namespace
+
 RobotConfiguration CommandedForPose(const Scenario& scenario, const PoseConfig& pose,
                                     unsigned stream, const RobotKinematics& nominal) {
   Scenario s = scenario;
   s.poses.assign(1, pose);
-  s.seed = scenario.seed ^ (0x9e3779b9u * (stream + 1));
+  s.seed = StreamSeed(scenario.seed, stream);
   return CommandedConfiguration(s, 0, nominal);
 }
 
 HandView HandViewRenderer::RenderPose(const PoseConfig& pose, unsigned stream,
                                       std::uint64_t noise_seed) {
   const RobotConfiguration commanded = CommandedForPose(scenario_, pose, stream, twin_.nominal());
-  const unsigned seed = scenario_.seed ^ (0x9e3779b9u * (stream + 1));
-  std::seed_seq seq{seed, stream, 3u};
+  std::seed_seq seq{StreamSeed(scenario_.seed, stream), stream, 3u};
   std::mt19937 rng(seq);
   return HoldAndRender(commanded, rng, noise_seed);
 }

@@ -71,23 +71,13 @@ struct DesignedPose {
   int candidate = 0;
 };
 
-// The tolerance of each chosen parameter in its report unit (percent for a stiffness), 0
-// for the TCP frame (never judged): the design's weights.
+// The design's weights: each chosen parameter's tolerance in its report unit (percent for
+// a stiffness), 0 for the TCP frame (never judged).
 std::vector<double> DesignTolerances(const IdentificationChoice& choice,
                                      const IdentificationConfig& ic) {
   std::vector<double> out;
   for (const auto& [name, unit] : ChosenParameterNames(choice)) {
-    if (name.rfind("tcp_", 0) == 0) {
-      out.push_back(0.0);
-    } else if (name.rfind("joint_offset_", 0) == 0) {
-      out.push_back(ic.tolerance_offset / kDeg);
-    } else if (name.rfind("stiffness_", 0) == 0) {
-      out.push_back(100.0 * ic.tolerance_stiffness);
-    } else if (unit == "mm") {
-      out.push_back(ic.tolerance_t * 1e3);
-    } else {
-      out.push_back(ic.tolerance_rot / kDeg);
-    }
+    out.push_back(name.rfind("tcp_", 0) == 0 ? 0.0 : ParameterTolerance(ic, name, 100.0));
   }
   return out;
 }

@@ -64,6 +64,16 @@ IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3
   return s;
 }
 
+double ParameterTolerance(const IdentificationConfig& c, const std::string& name,
+                          double stiffness) {
+  if (name.rfind("joint_offset_", 0) == 0) return c.tolerance_offset / kDeg;
+  if (name.rfind("stiffness_", 0) == 0) return c.tolerance_stiffness * std::abs(stiffness);
+  if (name.find("_r") != std::string::npos && name.rfind("link_", 0) != 0) {
+    return c.tolerance_rot / kDeg;
+  }
+  return c.tolerance_t * 1e3;
+}
+
 IdentificationSettings SettingsOf(const IdentificationConfig& c) {
   IdentificationSettings s;
   s.choice = {c.joint_offsets, c.stiffness, c.docking, c.extrinsics, c.link_lengths, c.tcp};

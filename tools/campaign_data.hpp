@@ -32,6 +32,11 @@ IdentificationSample SampleOf(const nlohmann::json& pose, const Eigen::Isometry3
 /// The identification settings of the scenario's `identification:` block.
 IdentificationSettings SettingsOf(const IdentificationConfig& c);
 
+/// A parameter's tolerance (identification.tolerance_*) in its report unit: deg for joint
+/// offsets and rotations, mm for translations and link lengths; a stiffness's is the
+/// tolerated fraction of `stiffness` (the truth for the verdict, 100 for percent).
+double ParameterTolerance(const IdentificationConfig& c, const std::string& name, double stiffness);
+
 /// Whether `recover` holds campaign pose `pose` out of the fit: every k-th pose by index
 /// (identification.held_out_every; 0: none).
 inline bool HeldOutPose(int pose, int every) { return every > 0 && pose % every == every - 1; }

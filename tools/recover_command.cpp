@@ -46,16 +46,6 @@ double TrueValue(const Scenario& sc, const std::string& name) {
   return NAN;
 }
 
-// The parameter's tolerance in its report unit.
-double Tolerance(const IdentificationConfig& c, const std::string& name, double truth) {
-  if (name.rfind("joint_offset_", 0) == 0) return c.tolerance_offset / kDeg;
-  if (name.rfind("stiffness_", 0) == 0) return c.tolerance_stiffness * std::abs(truth);
-  if (name.find("_r") != std::string::npos && name.rfind("link_", 0) != 0) {
-    return c.tolerance_rot / kDeg;
-  }
-  return c.tolerance_t * 1e3;
-}
-
 struct Adequacy {
   bool known = false, adequate = true;
   double rms_t = 0.0, rms_rot = 0.0;  ///< m, rad: the truth fit's residual
@@ -371,7 +361,7 @@ int RunRecover(const RecoverOptions& o) {
     int judged_count = 0;
     for (const IdentifiedParameter& p : r.parameters) {
       const double truth = TrueValue(scenario, p.name);
-      const double tol = Tolerance(ic, p.name, truth);
+      const double tol = ParameterTolerance(ic, p.name, truth);
       // Judged: identifiable, with a truth (the TCP frame's has none), not absorbing an
       // unidentifiable parameter's effect.
       // Not either when the model cannot express the errors: the estimate then takes up

@@ -186,7 +186,7 @@ std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
 }
 
 Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                   const IdentificationSample& sample,
+                                   const std::vector<IdentificationSample>& samples,
                                    const IdentificationChoice& choice, const Matrix6d& W) {
   if (!(k_nominal.array() > 0.0).all()) {
     throw std::invalid_argument("NominalSensitivity: nominal stiffness must be > 0");
@@ -195,7 +195,7 @@ Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVect
   std::vector<int> all(specs.size());
   for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
   Eigen::MatrixXd J = Jacobian(nominal, NominalParameters(k_nominal), specs, all,
-                               std::vector<double>(specs.size(), 0.0), {sample}, W);
+                               std::vector<double>(specs.size(), 0.0), samples, W);
   for (std::size_t k = 0; k < specs.size(); ++k) {
     const ParameterSpec& s = specs[k];
     // The state change of one report unit: K one percent up is c = 1 / (1.01 K) ~ c - 0.01 c.

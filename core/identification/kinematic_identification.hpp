@@ -141,12 +141,13 @@ IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const Ar
 std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
     const IdentificationChoice& choice);
 
-/// How a sample's whitened residual W r (r = PoseResidual(predicted, measured)) changes with
-/// the chosen parameters at the nominal ones: 6 x P, per unit of each parameter in its
-/// report unit (deg, mm; a stiffness per percent of its nominal). The information a pose
-/// adds is its J^T J (pose design, core/identification/pose_design.hpp).
+/// How the samples' whitened residuals W r (r = PoseResidual(predicted, measured)) change
+/// with the chosen parameters at the nominal ones: 6N x P, sample i in rows 6i..6i+5, per
+/// unit of each parameter in its report unit (deg, mm; a stiffness per percent of its
+/// nominal). The information a pose adds is its block's J^T J (pose design,
+/// core/identification/pose_design.hpp).
 Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                   const IdentificationSample& sample,
+                                   const std::vector<IdentificationSample>& samples,
                                    const IdentificationChoice& choice, const Matrix6d& W);
 
 /// The 6-D pose error dT = T_a^-1 T_b as [t; rotation vector] (m, rad).

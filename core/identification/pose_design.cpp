@@ -65,13 +65,15 @@ PoseDesign DesignPoses(const RobotKinematics& nominal, const ArmVector& k_nomina
   }
   const Matrix6d W = Matrix6d(o.sigma.cwiseInverse().asDiagonal());
   const KinematicParameters p0 = NominalParameters(k_nominal);
+  // Linearised where each candidate's measurement is what the nominal model predicts.
+  std::vector<IdentificationSample> at_nominal = candidates;
+  for (auto& s : at_nominal) s.T_sensor_tcp = PredictSensorTcp(nominal, p0, s);
+  const Eigen::MatrixXd J = NominalSensitivity(nominal, k_nominal, at_nominal, o.choice, W);
   std::vector<Eigen::MatrixXd> info(candidates.size());
   Eigen::MatrixXd all = Prior(tolerance);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    IdentificationSample s = candidates[i];
-    s.T_sensor_tcp = PredictSensorTcp(nominal, p0, s);
-    const Eigen::MatrixXd J = NominalSensitivity(nominal, k_nominal, s, o.choice, W);
-    info[i] = J.transpose() * J;
+    const auto block = J.middleRows(6 * i, 6);
+    info[i] = block.transpose() * block;
     all += info[i];
   }
 

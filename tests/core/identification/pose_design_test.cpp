@@ -31,7 +31,7 @@ TEST(PoseDesign, SensitivityIsTheDerivativeOfThePredictedPose) {
   IdentificationChoice choice;  // offsets and compliance
   Matrix6d W = Matrix6d::Identity();
   W.diagonal() << 1e4, 2e4, 3e4, 1e3, 2e3, 3e3;
-  const Eigen::MatrixXd J = NominalSensitivity(kin, k, s, choice, W);
+  const Eigen::MatrixXd J = NominalSensitivity(kin, k, {s}, choice, W);
   ASSERT_EQ(J.rows(), 6);
   ASSERT_EQ(J.cols(), 14);
   auto residual = [&](const KinematicParameters& p) {
@@ -163,7 +163,7 @@ TEST(PoseDesign, InputContracts) {
   o.choice = IdentificationChoice{false, false, false, false, false, false};
   o.tolerance.clear();
   EXPECT_THROW(DesignPoses(kin, k, candidates, 5, o), std::invalid_argument);
-  EXPECT_THROW(NominalSensitivity(kin, ArmVector::Zero(), candidates[0], Settings().choice,
+  EXPECT_THROW(NominalSensitivity(kin, ArmVector::Zero(), {candidates[0]}, Settings().choice,
                                   Matrix6d::Identity()),
                std::invalid_argument);
 }
