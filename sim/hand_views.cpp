@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/math/pose.hpp"
+#include "sim/random_streams.hpp"
 
 namespace twinbench {
 
@@ -69,8 +70,8 @@ RobotConfiguration CommandedForPose(const Scenario& scenario, const PoseConfig& 
 HandView HandViewRenderer::RenderPose(const PoseConfig& pose, unsigned stream,
                                       std::uint64_t noise_seed) {
   const RobotConfiguration commanded = CommandedForPose(scenario_, pose, stream, twin_.nominal());
-  std::seed_seq seq{StreamSeed(scenario_.seed, stream), stream, 3u};
-  std::mt19937 rng(seq);
+  std::mt19937 rng =
+      PoseStreamRng(StreamSeed(scenario_.seed, stream), stream, PoseStream::kOffScenarioPoseHold);
   return HoldAndRender(commanded, rng, noise_seed);
 }
 
@@ -88,8 +89,8 @@ HandView HandViewRenderer::Render(int pose_index, double tcp_z_rotation_deg,
                                        Eigen::Vector3d(0, 0, tcp_z_rotation_deg * M_PI / 180.0));
   }
   const RobotConfiguration commanded = CommandedConfiguration(s, pose_index, twin_.nominal());
-  std::seed_seq seq{s.seed, static_cast<unsigned>(pose_index), 2u};
-  std::mt19937 rng(seq);
+  std::mt19937 rng =
+      PoseStreamRng(s.seed, static_cast<unsigned>(pose_index), PoseStream::kScenarioPoseHold);
   return HoldAndRender(commanded, rng, noise_seed);
 }
 

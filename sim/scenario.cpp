@@ -372,6 +372,12 @@ void ReadErrors(const Field& f, KinematicErrors& e, JointStiffness& k) {
   });
 }
 
+constexpr RegistrationTarget kRegistrationTargets[] = {RegistrationTarget::kModel,
+                                                       RegistrationTarget::kDesign};
+constexpr BoundEstimator kBoundEstimators[] = {BoundEstimator::kModel, BoundEstimator::kMax};
+constexpr MeasurementSource kMeasurementSources[] = {
+    MeasurementSource::kRegistration, MeasurementSource::kTracker, MeasurementSource::kTruth};
+
 // One of `values`, written as name(value) in the YAML.
 template <typename E, std::size_t N>
 E ReadName(const Field& f, const E (&values)[N], const char* (*name)(E)) {
@@ -566,19 +572,16 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
     if (auto v = m.Optional("methods")) {
       c.methods.clear();
       for (const Field& e : v->List()) {
-        const std::string name = e.String();
-        if (!ParseMethod(name)) {
+        const std::optional<RegistrationMethod> method = ParseMethod(e.String());
+        if (!method) {
           e.Fail("expected one of fk-icp, sift, fpfh, shot, cshot, got " + e.Describe());
         }
-        c.methods.push_back(name);
+        c.methods.push_back(*method);
       }
       if (c.methods.empty()) v->Fail("expected at least one method, got an empty list");
     }
     if (auto v = m.Optional("target")) {
-      c.target = v->String();
-      if (c.target != "model" && c.target != "design") {
-        v->Fail("expected one of model, design, got " + v->Describe());
-      }
+      c.target = ReadName(*v, kRegistrationTargets, &RegistrationTargetName);
     }
     if (auto v = m.Optional("depth_range_m")) {
       const Eigen::Vector2d r = v->Numbers<2>(Closed(0.1, 2.0));
@@ -593,21 +596,19 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
       c.angle_min = kRadPerDeg * r[0];
       c.angle_max = kRadPerDeg * r[1];
     }
-    if (auto v = m.Optional("tolerance_mm"))
-      c.tolerance_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    if (auto v = m.Optional("tolerance_mm")) {
+      c.verdict.bound_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    }
     if (auto v = m.Optional("tolerance_deg")) {
-      c.tolerance_theta = kRadPerDeg * v->Number(OpenClosed(0, 90));
+      c.verdict.bound_theta = kRadPerDeg * v->Number(OpenClosed(0, 90));
     }
     if (auto v = m.Optional("min_success_percent")) {
-      c.min_success_percent = v->Number(Closed(0, 100));
+      c.verdict.min_success_percent = v->Number(Closed(0, 100));
     }
     if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
     if (auto v = m.Optional("frames_per_pose")) c.frames_per_pose = v->Int(1, 100);
     if (auto v = m.Optional("bound_estimator")) {
-      c.bound_estimator = v->String();
-      if (c.bound_estimator != "model" && c.bound_estimator != "max") {
-        v->Fail("expected one of model, max, got " + v->Describe());
-      }
+      c.verdict.estimator = ReadName(*v, kBoundEstimators, &BoundEstimatorName);
     }
     if (auto v = m.Optional("head_range_deg")) {
       c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
@@ -636,37 +637,20 @@ void ReadVerification(const Field& f, VerificationConfig& c) {
 }
 
 void ReadIdentification(const Field& f, IdentificationConfig& c) {
+  IdentificationSettings& id = c.settings;
+  RecoveryRules& rules = c.rules;
   f.ReadMap([&](MapReader& m) {
     if (auto v = m.Optional("parameters")) {
-      c.joint_offsets = c.stiffness = c.docking = c.extrinsics = c.link_lengths = c.tcp = false;
+      id.choice = IdentificationChoice::None();
       for (const Field& e : v->List()) {
-        const std::string name = e.String();
-        if (name == "joint_offsets") {
-          c.joint_offsets = true;
-        } else if (name == "stiffness") {
-          c.stiffness = true;
-        } else if (name == "docking") {
-          c.docking = true;
-        } else if (name == "extrinsics") {
-          c.extrinsics = true;
-        } else if (name == "link_lengths") {
-          c.link_lengths = true;
-        } else if (name == "tcp") {
-          c.tcp = true;
-        } else {
-          e.Fail(
-              "expected one of joint_offsets, stiffness, docking, extrinsics, link_lengths, "
-              "tcp, got " +
-              e.Describe());
-        }
+        const std::optional<ParameterGroup> g = ParseParameterGroup(e.String());
+        if (!g) e.Fail("expected one of " + ParameterGroupNames() + ", got " + e.Describe());
+        id.choice.Set(*g, true);
       }
       if (v->List().empty()) v->Fail("expected at least one parameter group, got an empty list");
     }
     if (auto v = m.Optional("source")) {
-      c.source = v->String();
-      if (c.source != "registration" && c.source != "tracker" && c.source != "truth") {
-        v->Fail("expected one of registration, tracker, truth, got " + v->Describe());
-      }
+      c.source = ReadName(*v, kMeasurementSources, &MeasurementSourceName);
     }
     if (auto v = m.Optional("method")) {
       c.method = v->String();
@@ -675,46 +659,49 @@ void ReadIdentification(const Field& f, IdentificationConfig& c) {
       }
     }
     if (auto v = m.Optional("held_out_every")) c.held_out_every = v->Int(0, 1000);
-    if (auto v = m.Optional("sigma_mm")) c.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
-    if (auto v = m.Optional("sigma_deg")) c.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+    if (auto v = m.Optional("sigma_mm")) id.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+    if (auto v = m.Optional("sigma_deg")) id.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
     if (auto v = m.Optional("outlier_sigmas")) {
-      c.outlier_sigmas = v->Number(Closed(0, 1000));
-      if (c.outlier_sigmas > 0.0 && c.outlier_sigmas < 4.0) {
+      id.outlier_sigmas = v->Number(Closed(0, 1000));
+      if (id.outlier_sigmas > 0.0 && id.outlier_sigmas < 4.0) {
         v->Fail("expected 0 (off) or at least 4 (sigmas of a 6-D residual), got " + v->Describe());
       }
     }
     if (auto v = m.Optional("noise")) {
-      c.noise = v->String();
-      if (c.noise != "estimated" && c.noise != "fixed") {
+      const std::string noise = v->String();
+      if (noise != "estimated" && noise != "fixed") {
         v->Fail("expected estimated or fixed, got " + v->Describe());
       }
+      id.estimate_noise = noise == "estimated";
     }
+    ParameterTolerances& tol = rules.tolerances;
     if (auto v = m.Optional("tolerance_offset_deg")) {
-      c.tolerance_offset = kRadPerDeg * v->Number(OpenClosed(0, 90));
+      tol.joint_angle = kRadPerDeg * v->Number(OpenClosed(0, 90));
     }
     if (auto v = m.Optional("tolerance_stiffness_percent")) {
-      c.tolerance_stiffness = 0.01 * v->Number(OpenClosed(0, 1000));
+      tol.stiffness_fraction = 0.01 * v->Number(OpenClosed(0, 1000));
     }
     if (auto v = m.Optional("tolerance_mm")) {
-      c.tolerance_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+      tol.translation = kMetrePerMm * v->Number(OpenClosed(0, 100));
     }
     if (auto v = m.Optional("tolerance_deg")) {
-      c.tolerance_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+      tol.rotation = kRadPerDeg * v->Number(OpenClosed(0, 90));
     }
     if (auto v = m.Optional("max_held_out_error_mm")) {
-      c.max_held_out_error = kMetrePerMm * v->Number(OpenClosed(0, 1000));
+      rules.max_held_out_error = kMetrePerMm * v->Number(OpenClosed(0, 1000));
     }
     if (auto v = m.Optional("max_unexplained_mm")) {
-      c.max_unexplained_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
+      rules.max_unexplained_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
     }
     if (auto v = m.Optional("max_unexplained_deg")) {
-      c.max_unexplained_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
+      rules.max_unexplained_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
     }
     if (auto v = m.Optional("expect")) {
-      c.expect = v->String();
-      if (c.expect != "recovery" && c.expect != "unexplained") {
+      const std::string expect = v->String();
+      if (expect != "recovery" && expect != "unexplained") {
         v->Fail("expected recovery or unexplained, got " + v->Describe());
       }
+      rules.expect_recovery = expect == "recovery";
     }
   });
 }
@@ -828,6 +815,26 @@ std::string ResolvedScenarioYaml(const std::string& path, bool without_identific
   YAML::Emitter e;
   e << doc;
   return e.c_str();
+}
+
+const char* RegistrationTargetName(RegistrationTarget t) {
+  return t == RegistrationTarget::kModel ? "model" : "design";
+}
+
+const char* BoundEstimatorName(BoundEstimator e) {
+  return e == BoundEstimator::kModel ? "model" : "max";
+}
+
+const char* MeasurementSourceName(MeasurementSource s) {
+  switch (s) {
+    case MeasurementSource::kRegistration:
+      return "registration";
+    case MeasurementSource::kTracker:
+      return "tracker";
+    case MeasurementSource::kTruth:
+      return "truth";
+  }
+  return "unknown";
 }
 
 const char* BackgroundName(Background b) {

@@ -10,10 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "core/identification/kinematic_identification.hpp"
+#include "core/identification/recovery_verdict.hpp"
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "core/registration/pipeline.hpp"
+#include "core/verification/method_verdict.hpp"
 #include "sim/tracker.hpp"
 
 namespace twinbench {
@@ -48,17 +51,27 @@ struct SensorNoiseConfig {
 /// A verification campaign's defaults (YAML: verification.*): its poses, methods, the
 /// volume random poses are drawn from (Eq. 6.10-6.16) and the verdict's tolerances. The
 /// campaign's command-line options override them.
+/// What a campaign registers the hand's cloud to.
+enum class RegistrationTarget {
+  kModel,   ///< the hand model built from views (Ch. 4, the thesis's)
+  kDesign,  ///< the hand's design geometry build-model writes beside it
+};
+/// model, design (as in scenarios and on the command line).
+const char* RegistrationTargetName(RegistrationTarget t);
+
 struct VerificationConfig {
   int poses = 30;
-  std::vector<std::string> methods{"fk-icp"};  ///< names as MethodName gives them
-  std::string target = "model";                ///< "model" or "design"
+  std::vector<RegistrationMethod> methods{RegistrationMethod::kFkIcp};
+  RegistrationTarget target = RegistrationTarget::kModel;
   double z_min = 0.38, z_max = 0.52;           ///< m, along the line of sight
   double hand_margin = 0.08;                   ///< m, the field of view shrunk by the hand
   double angle_min = -20.0 * M_PI / 180.0;     ///< rad, about the TCP z: the model's views
   double angle_max = 80.0 * M_PI / 180.0;
-  double tolerance_t = 1e-3;                    ///< m, estimated vs true bound
-  double tolerance_theta = 0.2 * M_PI / 180.0;  ///< rad
-  double min_success_percent = 90.0;
+  /// The verdict (YAML: tolerance_mm 1, tolerance_deg 0.2, min_success_percent 90,
+  /// bound_estimator: "model" (the identification's error model fitted to the kept poses,
+  /// its tuples at every pose) or "max" (Eq. 7.1 on the measured tuples, the thesis).
+  /// Both bounds are reported.
+  VerdictTolerances verdict;
   /// Poses whose hand cloud has under this fraction of the median point count are rejected
   /// beside the fitness rejection (KeepByPointCount); 0: off (the thesis).
   double min_points_fraction = 0.25;
@@ -80,10 +93,6 @@ struct VerificationConfig {
   /// Stereo frames per pose (camera noise drawn anew), each registered, the registered
   /// TCPs averaged; 1: the thesis.
   int frames_per_pose = 1;
-  /// Which bounds the verdict judges: "model" (the identification's error model fitted to
-  /// the kept poses, its tuples at every pose) or "max" (Eq. 7.1 on the measured tuples,
-  /// the thesis). Both are reported.
-  std::string bound_estimator = "model";
   /// Pose design for `recover` (core/identification/pose_design.hpp): > 0 draws this many
   /// candidate poses and takes the poses the identification fits (all but the held-out
   /// ones, identification.held_out_every) from them, chosen for the identification's
@@ -95,33 +104,39 @@ struct VerificationConfig {
   Eigen::Vector3d design_sigma_rot = Eigen::Vector3d(0.09, 0.03, 0.04) * M_PI / 180.0;
 };
 
+/// Where the TCP measurements `twinbench recover` identifies from come from.
+enum class MeasurementSource { kRegistration, kTracker, kTruth };
+/// registration, tracker, truth (as in scenarios).
+const char* MeasurementSourceName(MeasurementSource s);
+
 /// What `twinbench recover` identifies from a campaign and how it judges the result.
 struct IdentificationConfig {
-  bool joint_offsets = true, stiffness = true, docking = true, extrinsics = true,
-       link_lengths = true, tcp = true;
-  std::string source = "registration";  ///< registration, tracker or truth: the verdict's
-  std::string method;                   ///< registration method; empty: the first one
-  int held_out_every = 3;               ///< every k-th kept pose is held out (0: none)
-  double sigma_t = 0.3e-3;              ///< m, residual scaling per axis
-  double sigma_rot = 0.1 * M_PI / 180.0;
-  /// "estimated": the residual covariance is estimated from the fit and the fit redone
-  /// whitened by it (the sigmas only start it); "fixed": the sigmas weight the fit.
-  std::string noise = "estimated";
-  /// Registered poses whose whitened residual exceeds this many sigmas are dropped as gross
-  /// outliers and reported (0: none dropped).
-  double outlier_sigmas = 8.0;
-  double tolerance_offset = 0.02 * M_PI / 180.0;  ///< rad
-  double tolerance_stiffness = 0.05;              ///< fraction of the true stiffness
-  double tolerance_t = 0.5e-3;                    ///< m: docking, extrinsics, link lengths
-  double tolerance_rot = 0.05 * M_PI / 180.0;     ///< rad: docking, extrinsics
-  double max_held_out_error = 1e-3;               ///< m: mean |e_t| on held-out poses after
-  /// Model adequacy: the chosen parameters fitted to the true TCPs may leave at most this
-  /// RMS residual, else the errors hold what the model cannot express.
-  double max_unexplained_t = 0.05e-3;                ///< m
-  double max_unexplained_rot = 0.01 * M_PI / 180.0;  ///< rad
-  /// "recovery": the injected errors are the chosen parameters' (judge the estimates);
-  /// "unexplained": they are not (e.g. lateral compliance), the bench must say so.
-  std::string expect = "recovery";
+  /// The identification (YAML: parameters, sigma_mm, sigma_deg, noise, outlier_sigmas):
+  /// every group, sigmas 0.3 mm / 0.1 deg per axis that only start an estimated noise
+  /// (noise: estimated; "fixed": the sigmas weight the fit), gross outliers beyond 8 sigmas
+  /// dropped (0: none).
+  IdentificationSettings settings = [] {
+    IdentificationSettings s;
+    s.choice = IdentificationChoice::All();
+    s.sigma_t = 0.3e-3;
+    s.sigma_rot = 0.1 * M_PI / 180.0;
+    s.estimate_noise = true;
+    s.outlier_sigmas = 8.0;
+    return s;
+  }();
+  /// The verdict (YAML: tolerance_offset_deg 0.02, tolerance_stiffness_percent 5,
+  /// tolerance_mm 0.5 for docking, extrinsics and link lengths, tolerance_deg 0.05,
+  /// max_held_out_error_mm 1, max_unexplained_mm 0.05, max_unexplained_deg 0.01,
+  /// expect: recovery or unexplained).
+  RecoveryRules rules;
+  MeasurementSource source = MeasurementSource::kRegistration;  ///< the verdict's
+  std::string method;      ///< registration method; empty: the campaign's first one
+  int held_out_every = 3;  ///< every k-th pose by index is held out (0: none)
+
+  /// Whether `recover` holds campaign pose `pose` out of the fit (held_out_every).
+  bool HeldOut(int pose) const {
+    return held_out_every > 0 && pose % held_out_every == held_out_every - 1;
+  }
 };
 
 /// One commanded pose: either arm joint angles, or a TCP pose solved by IK on the nominal
@@ -169,5 +184,7 @@ std::string ResolvedScenarioYaml(const std::string& path, bool without_identific
 Scenario LoadScenario(const std::string& path);
 
 const char* BackgroundName(Background b);
+/// "model" or "max".
+const char* BoundEstimatorName(BoundEstimator e);
 
 }  // namespace twinbench

@@ -52,12 +52,16 @@ void Finish(TargetCalibration& c, const TargetCalibrationSettings& settings) {
     c.frame = EstimateJointFrame(c.grid, settings.frame);
   } catch (const std::invalid_argument& e) {
     c.failure = std::string("frame estimation: ") + e.what();
+    c.failure_kind = CalibrationFailure::kFit;
     return;
   }
   const Eigen::Isometry3d& est = c.frame.mounting.T_target_joint;
   c.error = ComputePoseError(est, c.T_target_joint_true);
   c.ok = c.frame.converged;
-  if (!c.ok) c.failure = "frame estimation: a fit did not converge";
+  if (!c.ok) {
+    c.failure = "frame estimation: a fit did not converge";
+    c.failure_kind = CalibrationFailure::kFit;
+  }
 }
 
 std::string GridPoint(const char* a, double x, const char* b, double y) {
@@ -79,6 +83,7 @@ bool MeasureGridPose(TargetCalibration& c, Twin& twin, const TrackerSim& tracker
                        &mean, &cameras)) {
     c.failure = std::string("the ") + (target == TrackerTarget::kHand ? "hand" : "head") +
                 " target is not seen at " + where + " (" + std::to_string(cameras) + " cameras)";
+    c.failure_kind = CalibrationFailure::kNotSeen;
     return false;
   }
   c.grid.T_art_target.push_back(mean);
@@ -177,6 +182,7 @@ TargetCalibration CalibrateHandTarget(Twin& twin, const TrackerSim& tracker,
       if (!ik.converged) {
         ++c.ik_failures;
         c.failure = "the arm cannot reach the grid pose " + GridPoint("z", z, "x", x);
+        c.failure_kind = CalibrationFailure::kUnreachable;
         return c;
       }
       seed = ik.q;

@@ -46,9 +46,13 @@ struct TargetCalibrationSettings {
   FrameEstimationSettings frame;
 };
 
+/// Why a target calibration failed.
+enum class CalibrationFailure { kNone, kUnreachable, kNotSeen, kFit };
+
 struct TargetCalibration {
   bool ok = false;
   std::string failure;  ///< why not ok: an unreachable grid pose or an unseen target
+  CalibrationFailure failure_kind = CalibrationFailure::kNone;
   SphereJointGrid grid;
   FrameEstimationResult frame;
   Eigen::Isometry3d T_target_joint_true = Eigen::Isometry3d::Identity();

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/kinematics/ik.hpp"
+#include "sim/random_streams.hpp"
 #include "sim/urdf_kinematics.hpp"
 
 namespace twinbench {
@@ -322,8 +323,8 @@ RobotConfiguration CommandedConfiguration(const Scenario& scenario, int pose_ind
   // null-space preference comes from a stream of its own for (seed, pose).
   const RobotFrames f = ComputeFrames(nominal, c);
   const Eigen::Isometry3d target = f.T_world_armbase.inverse() * f.T_world_sensor * *p.T_sensor_tcp;
-  std::seed_seq seq{scenario.seed, static_cast<unsigned>(pose_index), 0x1c0ffeeu};
-  std::mt19937 rng(seq);
+  std::mt19937 rng =
+      PoseStreamRng(scenario.seed, static_cast<unsigned>(pose_index), PoseStream::kIk);
   const IkResult ik = SolveArmIk(nominal, target, rng, IkSettings{}, p.ik_preferred);
   if (!ik.converged) {
     std::ostringstream msg;

@@ -1,6 +1,17 @@
-# The twinbench command line: thin main() plus one file per verb.
-add_executable(twinbench
-  twinbench.cpp
+# twinbench_tools: the engines (campaign, recover: tools/engine/), their records and schema,
+# the reports and the verbs, as a library; the twinbench program is its thin main().
+add_library(twinbench_tools STATIC
+  engine/json_reader.cpp
+  engine/schema_parts.cpp
+  engine/schema_pose.cpp
+  engine/schema_campaign.cpp
+  engine/schema_recover.cpp
+  engine/pose_log.cpp
+  engine/campaign_settings.cpp
+  engine/campaign_poses.cpp
+  engine/campaign_engine.cpp
+  engine/campaign_evaluation.cpp
+  engine/recover_engine.cpp
   render_command.cpp
   bench_command.cpp
   outputs.cpp
@@ -14,30 +25,38 @@ add_executable(twinbench
   tracker_run.cpp
   build_model_command.cpp
   campaign_command.cpp
+  campaign_output.cpp
   campaign_report.cpp
+  depth_sweep_command.cpp
+  recover_command.cpp
+  recover_output.cpp
   recover_report.cpp
   html.cpp
-  campaign_data.cpp
-  recover_command.cpp
   cloud_io.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )
-target_link_libraries(twinbench PRIVATE twinbench_sim twinbench_core CLI11::CLI11
-                      nlohmann_json::nlohmann_json ${OpenCV_LIBS} PkgConfig::OSMESA)
-target_include_directories(twinbench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_link_libraries(twinbench PRIVATE pcl_registration pcl_common)
+target_include_directories(twinbench_tools PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(twinbench_tools
+  PUBLIC twinbench_sim twinbench_core nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+  PRIVATE PkgConfig::OSMESA pcl_registration pcl_common)
+target_include_directories(twinbench_tools SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # GCC 12 reports false array-bounds positives inside PCL's Eigen templates.
 set_source_files_properties(pcl_peers.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
+twinbench_warnings(twinbench_tools)
+
+add_executable(twinbench twinbench.cpp cli.cpp)
+target_link_libraries(twinbench PRIVATE twinbench_tools CLI11::CLI11 PkgConfig::OSMESA)
+twinbench_warnings(twinbench)
+
 # Open3D is an optional peer of the registration benchmark, in a program of its own so that
 # it never loads into the process that renders with OSMesa.
 find_package(Open3D QUIET)
 if(Open3D_FOUND)
   add_executable(twinbench_open3d_peer open3d_peer_main.cpp)
   target_link_libraries(twinbench_open3d_peer PRIVATE Open3D::Open3D)
-  target_compile_definitions(twinbench PRIVATE
+  target_compile_definitions(twinbench_tools PRIVATE
                              TWINBENCH_OPEN3D_PEER="$<TARGET_FILE:twinbench_open3d_peer>")
-  add_dependencies(twinbench twinbench_open3d_peer)
+  add_dependencies(twinbench_tools twinbench_open3d_peer)
   message(STATUS "twinbench: Open3D ${Open3D_VERSION} found, used as a benchmark peer")
 endif()
-twinbench_warnings(twinbench)

@@ -114,12 +114,15 @@ int RunBench(const BenchOptions& o) {
     bool estimate_noise;
   };
   const Case cases[] = {
-      {"offsets + tcp (13), fixed sigmas", {true, false, false, false, false, true}, false},
-      {"offsets + tcp (13), estimated noise", {true, false, false, false, false, true}, true},
-      {"offsets+stiffness+tcp (20), estimated noise",
-       {true, true, false, false, false, true},
+      {"offsets + tcp (13), fixed sigmas", {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},
+       false},
+      {"offsets + tcp (13), estimated noise",
+       {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},
        true},
-      {"all six groups (46), estimated noise", {true, true, true, true, true, true}, true},
+      {"offsets+stiffness+tcp (20), estimated noise",
+       {ParameterGroup::kJointOffsets, ParameterGroup::kStiffness, ParameterGroup::kTcp},
+       true},
+      {"all six groups (46), estimated noise", IdentificationChoice::All(), true},
   };
   std::printf("identification (IdentifyKinematics, 30 held poses, their true TCPs):\n");
   for (const Case& c : cases) {

@@ -6,16 +6,17 @@
 // stay beside the report in plots/.
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "tools/engine/campaign_result.hpp"
+#include "tools/engine/pose_record.hpp"
 
 namespace twinbench {
 
-/// `summary` and `poses` as the campaign writes them to summary.json and poses.jsonl.
-/// Throws std::runtime_error naming the file that cannot be written or plotted.
-void WriteCampaignReport(const std::filesystem::path& out, const nlohmann::json& summary,
-                         const std::vector<nlohmann::json>& poses, const Scenario& scenario);
+/// The campaign's evaluation and its records by pose index. Throws std::runtime_error
+/// naming the file that cannot be written or plotted.
+void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult& result,
+                         const std::vector<PoseRecord>& records, const Scenario& scenario);
 
 }  // namespace twinbench

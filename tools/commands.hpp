@@ -4,6 +4,10 @@
 #include <string>
 #include <vector>
 
+#include "tools/engine/campaign_result.hpp"
+#include "tools/engine/campaign_settings.hpp"
+#include "tools/engine/pose_record.hpp"
+
 namespace twinbench {
 
 struct RenderOptions {
@@ -117,14 +121,21 @@ struct CampaignOptions {
   bool resume = false;
   /// What an error about finished poses that cannot be resumed tells the user to do.
   std::string rerun_hint = "rerun without --resume";
-  bool verify = false;  ///< exit code 3 when the verdict fails
-  // Overrides of the scenario's verification block (empty / <= 0: the scenario's).
-  std::vector<std::string> methods;
-  std::string target;
-  std::string bounds;  ///< "model" or "max"
-  int poses = 0;
-  double tolerance_mm = 0.0, tolerance_deg = 0.0;
+  bool verify = false;   ///< exit code 3 when the verdict fails
+  bool verbose = false;  ///< print every tracker calibration, not one line per target
+  CampaignOverrides overrides;
 };
+
+/// A finished campaign: its settings, every pose record by index and their evaluation.
+struct CampaignRun {
+  CampaignSettings settings;
+  std::vector<PoseRecord> records;
+  CampaignResult result;
+};
+
+/// The campaign verb without its exit code: runs (or resumes) the campaign, writes
+/// poses.jsonl as it goes, then summary.json, errors.csv and report.html, and prints.
+CampaignRun RunCampaignJob(const CampaignOptions& options);
 /// The verification campaign (Ch. 6-7) with the truth beside every figure.
 int RunCampaign(const CampaignOptions& options);
 
@@ -144,6 +155,7 @@ struct RecoverOptions {
   int threads = 0;           ///< for the campaign it runs
   bool fresh = false;        ///< run the campaign anew instead of resuming it
   bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
+  bool verbose = false;      ///< for the campaign it runs
 };
 /// Joint attribution (Ch. 8) and parameter identification from a campaign, against the
 /// injected truth.

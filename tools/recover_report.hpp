@@ -5,15 +5,15 @@
 // TCP errors before and after the correction per pose, and Ch. 8's attribution plot.
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "sim/scenario.hpp"
+#include "tools/engine/recover_result.hpp"
 
 namespace twinbench {
 
-/// `report` as recover writes it to recover.json, whose attribution plot (attribution.svg)
-/// is already in `out`. Throws std::runtime_error naming a file that cannot be written.
-void WriteRecoverReport(const std::filesystem::path& out, const nlohmann::json& report,
+/// The recovery's result, whose attribution plot (attribution.svg) is already in `out`.
+/// Throws std::runtime_error naming a file that cannot be written.
+void WriteRecoverReport(const std::filesystem::path& out, const RecoverResult& result,
                         const Scenario& scenario);
 
 }  // namespace twinbench

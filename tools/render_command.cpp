@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <random>
 
+#include "sim/random_streams.hpp"
 #include "sim/stereo_renderer.hpp"
 #include "sim/twin.hpp"
 #include "tools/commands.hpp"
@@ -39,8 +40,8 @@ int RunRender(const RenderOptions& options) {
   for (int i = first; i <= last; ++i) {
     const RobotConfiguration commanded = CommandedConfiguration(scenario, i, twin.nominal());
     // Per-pose streams from (seed, pose): the same numbers whatever else is run.
-    std::seed_seq seq{scenario.seed, static_cast<unsigned>(i), 2u};
-    std::mt19937 rng(seq);
+    std::mt19937 rng =
+        PoseStreamRng(scenario.seed, static_cast<unsigned>(i), PoseStream::kScenarioPoseHold);
     const HeldPose held = twin.Hold(commanded, rng);
     const std::uint64_t noise_seed =
         (static_cast<std::uint64_t>(scenario.seed) << 32) | static_cast<std::uint32_t>(i);

@@ -123,8 +123,10 @@ int RunTrackerCalib(const TrackerCalibOptions& o) {
   }
   std::printf("\n");
   const auto t0 = std::chrono::steady_clock::now();
-  TrackerRun run(scenario, 0x7a3c1u, o.configs, o.torso_positions, o.frames_per_pose);
+  TrackerRun run(scenario, RandomStream::kTrackerCalibration, o.configs, o.torso_positions,
+                 o.frames_per_pose);
   const Calibrations& cal = run.cal;
+  PrintCalibrationLog(cal);
   const double table51[4] = {0.119, 0.63, 0.34, 0.98};
   const double table52[4] = {0.31, 0.623, 0.579, 1.22};
   PrintDeviationTable("Table 5.1, hand mounting frame over arm configurations", cal.hand, table51);
@@ -154,8 +156,10 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
   const std::filesystem::path out = OutDir(o.out_dir, o.scenario, "tracker_errors");
   std::printf("twinbench tracker-errors %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
-  TrackerRun run(scenario, 0x7a3c2u, o.configs, o.torso_positions, o.frames_per_pose);
+  TrackerRun run(scenario, RandomStream::kTrackerErrorsCalibration, o.configs,
+                 o.torso_positions, o.frames_per_pose);
   const Calibrations& cal = run.cal;
+  PrintCalibrationLog(cal);
   Twin& twin = run.twin;
   TrackerSim& tracker = run.tracker;
   std::mt19937& rng = run.rng;

@@ -19,82 +19,26 @@ namespace {
 // residual counts as an outlier in the noise and scale estimates.
 constexpr double kOutlierNorm = 4.2;
 
-constexpr double kDeg = M_PI / 180.0;
 
-Eigen::Matrix3d ExpSo3(const Eigen::Vector3d& w) {
-  const double a = w.norm();
-  if (a < 1e-300) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
-
-// One scalar parameter: how it is written into the state, its typical size (the column
-// scale of the Jacobian and the optimiser's unit) and how it is reported.
-struct ParameterSpec {
-  std::string name, unit;
+// The chosen parameters with their Jacobian column scales (ParameterScale).
+struct Spec {
+  ParameterId id;
   double scale;
-  std::function<void(KinematicParameters&, double)> apply;
-  double report_factor;  ///< value in `unit` = x * report_factor (not for stiffness)
-  int stiffness_joint = -1;
 };
 
-std::vector<ParameterSpec> Specs(const IdentificationChoice& c, const ArmVector& k_nominal) {
-  std::vector<ParameterSpec> s;
-  for (int i = 0; c.joint_offsets && i < kArmDof; ++i) {
-    s.push_back({"joint_offset_" + std::to_string(i + 1), "deg", 1e-3,
-                 [i](KinematicParameters& p, double x) { p.errors.joint_offsets[i] += x; },
-                 1.0 / kDeg});
-  }
-  for (int i = 0; c.compliance && i < kArmDof; ++i) {
-    ParameterSpec p{"stiffness_" + std::to_string(i + 1), "Nm/rad", 0.1 / k_nominal[i],
-                    [i](KinematicParameters& q, double x) { q.compliance[i] += x; }, 1.0};
-    p.stiffness_joint = i;
-    s.push_back(p);
-  }
-  // 0: docking, 1: extrinsics, 2: the TCP frame.
-  auto frame = [](KinematicParameters& p, int which) -> Eigen::Isometry3d& {
-    return which == 0 ? p.errors.docking : which == 1 ? p.errors.extrinsics : p.tcp;
-  };
-  auto rigid = [&](const std::string& what, int which) {
-    const char* axes[3] = {"x", "y", "z"};
-    for (int k = 0; k < 3; ++k) {
-      s.push_back({what + "_t" + axes[k], "mm", 1e-3,
-                   [k, which, frame](KinematicParameters& p, double x) {
-                     frame(p, which).translation()[k] += x;
-                   },
-                   1e3});
-    }
-    for (int k = 0; k < 3; ++k) {
-      s.push_back({what + "_r" + axes[k], "deg", 1e-3,
-                   [k, which, frame](KinematicParameters& p, double x) {
-                     Eigen::Isometry3d& T = frame(p, which);
-                     Eigen::Vector3d w = Eigen::Vector3d::Zero();
-                     w[k] = x;
-                     T.linear() = T.linear() * ExpSo3(w);
-                   },
-                   1.0 / kDeg});
-    }
-  };
-  if (c.docking) rigid("docking", 0);
-  if (c.extrinsics) rigid("extrinsics", 1);
-  if (c.tcp) rigid("tcp", 2);
-  for (int i = 0; c.link_lengths && i < kArmDof; ++i) {
-    s.push_back({"link_d_" + std::to_string(i + 1), "mm", 1e-3,
-                 [i](KinematicParameters& p, double x) { p.errors.d_errors[i] += x; }, 1e3});
-  }
-  for (int i = 0; c.link_lengths && i < kArmDof; ++i) {
-    s.push_back({"link_a_" + std::to_string(i + 1), "mm", 1e-3,
-                 [i](KinematicParameters& p, double x) { p.errors.a_errors[i] += x; }, 1e3});
-  }
+std::vector<Spec> Specs(const IdentificationChoice& c, const ArmVector& k_nominal) {
+  std::vector<Spec> s;
+  for (const ParameterId& id : ChosenParameters(c)) s.push_back({id, ParameterScale(id, k_nominal)});
   return s;
 }
 
 // The state for normalised free variables z (x = z * scale) added to the start.
-KinematicParameters Apply(const KinematicParameters& start, const std::vector<ParameterSpec>& specs,
+KinematicParameters Apply(const KinematicParameters& start, const std::vector<Spec>& specs,
                           const std::vector<int>& free, const double* z) {
   KinematicParameters p = start;
   for (std::size_t k = 0; k < free.size(); ++k) {
-    const ParameterSpec& s = specs[free[k]];
-    s.apply(p, z[k] * s.scale);
+    const Spec& s = specs[free[k]];
+    ApplyParameter(s.id, z[k] * s.scale, p);
   }
   return p;
 }
@@ -118,7 +62,7 @@ bool WhiteningOf(const Matrix6d& cov, Matrix6d* W) {
 
 // d(scaled residuals) / dz by central differences, all samples stacked.
 Eigen::MatrixXd Jacobian(const RobotKinematics& nominal, const KinematicParameters& start,
-                         const std::vector<ParameterSpec>& specs, const std::vector<int>& free,
+                         const std::vector<Spec>& specs, const std::vector<int>& free,
                          const std::vector<double>& z,
                          const std::vector<IdentificationSample>& samples, const Matrix6d& W) {
   Eigen::MatrixXd J(6 * samples.size(), free.size());
@@ -141,7 +85,7 @@ Eigen::MatrixXd Jacobian(const RobotKinematics& nominal, const KinematicParamete
 struct PoseCost {
   const RobotKinematics* nominal;
   const KinematicParameters* start;
-  const std::vector<ParameterSpec>* specs;
+  const std::vector<Spec>* specs;
   const std::vector<int>* free;
   const IdentificationSample* sample;
   const Matrix6d* W;
@@ -174,42 +118,26 @@ Vector6d PoseResidual(const Eigen::Isometry3d& T_a, const Eigen::Isometry3d& T_b
   return r;
 }
 
-int ChosenParameterCount(const IdentificationChoice& choice) {
-  return static_cast<int>(Specs(choice, ArmVector::Ones()).size());
-}
-
-std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
-    const IdentificationChoice& choice) {
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const ParameterSpec& s : Specs(choice, ArmVector::Ones())) out.emplace_back(s.name, s.unit);
-  return out;
-}
-
 Eigen::MatrixXd NominalSensitivity(const RobotKinematics& nominal, const ArmVector& k_nominal,
                                    const std::vector<IdentificationSample>& samples,
                                    const IdentificationChoice& choice, const Matrix6d& W) {
   if (!(k_nominal.array() > 0.0).all()) {
     throw std::invalid_argument("NominalSensitivity: nominal stiffness must be > 0");
   }
-  const std::vector<ParameterSpec> specs = Specs(choice, k_nominal);
+  const std::vector<Spec> specs = Specs(choice, k_nominal);
   std::vector<int> all(specs.size());
   for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
   Eigen::MatrixXd J = Jacobian(nominal, NominalParameters(k_nominal), specs, all,
                                std::vector<double>(specs.size(), 0.0), samples, W);
   for (std::size_t k = 0; k < specs.size(); ++k) {
-    const ParameterSpec& s = specs[k];
+    const Spec& s = specs[k];
     // The state change of one report unit: K one percent up is c = 1 / (1.01 K) ~ c - 0.01 c.
-    const double x_per_unit =
-        s.stiffness_joint >= 0 ? -0.01 / k_nominal[s.stiffness_joint] : 1.0 / s.report_factor;
+    const double x_per_unit = s.id.group == ParameterGroup::kStiffness
+                                  ? -0.01 / k_nominal[s.id.index]
+                                  : 1.0 / ReportFactor(s.id);
     J.col(k) *= x_per_unit / s.scale;
   }
   return J;
-}
-
-KinematicParameters NominalParameters(const ArmVector& k_nominal) {
-  KinematicParameters p;
-  p.compliance = k_nominal.cwiseInverse();
-  return p;
 }
 
 Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const KinematicParameters& p,
@@ -225,128 +153,117 @@ Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const Kinemat
 
 namespace {
 
-IdentificationResult IdentifyOnce(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                  const std::vector<IdentificationSample>& samples,
-                                  const IdentificationSettings& o) {
-  if (samples.empty()) throw std::invalid_argument("IdentifyKinematics: no samples");
-  if (!(k_nominal.array() > 0.0).all()) {
-    throw std::invalid_argument("IdentifyKinematics: nominal stiffness must be > 0");
-  }
-  if (!(o.sigma_t > 0.0) || !(o.sigma_rot > 0.0)) {
-    throw std::invalid_argument("IdentifyKinematics: sigma_t and sigma_rot must be > 0");
-  }
-  const std::vector<ParameterSpec> specs = Specs(o.choice, k_nominal);
-  if (specs.empty()) throw std::invalid_argument("IdentifyKinematics: no parameter chosen");
-  if (6 * samples.size() < specs.size()) {
-    throw std::invalid_argument("IdentifyKinematics: " + std::to_string(6 * samples.size()) +
-                                " residuals for " + std::to_string(specs.size()) + " parameters");
-  }
-  const KinematicParameters start = NominalParameters(k_nominal);
-  IdentificationResult res;
-  res.chosen = static_cast<int>(specs.size());
-  RmsErrors(nominal, start, samples, &res.rms_t_before, &res.rms_rot_before);
+// Which chosen parameters the poses can tell apart, from the column-normalised Jacobian at
+// the start.
+struct Identifiability {
+  std::vector<bool> identifiable;
+  std::vector<int> free;  ///< the identifiable ones' indices into the specs
+  std::vector<std::vector<ParameterId>> coupled;
+  double condition_number = 0.0;
+};
 
-  // Identifiability at the start, on the column-normalised Jacobian, weighted by the
-  // given sigmas.
-  Matrix6d W = Matrix6d::Zero();
-  W.diagonal() << Eigen::Vector3d::Constant(1.0 / o.sigma_t),
-      Eigen::Vector3d::Constant(1.0 / o.sigma_rot);
-  res.noise_covariance = W.diagonal().cwiseInverse().cwiseAbs2().asDiagonal();
-  std::vector<int> all(specs.size());
-  for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
-  Eigen::MatrixXd J0 =
-      Jacobian(nominal, start, specs, all, std::vector<double>(specs.size(), 0.0), samples, W);
-  std::vector<bool> identifiable(specs.size(), false);
+Identifiability AnalyseIdentifiability(Eigen::MatrixXd J0, const std::vector<Spec>& specs,
+                                       const IdentificationSettings& o) {
+  Identifiability out;
+  out.identifiable.assign(specs.size(), false);
   const Eigen::VectorXd norms = J0.colwise().norm();
+  auto seen = [&](std::size_t k) { return norms[k] >= o.min_sensitivity && norms[k] > 0.0; };
   for (Eigen::Index k = 0; k < J0.cols(); ++k) {
     // Columns the poses hardly see take no part in the rank decision.
-    if (norms[k] >= o.min_sensitivity && norms[k] > 0.0) {
+    if (seen(k)) {
       J0.col(k) /= norms[k];
     } else {
       J0.col(k).setZero();
     }
   }
-  // In the order of the groups (offsets, compliance, docking, extrinsics, link lengths, the
-  // TCP frame), a column is identifiable when it leaves the span of the identifiable ones
-  // before it by more than the tolerance (Gram-Schmidt, orthogonalised twice): of a
-  // confounded set, the robot's own parameters come first and the TCP-frame correction
-  // (the measurement's bias) is the one reported as not identifiable.
+  // In the order of the groups (ParameterGroup: offsets, compliance, docking, extrinsics,
+  // the TCP frame, link lengths), a column is identifiable when it leaves the span of the
+  // identifiable ones before it by more than the tolerance (Gram-Schmidt, orthogonalised
+  // twice): of a confounded set, the robot's own parameters come first and the TCP-frame
+  // correction (the measurement's bias) is the one reported as not identifiable.
   std::vector<Eigen::VectorXd> basis;
   for (std::size_t k = 0; k < specs.size(); ++k) {
-    if (!(norms[k] >= o.min_sensitivity && norms[k] > 0.0)) continue;
+    if (!seen(k)) continue;
     Eigen::VectorXd r = J0.col(k);
     for (int pass = 0; pass < 2; ++pass) {
       for (const auto& q : basis) r -= q.dot(r) * q;
     }
     const double left = r.norm();
     if (left >= o.identifiability_tolerance) {
-      identifiable[k] = true;
+      out.identifiable[k] = true;
       basis.push_back(r / left);
     }
   }
-  std::vector<int> free;
   for (std::size_t k = 0; k < specs.size(); ++k) {
-    if (identifiable[k]) free.push_back(static_cast<int>(k));
+    if (out.identifiable[k]) out.free.push_back(static_cast<int>(k));
   }
-  res.rank = static_cast<int>(free.size());
+  out.coupled.resize(specs.size());
+  if (out.free.empty()) return out;
+  Eigen::MatrixXd Jf(J0.rows(), out.free.size());
+  for (std::size_t k = 0; k < out.free.size(); ++k) Jf.col(k) = J0.col(out.free[k]);
   // Confounds: an unidentifiable column written in the identifiable ones (least squares on
   // the normalised columns); a coefficient above 0.05 couples the two.
-  std::vector<std::vector<std::string>> coupled(specs.size());
-  if (!free.empty() && free.size() < specs.size()) {
-    Eigen::MatrixXd Jf(J0.rows(), free.size());
-    for (std::size_t k = 0; k < free.size(); ++k) Jf.col(k) = J0.col(free[k]);
+  if (out.free.size() < specs.size()) {
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qf(Jf);
     for (std::size_t k = 0; k < specs.size(); ++k) {
-      if (identifiable[k] || norms[k] < o.min_sensitivity || norms[k] == 0.0) continue;
+      if (out.identifiable[k] || !seen(k)) continue;
       const Eigen::VectorXd beta = qf.solve(J0.col(k));
-      for (std::size_t f = 0; f < free.size(); ++f) {
+      for (std::size_t f = 0; f < out.free.size(); ++f) {
         if (std::abs(beta[f]) > 0.05) {
-          coupled[k].push_back(specs[free[f]].name);
-          coupled[free[f]].push_back(specs[k].name);
+          out.coupled[k].push_back(specs[out.free[f]].id);
+          out.coupled[out.free[f]].push_back(specs[k].id);
         }
       }
     }
   }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf);
+  const Eigen::VectorXd sv = svd.singularValues();
+  out.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
+  return out;
+}
 
-  std::vector<double> z(free.size(), 0.0);
-  if (!free.empty()) {
-    {
-      Eigen::MatrixXd Jf(J0.rows(), free.size());
-      for (std::size_t k = 0; k < free.size(); ++k) Jf.col(k) = J0.col(free[k]);
-      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf);
-      const Eigen::VectorXd sv = svd.singularValues();
-      res.condition_number = sv[sv.size() - 1] > 0.0 ? sv[0] / sv[sv.size() - 1] : INFINITY;
+// The least-squares problem over the identifiable parameters z (x = z * scale), solved
+// robustly (Huber) by Ceres, weighted by the current whitening W.
+struct Fit {
+  const RobotKinematics& nominal;
+  const KinematicParameters& start;
+  const std::vector<Spec>& specs;
+  const std::vector<int>& free;
+  const std::vector<IdentificationSample>& samples;
+  const IdentificationSettings& o;
+  std::vector<double> z;
+  Matrix6d W;
+
+  void Solve(IdentificationResult& res) {
+    ceres::Problem problem;
+    for (const auto& s : samples) {
+      auto* cost = new ceres::DynamicNumericDiffCostFunction<PoseCost, ceres::CENTRAL>(
+          new PoseCost{&nominal, &start, &specs, &free, &s, &W});
+      cost->AddParameterBlock(static_cast<int>(free.size()));
+      cost->SetNumResiduals(6);
+      problem.AddResidualBlock(
+          cost, o.huber_sigmas > 0.0 ? new ceres::HuberLoss(o.huber_sigmas) : nullptr, z.data());
     }
-    // One robust fit from the current z, weighted by the current W.
-    auto solve = [&]() {
-      ceres::Problem problem;
-      for (const auto& s : samples) {
-        auto* cost = new ceres::DynamicNumericDiffCostFunction<PoseCost, ceres::CENTRAL>(
-            new PoseCost{&nominal, &start, &specs, &free, &s, &W});
-        cost->AddParameterBlock(static_cast<int>(free.size()));
-        cost->SetNumResiduals(6);
-        problem.AddResidualBlock(
-            cost, o.huber_sigmas > 0.0 ? new ceres::HuberLoss(o.huber_sigmas) : nullptr, z.data());
-      }
-      ceres::Solver::Options options;
-      options.linear_solver_type = ceres::DENSE_QR;
-      options.max_num_iterations = o.max_iterations;
-      options.function_tolerance = 1e-16;
-      options.gradient_tolerance = 1e-16;
-      options.parameter_tolerance = 1e-14;
-      options.num_threads = 1;
-      options.logging_type = ceres::SILENT;
-      ceres::Solver::Summary summary;
-      ceres::Solve(options, &problem, &summary);
-      res.iterations += static_cast<int>(summary.iterations.size());
-      res.converged = summary.termination_type == ceres::CONVERGENCE;
-    };
-    solve();
-    // Feasible GLS: the residual covariance of the fit (per degree of freedom, robust), its
-    // whitening, a new fit; until the sigmas change by less than 1 %.
-    // Few poses estimate a covariance poorly and whitening by it overfits (a direction the
-    // residuals happen not to spread in gets all the weight): the full 6x6 needs many
-    // degrees of freedom, its diagonal fewer, below that the sigmas stay.
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = o.max_iterations;
+    options.function_tolerance = 1e-16;
+    options.gradient_tolerance = 1e-16;
+    options.parameter_tolerance = 1e-14;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    res.iterations += static_cast<int>(summary.iterations.size());
+    res.converged = summary.termination_type == ceres::CONVERGENCE;
+  }
+
+  // Feasible GLS: the residual covariance of the fit (per degree of freedom, robust), its
+  // whitening, a new fit; until the sigmas change by less than 1 %.
+  // Few poses estimate a covariance poorly and whitening by it overfits (a direction the
+  // residuals happen not to spread in gets all the weight): the full 6x6 needs many
+  // degrees of freedom, its diagonal fewer, below that the sigmas stay.
+  void EstimateNoise(IdentificationResult& res) {
     const double dof = static_cast<double>(samples.size()) - free.size() / 6.0;
     const bool full = dof >= o.full_noise_dof;
     for (int it = 0; o.estimate_noise && dof >= o.min_noise_dof && it < o.max_noise_iterations;
@@ -376,52 +293,109 @@ IdentificationResult IdentifyOnce(const RobotKinematics& nominal, const ArmVecto
       W = W_new;
       res.noise_covariance = cov;
       res.noise_iterations = it + 1;
-      solve();
+      Solve(res);
       if (change < 0.01) break;
     }
-  } else {
-    res.converged = true;
   }
-  res.estimate = Apply(start, specs, free, z.data());
-  RmsErrors(nominal, res.estimate, samples, &res.rms_t_after, &res.rms_rot_after);
 
   // Standard errors from the Jacobian at the solution: cov(z) = s^2 (J^T J)^-1, s^2 the
   // residual variance per degree of freedom (the residuals are in sigma units).
-  Eigen::VectorXd se_z = Eigen::VectorXd::Zero(free.size());
-  if (!free.empty()) {
+  Eigen::VectorXd StandardErrors(const KinematicParameters& estimate) const {
     const Eigen::MatrixXd J = Jacobian(nominal, start, specs, free, z, samples, W);
     double ssr = 0.0;
     // Winsorized like the noise: an outlier pose would otherwise scale every error bar.
     for (const auto& s : samples) {
-      ssr += std::min(ScaledResidual(nominal, res.estimate, s, W).squaredNorm(),
+      ssr += std::min(ScaledResidual(nominal, estimate, s, W).squaredNorm(),
                       kOutlierNorm * kOutlierNorm);
     }
     const double dof = static_cast<double>(J.rows() - J.cols());
     const double s2 = dof > 0 ? ssr / dof : 0.0;
     const Eigen::MatrixXd cov =
         (J.transpose() * J).ldlt().solve(Eigen::MatrixXd::Identity(free.size(), free.size()));
-    se_z = (s2 * cov.diagonal()).cwiseMax(0.0).cwiseSqrt();
+    return (s2 * cov.diagonal()).cwiseMax(0.0).cwiseSqrt();
   }
+};
+
+void CheckInputs(const ArmVector& k_nominal, const std::vector<IdentificationSample>& samples,
+                 const std::vector<Spec>& specs, const IdentificationSettings& o) {
+  if (samples.empty()) throw std::invalid_argument("IdentifyKinematics: no samples");
+  if (!(k_nominal.array() > 0.0).all()) {
+    throw std::invalid_argument("IdentifyKinematics: nominal stiffness must be > 0");
+  }
+  if (!(o.sigma_t > 0.0) || !(o.sigma_rot > 0.0)) {
+    throw std::invalid_argument("IdentifyKinematics: sigma_t and sigma_rot must be > 0");
+  }
+  if (specs.empty()) throw std::invalid_argument("IdentifyKinematics: no parameter chosen");
+  if (6 * samples.size() < specs.size()) {
+    throw std::invalid_argument("IdentifyKinematics: " + std::to_string(6 * samples.size()) +
+                                " residuals for " + std::to_string(specs.size()) + " parameters");
+  }
+}
+
+// Every chosen parameter as reported: identifiable or not, its estimate and standard error
+// in its unit (a stiffness as K = 1/c, its error through dK = K^2 dc).
+std::vector<IdentifiedParameter> Report(const std::vector<Spec>& specs, const Identifiability& id,
+                                        const std::vector<double>& z, const Eigen::VectorXd& se_z,
+                                        const KinematicParameters& estimate) {
+  std::vector<IdentifiedParameter> out;
   for (std::size_t k = 0; k < specs.size(); ++k) {
-    const ParameterSpec& s = specs[k];
+    const Spec& s = specs[k];
     IdentifiedParameter p;
-    p.name = s.name;
-    p.unit = s.unit;
-    p.identifiable = identifiable[k];
-    p.coupled_with = coupled[k];
-    const auto it = std::find(free.begin(), free.end(), static_cast<int>(k));
-    const double x = it == free.end() ? 0.0 : z[it - free.begin()] * s.scale;
-    const double se = it == free.end() ? 0.0 : se_z[it - free.begin()] * s.scale;
-    if (s.stiffness_joint >= 0) {
-      const double K = 1.0 / res.estimate.compliance[s.stiffness_joint];
+    p.id = s.id;
+    p.identifiable = id.identifiable[k];
+    p.coupled_with = id.coupled[k];
+    const auto it = std::find(id.free.begin(), id.free.end(), static_cast<int>(k));
+    const double x = it == id.free.end() ? 0.0 : z[it - id.free.begin()] * s.scale;
+    const double se = it == id.free.end() ? 0.0 : se_z[it - id.free.begin()] * s.scale;
+    if (s.id.group == ParameterGroup::kStiffness) {
+      const double K = 1.0 / estimate.compliance[s.id.index];
       p.value = K;
       p.standard_error = K * K * se;
     } else {
-      p.value = x * s.report_factor;
-      p.standard_error = se * s.report_factor;
+      p.value = x * ReportFactor(s.id);
+      p.standard_error = se * ReportFactor(s.id);
     }
-    res.parameters.push_back(p);
+    out.push_back(p);
   }
+  return out;
+}
+
+IdentificationResult IdentifyOnce(const RobotKinematics& nominal, const ArmVector& k_nominal,
+                                  const std::vector<IdentificationSample>& samples,
+                                  const IdentificationSettings& o) {
+  const std::vector<Spec> specs = Specs(o.choice, k_nominal);
+  CheckInputs(k_nominal, samples, specs, o);
+  const KinematicParameters start = NominalParameters(k_nominal);
+  IdentificationResult res;
+  res.chosen = static_cast<int>(specs.size());
+  RmsErrors(nominal, start, samples, &res.rms_t_before, &res.rms_rot_before);
+
+  // Identifiability at the start, on the column-normalised Jacobian, weighted by the
+  // given sigmas.
+  Matrix6d W = Matrix6d::Zero();
+  W.diagonal() << Eigen::Vector3d::Constant(1.0 / o.sigma_t),
+      Eigen::Vector3d::Constant(1.0 / o.sigma_rot);
+  res.noise_covariance = W.diagonal().cwiseInverse().cwiseAbs2().asDiagonal();
+  std::vector<int> all(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) all[k] = static_cast<int>(k);
+  const Identifiability id = AnalyseIdentifiability(
+      Jacobian(nominal, start, specs, all, std::vector<double>(specs.size(), 0.0), samples, W),
+      specs, o);
+  res.rank = static_cast<int>(id.free.size());
+  res.condition_number = id.condition_number;
+
+  Fit fit{nominal, start, specs, id.free, samples, o, std::vector<double>(id.free.size(), 0.0), W};
+  Eigen::VectorXd se_z = Eigen::VectorXd::Zero(id.free.size());
+  if (!id.free.empty()) {
+    fit.Solve(res);
+    fit.EstimateNoise(res);
+  } else {
+    res.converged = true;
+  }
+  res.estimate = Apply(start, specs, id.free, fit.z.data());
+  RmsErrors(nominal, res.estimate, samples, &res.rms_t_after, &res.rms_rot_after);
+  if (!id.free.empty()) se_z = fit.StandardErrors(res.estimate);
+  res.parameters = Report(specs, id, fit.z, se_z, res.estimate);
   return res;
 }
 

@@ -10,10 +10,9 @@
 // normalised Jacobian) are reported as such and held at their nominal value.
 
 #include <Eigen/Geometry>
-#include <string>
-#include <utility>
 #include <vector>
 
+#include "core/identification/parameters.hpp"
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
 
@@ -25,18 +24,6 @@ struct IdentificationSample {
   ArmVector motor_angles = ArmVector::Zero();                      ///< delta, measured (rad)
   ArmVector torques = ArmVector::Zero();                           ///< tau, measured (Nm)
   Eigen::Isometry3d T_sensor_tcp = Eigen::Isometry3d::Identity();  ///< measured TCP
-};
-
-/// Which parameters to estimate.
-struct IdentificationChoice {
-  bool joint_offsets = true;  ///< 7, rad
-  bool compliance = true;     ///< 7: 1/K - 1/K_nominal (rad/Nm), reported as stiffness
-  bool docking = false;       ///< 6: translation (m) and rotation vector (rad)
-  bool extrinsics = false;    ///< 6
-  bool link_lengths = false;  ///< 14: DH d and a errors (m)
-  /// 6: a right-multiplied correction of the TCP frame (T_flange_tcp): what a hand model's
-  /// origin error looks like to a registration.
-  bool tcp = false;
 };
 
 struct IdentificationSettings {
@@ -78,22 +65,14 @@ struct IdentificationSettings {
 };
 
 struct IdentifiedParameter {
-  std::string name;  ///< e.g. "joint_offset_3", "stiffness_5", "docking_tx"
-  std::string unit;  ///< of value and standard_error: deg, Nm/rad, mm
+  ParameterId id;  ///< name and unit: ParameterName(id), ParameterUnit(id)
   bool identifiable = false;
-  double value = 0.0;  ///< the estimate (stiffness: K itself; others: the error)
+  double value = 0.0;  ///< the estimate in its unit (stiffness: K itself; others: the error)
   double standard_error = 0.0;
   /// Confounds: for an unidentifiable parameter, the identifiable ones that absorb its
   /// effect; for an identifiable one, the unidentifiable ones it absorbs (its estimate is
   /// then the sum of their effects, not its own value).
-  std::vector<std::string> coupled_with;
-};
-
-/// The full parameter state: kinematic errors and true-compliance estimate.
-struct KinematicParameters {
-  KinematicErrors errors;
-  ArmVector compliance = ArmVector::Zero();               ///< c = 1/K (rad/Nm)
-  Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();  ///< T_flange_tcp correction
+  std::vector<ParameterId> coupled_with;
 };
 
 struct IdentificationResult {
@@ -118,13 +97,6 @@ struct IdentificationResult {
   std::vector<double> residual_sigmas;
 };
 
-/// How many scalar parameters `choice` selects (7 per joint group, 6 per rigid frame, 14
-/// for the link lengths).
-int ChosenParameterCount(const IdentificationChoice& choice);
-
-/// The parameters with no error: the nominal model and compliance 1/k_nominal.
-KinematicParameters NominalParameters(const ArmVector& k_nominal);
-
 /// The TCP in the sensor frame that `p` predicts for a sample's joint data.
 Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const KinematicParameters& p,
                                    const IdentificationSample& s);
@@ -135,11 +107,6 @@ Eigen::Isometry3d PredictSensorTcp(const RobotKinematics& nominal, const Kinemat
 IdentificationResult IdentifyKinematics(const RobotKinematics& nominal, const ArmVector& k_nominal,
                                         const std::vector<IdentificationSample>& samples,
                                         const IdentificationSettings& settings = {});
-
-/// The chosen parameters' names and units (deg, mm, Nm/rad), in the order IdentifyKinematics
-/// reports them.
-std::vector<std::pair<std::string, std::string>> ChosenParameterNames(
-    const IdentificationChoice& choice);
 
 /// How the samples' whitened residuals W r (r = PoseResidual(predicted, measured)) change
 /// with the chosen parameters at the nominal ones: 6N x P, sample i in rows 6i..6i+5, per

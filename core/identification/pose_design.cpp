@@ -49,8 +49,8 @@ PoseDesign DesignPoses(const RobotKinematics& nominal, const ArmVector& k_nomina
   if (!(o.sigma.array() > 0.0).all()) {
     throw std::invalid_argument("DesignPoses: the sigmas must be > 0");
   }
-  const auto names = ChosenParameterNames(o.choice);
-  const std::size_t P = names.size();
+  const std::vector<ParameterId> parameters = ChosenParameters(o.choice);
+  const std::size_t P = parameters.size();
   if (P == 0) throw std::invalid_argument("DesignPoses: no parameter chosen");
   std::vector<double> tolerance = o.tolerance;
   if (tolerance.empty()) tolerance.assign(P, 1.0);
@@ -78,10 +78,7 @@ PoseDesign DesignPoses(const RobotKinematics& nominal, const ArmVector& k_nomina
   }
 
   PoseDesign d;
-  for (const auto& [name, unit] : names) {
-    d.names.push_back(name);
-    d.units.push_back(unit);
-  }
+  d.parameters = parameters;
   const Eigen::VectorXd var_all = Variances(all);
   d.se_all = Se(var_all);
   Eigen::VectorXd weights = Eigen::VectorXd::Zero(P);

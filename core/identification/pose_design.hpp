@@ -20,7 +20,7 @@ struct PoseDesignSettings {
   /// The measurement noise per axis in the measured TCP frame (m, m, m, rad, rad, rad), as
   /// the identification estimates it.
   Vector6d sigma = (Vector6d() << 0.1e-3, 0.1e-3, 0.1e-3, 1e-3, 1e-3, 1e-3).finished();
-  /// Per chosen parameter (ChosenParameterNames order), the tolerance in its report unit
+  /// Per chosen parameter (ChosenParameters order), the tolerance in its report unit
   /// (deg, mm, percent for a stiffness); 0: a nuisance parameter (estimated, not judged,
   /// not in the criterion). Empty: every parameter weighs 1.
   std::vector<double> tolerance;
@@ -28,7 +28,7 @@ struct PoseDesignSettings {
 
 struct PoseDesign {
   std::vector<int> chosen;  ///< candidate indices, in the order they were chosen
-  std::vector<std::string> names, units;
+  std::vector<ParameterId> parameters;  ///< the chosen ones, in ChosenParameters order
   /// A parameter enters the criterion when it is judged and all the candidates together
   /// would determine it within its tolerance; others (e.g. the stiffness of a joint no
   /// candidate loads) would only draw the design towards what it cannot reach.

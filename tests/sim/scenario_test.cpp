@@ -436,18 +436,19 @@ namespace {
 TEST(Scenario, VerificationKeys) {
   const Scenario d = LoadScenario(WriteScenario("verif_default.yaml", Model() + kArmPose));
   EXPECT_EQ(d.verification.poses, 30);
-  EXPECT_EQ(d.verification.methods, (std::vector<std::string>{"fk-icp"}));
+  EXPECT_EQ(d.verification.methods, (std::vector<RegistrationMethod>{RegistrationMethod::kFkIcp}));
   const Scenario s = LoadScenario(WriteScenario(
       "verif.yaml",
       Model() + kArmPose +
           "verification:\n  poses: 8\n  methods: [fk-icp, fpfh]\n  target: design\n"
           "  depth_range_m: [0.4, 0.5]\n  tolerance_mm: 1.5\n  tolerance_deg: 0.3\n"));
   EXPECT_EQ(s.verification.poses, 8);
-  EXPECT_EQ(s.verification.methods, (std::vector<std::string>{"fk-icp", "fpfh"}));
-  EXPECT_EQ(s.verification.target, "design");
+  EXPECT_EQ(s.verification.methods,
+            (std::vector<RegistrationMethod>{RegistrationMethod::kFkIcp, RegistrationMethod::kFpfh}));
+  EXPECT_EQ(s.verification.target, RegistrationTarget::kDesign);
   EXPECT_DOUBLE_EQ(s.verification.z_max, 0.5);
-  EXPECT_DOUBLE_EQ(s.verification.tolerance_t, 1.5e-3);
-  EXPECT_DOUBLE_EQ(s.verification.tolerance_theta, 0.3 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(s.verification.verdict.bound_t, 1.5e-3);
+  EXPECT_DOUBLE_EQ(s.verification.verdict.bound_theta, 0.3 * kRadPerDeg);
   ExpectError("verif_method.yaml", Model() + kArmPose + "verification:\n  methods: [icp]\n",
               "verification.methods[0]",
               "expected one of fk-icp, sift, fpfh, shot, cshot, got 'icp'");
@@ -511,15 +512,13 @@ TEST(Scenario, ExtendsOverlaysTheBase) {
 
 TEST(Scenario, IdentificationKeys) {
   const Scenario d = LoadScenario(WriteScenario("ident_default.yaml", Model() + kArmPose));
-  EXPECT_TRUE(d.identification.joint_offsets);
-  EXPECT_TRUE(d.identification.stiffness);
-  EXPECT_TRUE(d.identification.docking && d.identification.link_lengths && d.identification.tcp);
-  EXPECT_EQ(d.verification.bound_estimator, "model");
-  EXPECT_EQ(d.identification.source, "registration");
-  EXPECT_EQ(d.identification.noise, "estimated");
-  EXPECT_EQ(d.identification.expect, "recovery");
-  EXPECT_NEAR(d.identification.max_unexplained_t, 0.05e-3, 1e-15);
-  EXPECT_NEAR(d.identification.max_unexplained_rot, 0.01 * kRadPerDeg, 1e-15);
+  EXPECT_EQ(d.identification.settings.choice, IdentificationChoice::All());
+  EXPECT_EQ(d.verification.verdict.estimator, BoundEstimator::kModel);
+  EXPECT_EQ(d.identification.source, MeasurementSource::kRegistration);
+  EXPECT_TRUE(d.identification.settings.estimate_noise);
+  EXPECT_TRUE(d.identification.rules.expect_recovery);
+  EXPECT_NEAR(d.identification.rules.max_unexplained_t, 0.05e-3, 1e-15);
+  EXPECT_NEAR(d.identification.rules.max_unexplained_rot, 0.01 * kRadPerDeg, 1e-15);
   EXPECT_EQ(d.verification.head_range, Eigen::Vector2d::Zero());
   const Scenario s = LoadScenario(WriteScenario(
       "ident.yaml", Model() + kArmPose +
@@ -532,25 +531,25 @@ TEST(Scenario, IdentificationKeys) {
                         "  tolerance_offset_deg: 0.05\n  tolerance_stiffness_percent: 10\n"
                         "  noise: fixed\n  expect: unexplained\n  max_unexplained_mm: 0.1\n"
                         "  max_unexplained_deg: 0.02\n  outlier_sigmas: 12\n"));
-  EXPECT_DOUBLE_EQ(s.identification.outlier_sigmas, 12.0);
-  EXPECT_DOUBLE_EQ(d.identification.outlier_sigmas, 8.0);
-  EXPECT_EQ(s.identification.noise, "fixed");
-  EXPECT_EQ(s.identification.expect, "unexplained");
-  EXPECT_NEAR(s.identification.max_unexplained_t, 0.1e-3, 1e-15);
-  EXPECT_NEAR(s.identification.max_unexplained_rot, 0.02 * kRadPerDeg, 1e-15);
+  EXPECT_DOUBLE_EQ(s.identification.settings.outlier_sigmas, 12.0);
+  EXPECT_DOUBLE_EQ(d.identification.settings.outlier_sigmas, 8.0);
+  EXPECT_FALSE(s.identification.settings.estimate_noise);
+  EXPECT_FALSE(s.identification.rules.expect_recovery);
+  EXPECT_NEAR(s.identification.rules.max_unexplained_t, 0.1e-3, 1e-15);
+  EXPECT_NEAR(s.identification.rules.max_unexplained_rot, 0.02 * kRadPerDeg, 1e-15);
   // Campaign poses do not depend on the identification block: its fingerprint leaves it out.
   const std::string ident = ::testing::TempDir() + "/ident.yaml";
   EXPECT_NE(ResolvedScenarioYaml(ident).find("max_unexplained_mm"), std::string::npos);
   EXPECT_EQ(ResolvedScenarioYaml(ident, true).find("identification"), std::string::npos);
   EXPECT_NE(ResolvedScenarioYaml(ident, true).find("head_range_deg"), std::string::npos);
-  EXPECT_FALSE(s.identification.joint_offsets);
-  EXPECT_FALSE(s.identification.stiffness);
-  EXPECT_TRUE(s.identification.docking && s.identification.extrinsics && s.identification.tcp);
-  EXPECT_EQ(s.identification.source, "truth");
+  EXPECT_EQ(s.identification.settings.choice,
+            (IdentificationChoice{ParameterGroup::kDocking, ParameterGroup::kExtrinsics,
+                                  ParameterGroup::kTcp}));
+  EXPECT_EQ(s.identification.source, MeasurementSource::kTruth);
   EXPECT_EQ(s.identification.method, "fpfh");
   EXPECT_EQ(s.identification.held_out_every, 4);
-  EXPECT_NEAR(s.identification.tolerance_offset, 0.05 * kRadPerDeg, 1e-15);
-  EXPECT_DOUBLE_EQ(s.identification.tolerance_stiffness, 0.1);
+  EXPECT_NEAR(s.identification.rules.tolerances.joint_angle, 0.05 * kRadPerDeg, 1e-15);
+  EXPECT_DOUBLE_EQ(s.identification.rules.tolerances.stiffness_fraction, 0.1);
   EXPECT_NEAR(s.verification.head_range[1], 10 * kRadPerDeg, 1e-15);
   EXPECT_EQ(s.verification.payload, Eigen::Vector2d(1, 4));
   EXPECT_EQ(s.verification.payload_offset, Eigen::Vector3d(0, 0, 0.1));

@@ -327,7 +327,7 @@ TEST(Cli, RecoverIdentifiesTheInjectedOffset) {
   }
   // --verify follows the verdict; a missing campaign is an error.
   EXPECT_EQ(RunTwinbench(args + " --verify"), r["verdict"] == "pass" ? 0 : 3);
-  EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + (tmp / "nowhere").string()), 1);
+  EXPECT_EQ(RunTwinbench("recover " + scenario + " --campaign " + (tmp / "nowhere").string()), 2);
   // The offset is the model's: fitted to the true TCPs it leaves (almost) nothing.
   EXPECT_TRUE(r["adequacy"]["adequate"].get<bool>());
   EXPECT_LT(r["adequacy"]["unexplained_rms_mm"].get<double>(), 0.05);

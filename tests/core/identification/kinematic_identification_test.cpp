@@ -22,7 +22,7 @@ using test::Truth;
 
 const IdentifiedParameter& Find(const IdentificationResult& r, const std::string& name) {
   for (const auto& p : r.parameters) {
-    if (p.name == name) return p;
+    if (ParameterName(p.id) == name) return p;
   }
   throw std::runtime_error("no parameter " + name);
 }
@@ -57,8 +57,7 @@ TEST(KinematicIdentification, RecoversDockingAndExtrinsicsWhenTheHeadMoves) {
   truth.errors.extrinsics = Truth().errors.extrinsics;
   const auto samples = Samples(kin, truth, 30, 0.0, 0.0, 2);
   IdentificationSettings o;
-  o.choice.joint_offsets = o.choice.compliance = false;
-  o.choice.docking = o.choice.extrinsics = true;
+  o.choice = {ParameterGroup::kDocking, ParameterGroup::kExtrinsics};
   const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
   EXPECT_EQ(r.rank, 12);
   EXPECT_LT(PoseResidual(r.estimate.errors.docking, truth.errors.docking).norm(), 1e-9);
@@ -76,7 +75,8 @@ TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
     s.T_sensor_tcp = PredictSensorTcp(kin, truth, s);
   }
   IdentificationSettings o;
-  o.choice.docking = o.choice.extrinsics = true;
+  o.choice.Set(ParameterGroup::kDocking, true);
+  o.choice.Set(ParameterGroup::kExtrinsics, true);
   const IdentificationResult r = IdentifyKinematics(kin, NominalStiffness(), samples, o);
   EXPECT_EQ(r.chosen, 26);
   EXPECT_EQ(ChosenParameterCount(o.choice), 26);
@@ -85,7 +85,7 @@ TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
   for (const auto& p : r.parameters) {
     not_identifiable += p.identifiable ? 0 : 1;
     if (!p.identifiable) {
-      EXPECT_EQ(p.standard_error, 0.0) << p.name;
+      EXPECT_EQ(p.standard_error, 0.0) << ParameterName(p.id);
     }
   }
   EXPECT_EQ(not_identifiable, 7);
@@ -94,7 +94,8 @@ TEST(KinematicIdentification, ReportsConfoundedParametersAsNotIdentifiable) {
   EXPECT_TRUE(Find(r, "joint_offset_1").identifiable);
   const IdentifiedParameter& rz = Find(r, "docking_rz");
   EXPECT_FALSE(rz.identifiable);
-  EXPECT_NE(std::find(rz.coupled_with.begin(), rz.coupled_with.end(), "joint_offset_1"),
+  EXPECT_NE(std::find(rz.coupled_with.begin(), rz.coupled_with.end(),
+                      ParameterId{ParameterGroup::kJointOffsets, 0}),
             rz.coupled_with.end());
   EXPECT_FALSE(Find(r, "extrinsics_tx").identifiable);
   // What is identifiable still explains the data exactly.
@@ -165,7 +166,7 @@ TEST(KinematicIdentification, EstimatedNoiseFindsTheSigmasAndImprovesTheEstimate
       const IdentifiedParameter& p = Find(est, "joint_offset_" + std::to_string(i + 1));
       within += std::abs(p.value - truth_deg) <= 3 * p.standard_error;
       error_estimated += std::pow(p.value - truth_deg, 2);
-      error_fixed += std::pow(Find(fixed, p.name).value - truth_deg, 2);
+      error_fixed += std::pow(Find(fixed, ParameterName(p.id)).value - truth_deg, 2);
     }
     EXPECT_GE(within, 6) << "seed " << seed;
   }
@@ -259,10 +260,10 @@ TEST(KinematicIdentification, InputContracts) {
   const auto samples = Samples(kin, Truth(), 3, 0.0, 0.0, 5);
   EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), {}), std::invalid_argument);
   IdentificationSettings none;
-  none.choice = IdentificationChoice{false, false, false, false, false};
+  none.choice = IdentificationChoice::None();
   EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), samples, none), std::invalid_argument);
   IdentificationSettings many;
-  many.choice.link_lengths = true;  // 28 parameters, 18 residuals
+  many.choice.Set(ParameterGroup::kLinkLengths, true);  // 28 parameters, 18 residuals
   EXPECT_THROW(IdentifyKinematics(kin, NominalStiffness(), samples, many), std::invalid_argument);
   EXPECT_THROW(IdentifyKinematics(kin, -NominalStiffness(), samples), std::invalid_argument);
 }

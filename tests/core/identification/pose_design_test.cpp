@@ -17,8 +17,8 @@ namespace {
 using namespace test;  // the synthetic arm
 
 int IndexOf(const PoseDesign& d, const std::string& name) {
-  for (std::size_t k = 0; k < d.names.size(); ++k) {
-    if (d.names[k] == name) return static_cast<int>(k);
+  for (std::size_t k = 0; k < d.parameters.size(); ++k) {
+    if (ParameterName(d.parameters[k]) == name) return static_cast<int>(k);
   }
   throw std::runtime_error("no parameter " + name);
 }
@@ -78,7 +78,7 @@ TEST(PoseDesign, ChoosesTheLoadedPosesAndLeavesOutWhatNoneLoads) {
   const auto candidates = Candidates(kin, 200);
   const PoseDesign d = DesignPoses(kin, NominalStiffness(), candidates, 30, Settings());
   ASSERT_EQ(d.chosen.size(), 30u);
-  ASSERT_EQ(d.names.size(), 14u);
+  ASSERT_EQ(d.parameters.size(), 14u);
   int loaded = 0;
   for (int i : d.chosen) loaded += i % 5 == 4;
   EXPECT_GE(loaded, 20);  // of the 40 loaded candidates; the first 30 hold 6
@@ -130,8 +130,8 @@ TEST(PoseDesign, PredictedStandardErrorsAreTheScatterOfRepeatedIdentifications) 
     const IdentificationResult r = IdentifyKinematics(kin, k, samples, id);
     const auto& po = r.parameters[o2];
     const auto& pk = r.parameters[k5];
-    ASSERT_EQ(po.name, "joint_offset_2");
-    ASSERT_EQ(pk.name, "stiffness_5");
+    ASSERT_EQ(ParameterName(po.id), "joint_offset_2");
+    ASSERT_EQ(ParameterName(pk.id), "stiffness_5");
     if (!po.identifiable || !pk.identifiable) continue;
     ++used;
     ss_offset += po.value * po.value;
@@ -160,7 +160,7 @@ TEST(PoseDesign, InputContracts) {
   o.sigma[2] = 0.0;
   EXPECT_THROW(DesignPoses(kin, k, candidates, 5, o), std::invalid_argument);
   o = Settings();
-  o.choice = IdentificationChoice{false, false, false, false, false, false};
+  o.choice = IdentificationChoice::None();
   o.tolerance.clear();
   EXPECT_THROW(DesignPoses(kin, k, candidates, 5, o), std::invalid_argument);
   EXPECT_THROW(NominalSensitivity(kin, ArmVector::Zero(), {candidates[0]}, Settings().choice,

@@ -1,0 +1,329 @@
+// The twinbench command line: every verb's options (CLI11) and the call of its library
+// function. A bad command line exits with 2 and a short message, as a bad scenario does.
+#include "tools/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <utility>
+#include <vector>
+
+#include "sim/scenario.hpp"
+#include "tools/commands.hpp"
+#include "tools/engine/json_reader.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// A number in a range, with a message a person can read (CLI11's own print the limits of a
+// double in full).
+CLI::Validator Above(double lo, bool or_equal) {
+  return CLI::Validator(
+      [lo, or_equal](std::string& s) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || (or_equal ? v < lo : v <= lo)) {
+          char msg[96];
+          std::snprintf(msg, sizeof msg, "expected a number %s %g, got '%s'", or_equal ? ">=" : ">",
+                        lo, s.c_str());
+          return msg;
+        }
+        return "";
+      },
+      or_equal ? "NUMBER >= 0" : "NUMBER > 0");
+}
+const CLI::Validator kPositive = Above(0.0, false);
+const CLI::Validator kNonNegative = Above(0.0, true);
+
+// A verb: its subcommand and what running it means.
+struct Verb {
+  CLI::App* command;
+  std::function<int()> run;
+};
+
+CLI::Option* AddScenario(CLI::App* c, std::string& scenario) {
+  return c->add_option("scenario", scenario, "Scenario YAML file")
+      ->required()
+      ->check(CLI::ExistingFile);
+}
+
+Verb AddRender(CLI::App& app, RenderOptions& o) {
+  auto* r = app.add_subcommand(
+      "render",
+      "Render the twin's stereo pair for the scenario's poses; write left/right PNG, "
+      "depth, labels and JSON; print the true vs nominal TCP error");
+  AddScenario(r, o.scenario);
+  r->add_option("--out", o.out_dir, "Output folder (default: out/<scenario name>)");
+  r->add_option("--pose", o.pose, "Render only this pose index (default: all)")
+      ->check(kNonNegative);
+  r->add_flag("!--no-labels", o.labels, "Skip the label images");
+  return {r, [&o] { return RunRender(o); }};
+}
+
+std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOptions& r) {
+  auto* b = app.add_subcommand("bench", "Benchmarks that print per-stage times");
+  b->require_subcommand(1);
+  auto* bf = b->add_subcommand(
+      "foundation", "Stereo rendering, equilibrium, IK, identification and pose design timings");
+  AddScenario(bf, f.scenario);
+  bf->add_option("--repeats", f.render_repeats, "Rendered stereo pairs per setting")
+      ->check(kPositive);
+  bf->add_option("--ik-poses", f.ik_poses, "Random reachable IK targets")->check(kPositive);
+  auto* br = b->add_subcommand(
+      "registration",
+      "Every registration method on a rendered stereo hand cloud against a model, beside PCL's "
+      "stock ICP/GICP and Open3D: median time and error against the truth at 1 and 2 threads");
+  AddScenario(br, r.scenario);
+  br->add_option("--repeats", r.repeats, "Timed runs per method (median)")->check(kPositive);
+  br->add_option("--threads", r.threads, "Thread counts to run")->check(kPositive);
+  br->add_flag("!--no-peers", r.peers, "Skip PCL's stock classes and Open3D");
+  return {{bf, [&f] { return RunBench(f); }}, {br, [&r] { return RunRegistrationBench(r); }}};
+}
+
+std::vector<Verb> AddEvaluations(CLI::App& app, FeatureEvalOptions& fe, PerceptionEvalOptions& pe,
+                                 CalibStudyOptions& cs) {
+  auto* f = app.add_subcommand(
+      "feature-eval",
+      "Feature evaluation framework (Sec. 3.1): matching percentage vs correspondence threshold "
+      "for SIFT, FPFH, SHOT, CSHOT over leaf sizes, radii and noise; CSV and gnuplot plots");
+  AddScenario(f, fe.scenario);
+  f->add_option("--out", fe.out_dir, "Output folder (default: out/<scenario>/feature_eval)");
+  f->add_option("--keypoint-spacing", fe.keypoint_spacing,
+                "Evaluate one point per cube of this edge (m); 0 = every point")
+      ->check(kNonNegative);
+  f->add_option("--threads", fe.threads, "Threads")->check(kPositive);
+  f->add_flag("--quick", fe.quick, "3 leaf sizes x 3 radii instead of 6 x 5");
+  auto* p = app.add_subcommand(
+      "perception-eval",
+      "Stereo depth error by range (vs Eq. 2.7), invalid pixels, Table 2.2, hand segmentation "
+      "precision/recall against the labels, per-stage times");
+  AddScenario(p, pe.scenario);
+  p->add_option("--out", pe.out_dir, "Output folder");
+  p->add_option("--repeats", pe.repeats, "Timed runs (median)")->check(kPositive);
+  auto* c = app.add_subcommand(
+      "calib-study",
+      "Simulation study of the tracker-target calibration (Sec. 5.2): CoR, AoR and frame "
+      "errors vs measurements and noise, beside the thesis's figures; CSV and plots");
+  c->add_option("--out", cs.out_dir, "Output folder (default: out/calib_study)");
+  c->add_option("--trials", cs.trials, "Seeded trials per cell")->check(kPositive);
+  c->add_option("--seed", cs.seed, "Seed");
+  return {{f, [&fe] { return RunFeatureEval(fe); }},
+          {p, [&pe] { return RunPerceptionEval(pe); }},
+          {c, [&cs] { return RunCalibStudy(cs); }}};
+}
+
+std::vector<Verb> AddTracker(CLI::App& app, TrackerCalibOptions& tc, TrackerErrorsOptions& te) {
+  auto* c = app.add_subcommand(
+      "tracker-calib",
+      "Calibrates the twin's tracker targets to hand and head (Sec. 5.2.4, Alg. 6) over arm "
+      "configurations and torso positions; deviations like Tables 5.1/5.2 and errors vs the "
+      "true mounts");
+  AddScenario(c, tc.scenario);
+  c->add_option("--out", tc.out_dir, "Output folder (default: out/<scenario>/tracker_calib)");
+  c->add_option("--configs", tc.configs, "Arm configurations for the hand")->check(kPositive);
+  c->add_option("--torso-positions", tc.torso_positions, "Torso positions for the head (1-12)")
+      ->check(CLI::Range(1, 12));
+  c->add_option("--frames", tc.frames_per_pose, "Tracker frames averaged per pose")
+      ->check(kPositive);
+  auto* e = app.add_subcommand(
+      "tracker-errors",
+      "Tracker-based TCP error identification (Sec. 5.3, Eq. 5.45-5.46): random poses at the 5 "
+      "robot positions of Table 5.3, beside the twin's true errors");
+  AddScenario(e, te.scenario);
+  e->add_option("--out", te.out_dir, "Output folder (default: out/<scenario>/tracker_errors)");
+  e->add_option("--poses", te.poses, "Random poses per position")->check(kPositive);
+  e->add_option("--configs", te.configs, "Hand calibrations averaged")->check(kPositive);
+  e->add_option("--torso-positions", te.torso_positions, "Head calibrations averaged (1-12)")
+      ->check(CLI::Range(1, 12));
+  e->add_option("--frames", te.frames_per_pose, "Tracker frames averaged per pose")
+      ->check(kPositive);
+  return {{c, [&tc] { return RunTrackerCalib(tc); }},
+          {e, [&te] { return RunTrackerErrors(te); }}};
+}
+
+Verb AddBuildModel(CLI::App& app, BuildModelOptions& o) {
+  auto* bm = app.add_subcommand(
+      "build-model",
+      "Builds the hand model from the twin's view sequence (Ch. 4): view selection with the "
+      "automatic cut-off (Alg. 2, 3, 7), metaview registration, origin by the closing test, "
+      "evaluation against the synthetic model and the truth");
+  AddScenario(bm, o.scenario);
+  bm->add_option("--method", o.method, "fk-icp, sift, fpfh, shot or cshot")
+      ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
+  bm->add_option("--sequence", o.sequence, "upright (19 views) or sideways (37 views)")
+      ->check(CLI::IsMember({"upright", "sideways"}));
+  bm->add_option("--model", o.model,
+                 "auto (the larger subset), inner (max-depth series) or outer (min-depth series)")
+      ->check(CLI::IsMember({"auto", "inner", "outer"}));
+  bm->add_option("--views", o.views_dir, "Read the views saved by an earlier run from here")
+      ->check(CLI::ExistingDirectory);
+  bm->add_option("--pose", o.pose, "Scenario pose the hand turns about")->check(kNonNegative);
+  bm->add_option("--max-correspondence-mm", o.max_correspondence_mm,
+                 "Fine stage correspondence limit between a view and the model (mm)")
+      ->check(kPositive);
+  bm->add_option("--origin", o.origin,
+                 "Origin written with the model: design (registered to the hand's design "
+                 "geometry) or closing-test (Eq. 4.12, carries the FK error)")
+      ->check(CLI::IsMember({"design", "closing-test"}));
+  bm->add_option("--design-correspondence-mm", o.design_correspondence_mm,
+                 "Correspondence limit of the model-to-design fit (mm)")
+      ->check(kPositive);
+  bm->add_option("--fine", o.fine, "Fine stage: gicp, point-to-point or point-to-plane")
+      ->check(CLI::IsMember({"gicp", "point-to-point", "point-to-plane"}));
+  bm->add_option("--consistency-tolerance-mm", o.consistency_tolerance_mm,
+                 "A model pixel is consistent within this range of the synthetic model's (mm)")
+      ->check(kPositive);
+  bm->add_option("--max-inconsistent", o.max_inconsistent_percent,
+                 "Visibility check (Alg. 7): inconsistent z-buffer pixels allowed, percent")
+      ->check(CLI::Range(0.0, 100.0));
+  bm->add_option("--out", o.out_dir, "Output folder");
+  return {bm, [&o] { return RunBuildModel(o); }};
+}
+
+// The campaign's options as given; their overrides are typed once parsed.
+struct CampaignArgs {
+  CampaignOptions options;
+  std::vector<std::string> methods;
+  std::string target, bounds;
+  double tolerance_mm = 0.0, tolerance_deg = 0.0;
+
+  CampaignOptions Resolved() const {
+    CampaignOptions o = options;
+    for (const std::string& m : methods) o.overrides.methods.push_back(*ParseMethod(m));
+    if (!target.empty()) {
+      o.overrides.target = target == "design" ? RegistrationTarget::kDesign : RegistrationTarget::kModel;
+    }
+    if (!bounds.empty()) {
+      o.overrides.bounds = bounds == "max" ? BoundEstimator::kMax : BoundEstimator::kModel;
+    }
+    o.overrides.tolerance_t = tolerance_mm * 1e-3;
+    o.overrides.tolerance_theta = tolerance_deg * kDeg;
+    return o;
+  }
+};
+
+Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
+  CampaignOptions& o = a.options;
+  auto* cp = app.add_subcommand(
+      "campaign",
+      "Verification campaign (Ch. 6-7): random poses, the full error-identification pipeline "
+      "per method, fitness rejection, bounds (Eq. 7.1) against the twin's true bounds, verdict");
+  AddScenario(cp, o.scenario);
+  cp->add_option("--out", o.out_dir, "Output folder (default: out/<scenario>/campaign)");
+  cp->add_option("--model", o.model_dir, "build-model output folder with model_tcp.pcd");
+  cp->add_option("--methods", a.methods,
+                 "Methods: fk-icp sift fpfh shot cshot (default: the scenario's verification)")
+      ->check(CLI::IsMember({"fk-icp", "sift", "fpfh", "shot", "cshot"}));
+  cp->add_option("--target", a.target,
+                 "Register to the built model (model) or the hand's design geometry (design)")
+      ->check(CLI::IsMember({"model", "design"}));
+  cp->add_option("--bounds", a.bounds,
+                 "Bounds the verdict judges: model (the identified error model at every pose) "
+                 "or max (Eq. 7.1 on the measured tuples); default: the scenario's")
+      ->check(CLI::IsMember({"model", "max"}));
+  cp->add_option("--poses", o.overrides.poses,
+                 "Random poses (default: the scenario's verification)")
+      ->check(kPositive);
+  cp->add_option("--threads", o.threads,
+                 "Poses processed in parallel, each with its own twin and renderer (default: "
+                 "the machine's cores); the results do not depend on it")
+      ->check(kPositive);
+  cp->add_flag("--resume", o.resume, "Keep the poses already in poses.jsonl");
+  cp->add_flag("--verify", o.verify, "Exit with 3 when the verdict fails");
+  cp->add_flag("--verbose", o.verbose, "Print every tracker target calibration");
+  cp->add_option("--tolerance-mm", a.tolerance_mm, "Verdict: bound tolerance (mm)")
+      ->check(kPositive);
+  cp->add_option("--tolerance-deg", a.tolerance_deg, "Verdict: bound tolerance (deg)")
+      ->check(kPositive);
+  return {cp, [&a] { return RunCampaign(a.Resolved()); }};
+}
+
+std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, RecoverOptions& rc) {
+  auto* d = app.add_subcommand(
+      "depth-sweep",
+      "The TCP along the sensor's line of sight 0.20-0.60 m in 2 cm steps (Sec. 6.3): each "
+      "method's registration error against the truth, and the stable range");
+  AddScenario(d, ds.scenario);
+  d->add_option("--out", ds.out_dir, "Output folder (default: out/<scenario>/depth_sweep)");
+  d->add_option("--model", ds.model_dir, "build-model output folder");
+  auto* r = app.add_subcommand(
+      "recover",
+      "Attribute a campaign's TCP errors to joints (body Jacobian, Ch. 8) and identify the "
+      "scenario's chosen parameters (joint offsets, stiffness, docking, extrinsics, link "
+      "lengths) from the registration, the tracker and the truth, against the injected truth");
+  AddScenario(r, rc.scenario);
+  r->add_option("--out", rc.out_dir, "Output folder (default: out/<scenario>/recover)");
+  r->add_option("--campaign", rc.campaign_dir,
+                "A finished campaign folder to read (default: run the scenario's campaign, "
+                "resuming out/<scenario>/campaign)")
+      ->check(CLI::ExistingDirectory);
+  r->add_option("--threads", rc.threads, "Threads of the campaign it runs")->check(kPositive);
+  r->add_flag("--fresh", rc.fresh, "Run the scenario's campaign anew instead of resuming it");
+  r->add_flag("--verbose", rc.verbose, "Print every tracker target calibration");
+  r->add_flag("--verify", rc.verify,
+              "Exit with 3 when the verdict fails: a judged parameter outside the scenario's "
+              "tolerance, the held-out error too large, or the model's adequacy not what "
+              "identification.expect says");
+  return {{d, [&ds] { return RunDepthSweep(ds); }}, {r, [&rc] { return RunRecover(rc); }}};
+}
+
+// The first line of CLI11's message: what was wrong, without the usage it appends.
+std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
+
+}  // namespace
+
+int RunCommandLine(int argc, char** argv) {
+  CLI::App app{
+      "twinbench: a digital-twin test bench that verifies a humanoid robot's arm kinematics "
+      "by 3D registration of stereo point clouds of its hand"};
+  app.require_subcommand(1);
+  RenderOptions render;
+  BenchOptions bench;
+  RegistrationBenchOptions reg_bench;
+  FeatureEvalOptions feature;
+  PerceptionEvalOptions perception;
+  CalibStudyOptions calib;
+  TrackerCalibOptions tcal;
+  TrackerErrorsOptions terr;
+  BuildModelOptions model;
+  CampaignArgs campaign;
+  DepthSweepOptions sweep;
+  RecoverOptions recover;
+  std::vector<Verb> verbs = {AddRender(app, render)};
+  for (auto& group : {AddBench(app, bench, reg_bench),
+                      AddEvaluations(app, feature, perception, calib),
+                      AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
+                      std::vector<Verb>{AddCampaign(app, campaign)},
+                      AddSweepAndRecover(app, sweep, recover)}) {
+    verbs.insert(verbs.end(), group.begin(), group.end());
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::fprintf(stderr, "twinbench: %s\n(twinbench --help lists the verbs, twinbench VERB --help "
+                         "their options)\n",
+                 FirstLine(e.what()).c_str());
+    return 2;
+  }
+  try {
+    for (const Verb& v : verbs) {
+      if (*v.command) return v.run();
+    }
+  } catch (const ScenarioError& e) {
+    std::fprintf(stderr, "twinbench: scenario error: %s\n", e.what());
+    return 2;
+  } catch (const RecordError& e) {
+    std::fprintf(stderr, "twinbench: unreadable record: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twinbench: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace twinbench

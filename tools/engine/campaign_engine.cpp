@@ -1,0 +1,292 @@
+// The campaign's preparation and its pose runs (tools/engine/campaign_engine.hpp).
+#include "tools/engine/campaign_engine.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+#include <thread>
+
+#include "core/perception/hand_cloud.hpp"
+#include "sim/random_streams.hpp"
+#include "tools/cloud_io.hpp"
+#include "tools/commands.hpp"
+#include "tools/engine/campaign_poses.hpp"
+
+namespace twinbench {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One method on every frame's hand cloud: not converged within the iteration limit is not
+// failed (Sec. 6.5), the fitness decides; a frame counts when its result is finite.
+MethodRecord RegisterFrames(RegistrationMethod method, const std::vector<HandCloudResult>& hands,
+                            const FineRegistrationTarget& target, const Eigen::Isometry3d& H_fk,
+                            const HeldPose& held, const RegistrationPipelineSettings& reg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  MethodRecord r;
+  r.method = method;
+  std::vector<Eigen::Isometry3d> tcps;
+  double fitness = 0.0;
+  bool converged = true;
+  for (const HandCloudResult& hand : hands) {
+    RegistrationResult res;
+    if (hand.cloud.size() >= 100) {
+      res = RegisterWithMethod(method, hand.cloud, target, H_fk, reg);
+    } else {
+      res.converged = false;
+    }
+    converged = converged && res.converged;
+    r.iterations += res.iterations;
+    if (std::isfinite(res.fitness) && res.T_target_source.matrix().allFinite()) {
+      tcps.push_back(res.T_target_source.inverse());
+      fitness += res.fitness;
+    }
+  }
+  r.ms = MsSince(t0);
+  r.converged = converged;
+  r.fitness = tcps.empty() ? -1.0 : fitness / tcps.size();
+  r.frames_registered = static_cast<int>(tcps.size());
+  if (!tcps.empty()) {
+    RegisteredTcp t;
+    t.T_sensor_tcp = tcps.size() == 1 ? tcps.front() : AveragePoses(tcps);
+    t.error = ErrorRecord::Of(ComputePoseError(t.T_sensor_tcp, held.T_sensor_tcp_fk));
+    t.registration_error =
+        ErrorRecord::Of(ComputePoseError(t.T_sensor_tcp, held.T_sensor_tcp_true));
+    r.registered = t;
+  }
+  return r;
+}
+
+// What the robot reports at the pose, in the log's degrees.
+JointRecord JointsOf(const HeldPose& h, double payload) {
+  constexpr double kDeg = M_PI / 180.0;
+  JointRecord q;
+  q.torso_deg = h.commanded.torso_yaw / kDeg;
+  for (int k = 0; k < 2; ++k) q.head_deg[k] = h.commanded.head[k] / kDeg;
+  for (int k = 0; k < kArmDof; ++k) {
+    q.commanded_deg[k] = h.commanded.arm[k] / kDeg;
+    q.motor_deg[k] = h.measured_motor_angles[k] / kDeg;
+    q.true_link_deg[k] = h.truth.arm[k] / kDeg;
+  }
+  q.torque_nm = h.measured_torques;
+  q.payload_kg = payload;
+  return q;
+}
+
+// A worker's own twin, renderer (OSMesa context) and tracker.
+struct Worker {
+  HandViewRenderer renderer;
+  std::optional<TrackerSim> tracker;
+  explicit Worker(const Scenario& s) : renderer(s, /*camera_noise=*/true) {}
+};
+
+// The tracker's measurement at the held pose (Sec. 5.3), on its own stream.
+TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose& held,
+                             int pose) {
+  const Scenario& scenario = c.settings.scenario;
+  std::mt19937 rng =
+      StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(pose));
+  long frame = 1000L * pose;
+  const TrackerErrorSample t =
+      IdentifyTcpError(w.renderer.twin(), *w.tracker, held.commanded, c.tracker->T_headtarget_J,
+                       c.tracker->T_handtarget_tcp, 10, rng, &frame);
+  TrackerRecord r;
+  r.seen = t.ok;
+  r.head_cameras = t.head_cameras;
+  r.hand_cameras = t.hand_cameras;
+  if (t.ok) {
+    TrackerTcpRecord m;
+    m.error = ErrorRecord::Of(t.tracker_error);
+    m.vs_truth = ErrorRecord::Of(t.tracker_vs_truth);
+    m.true_error_head_frame = ErrorRecord::Of(t.true_error);
+    // The tracker's TCP in the sensor frame of the nominal model: it cannot see the
+    // camera's extrinsic error.
+    m.T_sensor_tcp = w.renderer.twin().nominal().T_head_sensor.inverse() *
+                     HeadFrameToJointFrame() * t.T_J_tcp_tracker;
+    r.measurement = m;
+  }
+  return r;
+}
+
+// Campaign pose `i` on worker `w`: drawn (or designed), held with its payload, rendered
+// frame by frame, measured.
+PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
+                               const RegistrationPipelineSettings& reg, int i, int* misses) {
+  const Scenario& scenario = c.settings.scenario;
+  const VerificationConfig& vc = scenario.verification;
+  const auto designed = c.designed.find(i);
+  const bool is_designed = designed != c.designed.end();
+  // Every pose draws from its own stream, so resumed and fresh runs agree.
+  std::mt19937 pose_rng =
+      StreamRng(scenario.seed, RandomStream::kCampaignPose, static_cast<unsigned>(i));
+  const double payload = is_designed ? designed->second.payload : RandomPayload(scenario, i);
+  if (vc.payload.any()) w.renderer.twin().SetPayload(payload, vc.payload_offset);
+  // A designed pose is the candidate's, reached by the same IK stream as in the design.
+  const unsigned ik_stream = is_designed ? designed->second.stream : static_cast<unsigned>(i);
+  const RobotKinematics& nominal = w.renderer.twin().nominal();
+  PoseConfig pose;
+  std::optional<HandView> first;
+  for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !first; ++attempt) {
+    pose = is_designed ? designed->second.pose
+                       : RandomPose(scenario, nominal, CampaignFieldOfView(), pose_rng);
+    try {
+      first = w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, 0));
+    } catch (const std::runtime_error&) {
+      ++*misses;
+    }
+  }
+  if (!first) {
+    throw std::runtime_error("campaign: pose " + std::to_string(i) +
+                             (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
+  }
+  // Further frames of the same hold: the camera noise differs, nothing else.
+  std::vector<HandView> frames = {*first};
+  for (int f = 1; f < vc.frames_per_pose; ++f) {
+    frames.push_back(w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, f)));
+  }
+  PoseRecord r = MeasurePose(frames, scenario.perception, vc.methods, *c.target, reg);
+  r.pose = i;
+  r.T_sensor_tcp_commanded = *pose.T_sensor_tcp;
+  r.joints = JointsOf(first->held, payload);
+  if (is_designed) r.design_candidate = designed->second.candidate;
+  if (c.tracker) r.tracker = MeasureTracker(c, w, first->held, i);
+  return r;
+}
+
+}  // namespace
+
+PointCloud LoadRegistrationTarget(const CampaignSettings& s, const std::function<void()>& on_build) {
+  const std::filesystem::path& dir = s.model_dir;
+  if (!std::filesystem::exists(dir / "model_tcp.pcd")) {
+    if (s.model_dir_given) {
+      throw std::runtime_error((dir / "model_tcp.pcd").string() + ": no model there");
+    }
+    if (on_build) on_build();
+    BuildModelOptions b;
+    b.scenario = s.model_scenario;
+    b.out_dir = dir.string();
+    RunBuildModel(b);
+  }
+  const char* file =
+      s.verification().target == RegistrationTarget::kDesign ? "design_tcp.pcd" : "model_tcp.pcd";
+  if (!std::filesystem::exists(dir / file)) {
+    throw std::runtime_error((dir / file).string() + ": not there (rerun build-model to write it)");
+  }
+  return ReadPcd((dir / file).string());
+}
+
+CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
+                                bool calibrate_tracker) {
+  CampaignContext c;
+  c.settings = std::move(settings);
+  const Scenario& scenario = c.settings.scenario;
+  const VerificationConfig& vc = scenario.verification;
+  c.target = std::make_unique<FineRegistrationTarget>(target, scenario.registration.fine);
+  c.target_points = target.size();
+  // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own. When the
+  // targets cannot be calibrated (no reference pose shows a target to enough cameras) the
+  // campaign goes on without the tracker and says so in its summary.
+  if (vc.tracker && calibrate_tracker) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      TrackerRun run(scenario, RandomStream::kTrackerCalibration, vc.tracker_hand_configurations,
+                     1, 10);
+      c.tracker = std::move(run.cal);
+    } catch (const std::runtime_error& e) {
+      c.tracker_failure = e.what();
+    }
+    c.tracker_seconds = MsSince(t0) * 1e-3;
+  }
+  if (vc.design_candidates > 0) {
+    PoseDesignReport report;
+    c.designed = DesignCampaignPoses(scenario, &report);
+    c.design = report;
+  }
+  return c;
+}
+
+PoseRecord MeasurePose(const std::vector<HandView>& frames, const HandCloudSettings& perception,
+                       const std::vector<RegistrationMethod>& methods,
+                       const FineRegistrationTarget& target,
+                       const RegistrationPipelineSettings& registration) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const HandView& v = frames.front();
+  std::vector<HandCloudResult> hands;
+  PoseRecord r;
+  for (const HandView& f : frames) {
+    hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
+                                     f.held.T_sensor_tcp_fk, perception));
+    r.perception_ms += hands.back().stereo_ms + hands.back().filters_ms;
+  }
+  r.true_error = ErrorRecord::Of(v.held.tcp_error_sensor);
+  r.T_sensor_tcp_true = v.held.T_sensor_tcp_true;
+  r.T_sensor_tcp_fk = v.held.T_sensor_tcp_fk;
+  r.hand_points = static_cast<int>(hands.front().cloud.size());
+  r.frames = static_cast<int>(frames.size());
+  const Eigen::Isometry3d H_fk = v.held.T_sensor_tcp_fk.inverse();
+  for (RegistrationMethod m : methods) {
+    r.methods.push_back(RegisterFrames(m, hands, target, H_fk, v.held, registration));
+  }
+  r.pose_ms = MsSince(t0);
+  return r;
+}
+
+int CampaignThreads(int requested, std::size_t poses) {
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::min(requested > 0 ? requested : hw, static_cast<int>(poses));
+}
+
+PoseRunStats RunCampaignPoses(const CampaignContext& c, const std::vector<int>& poses, int threads,
+                              const std::function<void(const PoseRecord&, const PoseProgress&)>&
+                                  on_pose_done) {
+  const Scenario& scenario = c.settings.scenario;
+  // Every registration runs on one thread and OpenCV's 3-way SGBM cuts the image into
+  // getNumThreads() stripes, fixed here, so the results do not depend on the thread count.
+  cv::setNumThreads(2);
+  RegistrationPipelineSettings reg = scenario.registration;
+  reg.fine.num_threads = reg.sift.num_threads = 1;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
+  PoseRunStats stats;
+  stats.threads = CampaignThreads(threads, poses.size());
+  std::mutex mu;  // guards stats, the callback and the failure
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto work = [&] {
+    try {
+      std::unique_ptr<Worker> w;
+      {
+        std::lock_guard<std::mutex> lock(mu);  // model loading and GL set-up one at a time
+        w = std::make_unique<Worker>(scenario);
+        if (c.tracker) w->tracker.emplace(w->renderer.twin().model(), scenario.tracker);
+      }
+      for (std::size_t k = next++; k < poses.size() && !stop; k = next++) {
+        int misses = 0;
+        const PoseRecord r = ProcessCampaignPose(c, *w, reg, poses[k], &misses);
+        std::lock_guard<std::mutex> lock(mu);
+        stats.unreachable_draws += misses;
+        ++stats.processed;
+        const PoseProgress p{stats.processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3,
+                             misses};
+        if (on_pose_done) on_pose_done(r, p);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      stop = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < stats.threads; ++k) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  stats.wall_s = MsSince(t0) * 1e-3;
+  return stats;
+}
+
+}  // namespace twinbench

@@ -1,0 +1,104 @@
+#pragma once
+// The verification campaign of Ch. 6-7 as library calls: prepare once (the registration
+// target, the tracker's target calibration, a pose design), run any subset of poses on
+// threads (each pose rendered, filtered, registered by every method from the FK pre-guess,
+// measured by the tracker), evaluate the records (rejection, success rate, bounds against
+// the truth, verdict). The command line, and later a distributed runner or the Python
+// module, are front ends over these calls.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/perception/point_cloud.hpp"
+#include "core/registration/fine_registration.hpp"
+#include "sim/hand_views.hpp"
+#include "tools/engine/campaign_result.hpp"
+#include "tools/engine/campaign_settings.hpp"
+#include "tools/engine/pose_record.hpp"
+#include "tools/tracker_run.hpp"
+
+namespace twinbench {
+
+/// A pose the design chose: where the hand goes, the payload it holds and the IK's stream.
+struct DesignedPose {
+  PoseConfig pose;
+  double payload = 0.0;
+  unsigned stream = 0;
+  int candidate = 0;
+};
+
+/// What every pose of a campaign shares, made once by PrepareCampaign.
+struct CampaignContext {
+  CampaignSettings settings;
+  std::unique_ptr<FineRegistrationTarget> target;
+  std::size_t target_points = 0;
+  /// The tracker's target calibrations, when the campaign uses the tracker and they
+  /// succeeded; else why they failed (the campaign goes on without the tracker).
+  std::optional<Calibrations> tracker;
+  std::optional<std::string> tracker_failure;
+  double tracker_seconds = 0.0;
+  /// Designed poses by campaign index (verification.pose_design), and what the design
+  /// predicted.
+  std::map<int, DesignedPose> designed;
+  std::optional<PoseDesignReport> design;
+};
+
+/// The registration target: the built model or the hand's design geometry (design_tcp.pcd
+/// beside it). A missing default model is built first (`on_build` is told); a given
+/// model folder without one is an error.
+PointCloud LoadRegistrationTarget(const CampaignSettings& settings,
+                                  const std::function<void()>& on_build = {});
+
+/// The target cloud set up for registration, the tracker calibrated (when the campaign uses
+/// it and `calibrate_tracker`: not needed when every pose is done) and the pose design made.
+CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
+                                bool calibrate_tracker);
+
+/// Progress of a pose run, given with each finished pose.
+struct PoseProgress {
+  int done = 0, total = 0;
+  double elapsed_s = 0.0;
+  int unreachable_draws = 0;  ///< random draws of this pose the IK could not reach
+};
+
+struct PoseRunStats {
+  int processed = 0;
+  int unreachable_draws = 0;
+  double wall_s = 0.0;
+  int threads = 0;
+};
+
+/// The workers RunCampaignPoses uses: `requested` (0: the machine's cores), at most one
+/// per pose.
+int CampaignThreads(int requested, std::size_t poses);
+
+/// Processes the given pose indices on `threads` workers (0: the machine's cores), each
+/// with its own twin, renderer and tracker. Every pose's draws, noise and registration
+/// depend on its index only, so the records do not depend on the threads or the subset.
+/// `on_pose_done` is called for each finished pose, one call at a time (in no fixed pose
+/// order). The first failure stops the run and is rethrown.
+PoseRunStats RunCampaignPoses(const CampaignContext& context, const std::vector<int>& poses,
+                              int threads,
+                              const std::function<void(const PoseRecord&, const PoseProgress&)>&
+                                  on_pose_done);
+
+/// One pose's frames (the same held pose, camera noise drawn anew per frame) through the
+/// pipeline: each frame's hand cloud, every method from H_fk to the target, the frames'
+/// registered TCPs averaged; the error tuples against FK beside the true one. The record's
+/// pose index, commanded pose, joints and tracker are the caller's to fill.
+PoseRecord MeasurePose(const std::vector<HandView>& frames, const HandCloudSettings& perception,
+                       const std::vector<RegistrationMethod>& methods,
+                       const FineRegistrationTarget& target,
+                       const RegistrationPipelineSettings& registration);
+
+/// Rejection, bounds and the verdict per method, the tracker's bounds, over the records
+/// (by pose index). The run info, the design report and a tracker calibration failure are
+/// the caller's to attach.
+CampaignResult EvaluateCampaign(const std::vector<PoseRecord>& records,
+                                const CampaignSettings& settings);
+
+}  // namespace twinbench

@@ -1,0 +1,97 @@
+#include "tools/engine/pose_log.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "tools/engine/schema.hpp"
+
+namespace twinbench {
+namespace {
+
+std::string ReadAll(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+[[noreturn]] void Fail(const std::filesystem::path& file, const std::string& what) {
+  throw std::runtime_error(file.string() + ": " + what + ": " + std::strerror(errno));
+}
+
+}  // namespace
+
+std::map<int, PoseRecord> ReadPoseLog(const std::filesystem::path& file, bool allow_torn_tail) {
+  std::map<int, PoseRecord> records;
+  if (!std::filesystem::exists(file)) return records;
+  const std::string text = ReadAll(file);
+  std::map<int, int> line_of;
+  std::size_t start = 0;
+  for (int line = 1; start < text.size(); ++line) {
+    const std::size_t end = text.find('\n', start);
+    const std::string where = file.string() + ": line " + std::to_string(line);
+    if (end == std::string::npos) {
+      if (allow_torn_tail) break;
+      throw RecordError(where + ": cut short (no newline: a crash while it was written); "
+                        "resume the campaign to redo its pose");
+    }
+    const std::string body = text.substr(start, end - start);
+    start = end + 1;
+    if (body.empty()) continue;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(body);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw RecordError(where + ": not JSON (byte " + std::to_string(e.byte) + " of the line)");
+    }
+    PoseRecord r = PoseRecordFromJson(j, where);
+    const auto [it, fresh] = line_of.emplace(r.pose, line);
+    if (!fresh) {
+      throw RecordError(where + ": pose " + std::to_string(r.pose) + " again (first on line " +
+                        std::to_string(it->second) + ")");
+    }
+    records.emplace(r.pose, std::move(r));
+  }
+  return records;
+}
+
+PoseLog::PoseLog(std::filesystem::path file, bool resume) : file_(std::move(file)) {
+  if (resume && std::filesystem::exists(file_)) {
+    // Cut a torn last line off: everything after the last newline.
+    const std::string text = ReadAll(file_);
+    const std::size_t last = text.rfind('\n');
+    const std::size_t keep = last == std::string::npos ? 0 : last + 1;
+    torn_bytes_ = text.size() - keep;
+    if (torn_bytes_ > 0) std::filesystem::resize_file(file_, keep);
+  }
+  const int flags = O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (resume ? 0 : O_TRUNC);
+  fd_ = ::open(file_.c_str(), flags, 0644);
+  if (fd_ < 0) Fail(file_, "cannot open for writing");
+}
+
+PoseLog::~PoseLog() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void PoseLog::Append(const PoseRecord& record) {
+  const nlohmann::json j = ToJson(record);
+  const std::string line = j.dump() + '\n';
+  // One write for the whole line (a regular file takes it whole unless the disk is full;
+  // the loop only finishes a short write).
+  for (std::size_t done = 0; done < line.size();) {
+    const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) Fail(file_, "cannot write");
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd_) != 0) Fail(file_, "cannot sync");
+}
+
+}  // namespace twinbench
