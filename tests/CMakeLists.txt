@@ -44,3 +44,12 @@ include(identification_tests.cmake)
 twinbench_test(tracker_test sim/tracker_test.cpp)
 twinbench_test(target_calibration_test sim/target_calibration_test.cpp)
 twinbench_test(model_build_test sim/model_build_test.cpp)
+
+# The tools library's own suites: the engines' records, schema and reports.
+function(twinbench_tools_test name source)
+  twinbench_test(${name} ${source})
+  target_link_libraries(${name} PRIVATE twinbench_tools)
+endfunction()
+twinbench_tools_test(pose_log_test tools/pose_log_test.cpp)
+twinbench_tools_test(golden_test tools/golden_test.cpp)
+twinbench_tools_test(report_test tools/report_test.cpp)
