@@ -78,9 +78,9 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
 
   const CampaignContext context = PrepareCampaign(settings, target, !todo.empty());
   PrintPreparation(context, o.verbose);
-  std::printf("%zu poses to process on %d thread%s\n", todo.size(),
-              CampaignThreads(o.threads, todo.size()),
-              CampaignThreads(o.threads, todo.size()) == 1 ? "" : "s");
+  const int threads = CampaignThreads(o.threads, todo.size());
+  std::printf("%zu pose%s to process on %d thread%s\n", todo.size(), todo.size() == 1 ? "" : "s",
+              threads, threads == 1 ? "" : "s");
   const PoseRunStats stats =
       RunCampaignPoses(context, todo, o.threads, [&](const PoseRecord& r, const PoseProgress& p) {
         log.Append(r);

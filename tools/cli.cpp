@@ -3,6 +3,7 @@
 #include "tools/cli.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -299,6 +300,17 @@ int RunCommandLine(int argc, char** argv) {
                       std::vector<Verb>{AddCampaign(app, campaign)},
                       AddSweepAndRecover(app, sweep, recover)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
+  }
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::vector<CLI::App*> subs = app.get_subcommands({});
+    std::string known;
+    for (const CLI::App* sub : subs) known += (known.empty() ? "" : ", ") + sub->get_name();
+    if (std::none_of(subs.begin(), subs.end(),
+                     [&](const CLI::App* sub) { return sub->get_name() == argv[1]; })) {
+      std::fprintf(stderr, "twinbench: unknown verb '%s' (the verbs: %s)\n", argv[1],
+                   known.c_str());
+      return 2;
+    }
   }
   try {
     app.parse(argc, argv);

@@ -22,6 +22,17 @@ int RunTwinbench(const std::string& args) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+// The exit code, with what the program wrote to stderr (or stdout, with `stdout_too`).
+int RunTwinbench(const std::string& args, std::string* output, bool stdout_too = false) {
+  const std::string file = ::testing::TempDir() + "/cli_output.txt";
+  const std::string cmd = std::string(TWINBENCH_EXE) + " " + args +
+                          (stdout_too ? " > " + file + " 2>&1" : " 2> " + file + " > /dev/null");
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(file);
+  output->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 TEST(Cli, RenderWritesEveryOutput) {
   const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "cli_render";
   std::filesystem::remove_all(out);
@@ -58,8 +69,20 @@ TEST(Cli, BadInputExitsNonZero) {
   std::ofstream(bad) << "seed: 1\nmodel: {mjcf: /nonexistent.xml, urdf: /nonexistent.urdf}\n"
                         "poses: [{head_deg: [0, 30], arm_deg: [0, 0, 0, 0, 0, 90, 0]}]\n";
   EXPECT_EQ(RunTwinbench("render " + bad + " --out " + (dir / "o").string()), 2);
-  EXPECT_NE(RunTwinbench("render /nonexistent.yaml"), 0);
-  EXPECT_NE(RunTwinbench("no-such-verb"), 0);
+  // A bad command line exits with 2 like a bad scenario, with one short line saying why.
+  std::string err;
+  EXPECT_EQ(RunTwinbench("render /nonexistent.yaml", &err), 2);
+  EXPECT_NE(err.find("File does not exist: /nonexistent.yaml"), std::string::npos) << err;
+  EXPECT_EQ(RunTwinbench("no-such-verb", &err), 2);
+  EXPECT_NE(err.find("unknown verb 'no-such-verb' (the verbs: render, bench"), std::string::npos)
+      << err;
+  EXPECT_EQ(RunTwinbench("campaign " + bad + " --poses -3", &err), 2);
+  EXPECT_NE(err.find("--poses: expected a number > 0, got '-3'"), std::string::npos) << err;
+  EXPECT_LT(err.size(), 200u) << err;
+  EXPECT_EQ(RunTwinbench("campaign " + bad + " --methods icp", &err), 2);
+  EXPECT_NE(err.find("--methods: icp not in"), std::string::npos) << err;
+  EXPECT_EQ(RunTwinbench("recover " + bad + " --campaign /nonexistent_dir", &err), 2);
+  EXPECT_EQ(RunTwinbench("campaign", &err), 2);
   EXPECT_EQ(RunTwinbench("--help"), 0);
   EXPECT_EQ(RunTwinbench("render --help"), 0);
 }
@@ -174,6 +197,22 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   const std::map<int, nlohmann::json> one = PosesByIndex(one_dir / "poses.jsonl");
   ASSERT_EQ(one.size(), 3u);
   for (const auto& [i, j] : one) EXPECT_EQ(j, two.at(i)) << "pose " << i;
+  // A crash while the last line was written: the torn line is cut off on resume and its
+  // pose redone, the same as before (wall times aside); the output says so in one line.
+  {
+    const std::string jsonl = (out / "poses.jsonl").string();
+    const auto size = std::filesystem::file_size(jsonl);
+    std::filesystem::resize_file(jsonl, size - 100);
+    std::string log;
+    ASSERT_EQ(RunTwinbench(base + " --poses 3 --resume", &log, /*stdout_too=*/true), 0);
+    EXPECT_NE(log.find("resume: cut off a torn last line"), std::string::npos) << log;
+    EXPECT_NE(log.find("1 pose to process"), std::string::npos) << log;
+    EXPECT_EQ(CountLines(out / "poses.jsonl"), 3);
+    EXPECT_EQ(PosesByIndex(out / "poses.jsonl"), two);
+    // One line per tracker calibration, not one per rejected reference pose.
+    EXPECT_EQ(log.find("rejected:"), std::string::npos) << log;
+    EXPECT_NE(log.find("hand target: "), std::string::npos) << log;
+  }
   // Resuming to 4 poses runs one more; the first three stay as they were.
   std::ifstream before(out / "poses.jsonl");
   std::string line0;
