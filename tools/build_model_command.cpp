@@ -95,23 +95,11 @@ double SignedAngle(const Eigen::Isometry3d& T, const Eigen::Vector3d& axis) {
   return w.norm() * (w.dot(axis) < 0.0 ? -1.0 : 1.0);
 }
 
-}  // namespace
-
-int RunBuildModel(const BuildModelOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
-  const std::optional<RegistrationMethod> method = ParseMethod(o.method);
-  if (!method) throw std::invalid_argument("--method: unknown method '" + o.method + "'");
-  const std::filesystem::path out =
-      OutputDir(o.out_dir, o.scenario,
-                "model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model));
-  std::filesystem::create_directories(out);
-  std::printf("twinbench build-model %s (%s sequence, %s) -> %s\n", scenario.path.c_str(),
-              o.sequence.c_str(), o.method.c_str(), out.string().c_str());
-  const auto t_all = std::chrono::steady_clock::now();
-
-  // 1. The views.
+// The views: read back from an earlier run, or captured (and saved for such a rerun).
+std::vector<CapturedView> ObtainViews(const BuildModelOptions& o, const Scenario& scenario,
+                                      const std::filesystem::path& out) {
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<CapturedView> views;
-  auto t0 = std::chrono::steady_clock::now();
   if (!o.views_dir.empty()) {
     views = LoadViews(o.views_dir);
     std::printf("views: %zu read from %s (%.1f s)\n", views.size(), o.views_dir.c_str(),
@@ -125,71 +113,78 @@ int RunBuildModel(const BuildModelOptions& o) {
                 (out / "views").string().c_str(), Seconds(t0));
   }
   if (views.size() < 3) throw std::runtime_error("build-model: fewer than 3 views");
-  const int n = static_cast<int>(views.size());
+  return views;
+}
+
+// The views' clouds, exact clouds, depth extrema and poses, as arrays.
+struct ViewData {
   std::vector<PointCloud> clouds, exact;
   std::vector<ViewDepths> depths;
   std::vector<Eigen::Isometry3d> T_fk, T_true;
-  for (const auto& v : views) {
-    clouds.push_back(v.cloud);
-    exact.push_back(v.exact);
-    depths.push_back(DepthsOf(v.cloud));
-    T_fk.push_back(v.T_sensor_tcp_fk);
-    T_true.push_back(v.T_sensor_tcp_true);
-  }
+  int n = 0;
+};
 
-  // 2. Registration of one view to the model, by the chosen method.
+ViewData Unpack(const std::vector<CapturedView>& views) {
+  ViewData d;
+  for (const auto& v : views) {
+    d.clouds.push_back(v.cloud);
+    d.exact.push_back(v.exact);
+    d.depths.push_back(DepthsOf(v.cloud));
+    d.T_fk.push_back(v.T_sensor_tcp_fk);
+    d.T_true.push_back(v.T_sensor_tcp_true);
+  }
+  d.n = static_cast<int>(views.size());
+  return d;
+}
+
+// Registration of one view to the model, by the chosen method: view to view (or to the
+// growing model) in one pass, as Ch. 4; the refinement pass is the campaign's, for a cloud
+// against a finished model.
+RegistrationPipelineSettings ViewRegistration(const Scenario& scenario, const BuildModelOptions& o) {
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.max_correspondence_distance = o.max_correspondence_mm * 1e-3;
-  // View to view (or to the growing model) in one pass, as Ch. 4: the refinement pass is
-  // the campaign's, for a cloud against a finished model.
   reg.fine.refine_distance = 0.0;
   for (const FineResidual r : kFineResiduals) {
     if (o.fine == FineResidualName(r)) reg.fine.residual = r;
   }
   reg.fine.num_threads = reg.sift.num_threads = 2;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 2;
-  const PairwiseRegistrar registrar = [&](const PointCloud& source, const PointCloud& model,
-                                          const Eigen::Isometry3d& guess) {
-    const FineRegistrationTarget target(model, reg.fine);
-    return RegisterWithMethod(*method, source, target, guess, reg);
-  };
+  return reg;
+}
 
-  // 3. Baseline: plain sequential pair-wise registration, view k to view k-1 (Fig. 4.2).
-  t0 = std::chrono::steady_clock::now();
-  std::vector<Eigen::Isometry3d> H_seq(n, Eigen::Isometry3d::Identity());
-  const std::vector<Eigen::Isometry3d> S_seq = SyntheticMotions(T_fk, 0);
-  for (int k = 1; k < n; ++k) {
+// Baseline: plain sequential pair-wise registration, view k to view k-1 (Fig. 4.2).
+struct Baseline {
+  double worst = 0.0;  ///< rad, worst |H_k vs S_k|
+  VisibilityConsistency vis;
+};
+
+Baseline SequentialBaseline(const ViewData& d, const PairwiseRegistrar& registrar,
+                            const VisibilitySettings& vis) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<Eigen::Isometry3d> H_seq(d.n, Eigen::Isometry3d::Identity());
+  const std::vector<Eigen::Isometry3d> S_seq = SyntheticMotions(d.T_fk, 0);
+  for (int k = 1; k < d.n; ++k) {
     const Eigen::Isometry3d guess_rel = S_seq[k - 1].inverse() * S_seq[k];
-    const RegistrationResult r = registrar(clouds[k], clouds[k - 1], guess_rel);
+    const RegistrationResult r = registrar(d.clouds[k], d.clouds[k - 1], guess_rel);
     H_seq[k] = H_seq[k - 1] * r.T_target_source;
   }
-  std::vector<int> all(n);
-  for (int k = 0; k < n; ++k) all[k] = k;
-  const PointCloud seq_model = MergeViews(clouds, H_seq, all, 0.001);
-  const PointCloud seq_synth = MergeViews(clouds, S_seq, all, 0.001);
-  VisibilitySettings vis;
-  vis.consistency_tolerance = o.consistency_tolerance_mm * 1e-3;
-  const VisibilityConsistency seq_vis = CompareVisibility(seq_model, seq_synth, vis);
-  double seq_worst = 0.0;
-  for (int k = 0; k < n; ++k) {
-    seq_worst = std::max(seq_worst, RotationAngle((S_seq[k].inverse() * H_seq[k]).linear()));
+  std::vector<int> all(d.n);
+  for (int k = 0; k < d.n; ++k) all[k] = k;
+  Baseline b;
+  b.vis = CompareVisibility(MergeViews(d.clouds, H_seq, all, 0.001),
+                            MergeViews(d.clouds, S_seq, all, 0.001), vis);
+  for (int k = 0; k < d.n; ++k) {
+    b.worst = std::max(b.worst, RotationAngle((S_seq[k].inverse() * H_seq[k]).linear()));
   }
   std::printf(
       "\nbaseline, sequential pair-wise over all %d views (%.1f s): worst |H_k vs S_k| "
       "%.2f deg, inconsistent %.1f %%, out of bounds %.1f %%, z-buffer RMS %.2f mm\n",
-      n, Seconds(t0), seq_worst / kDeg, seq_vis.inconsistent_percent, seq_vis.out_of_bounds_percent,
-      seq_vis.zbuffer_rms * 1e3);
+      d.n, Seconds(t0), b.worst / kDeg, b.vis.inconsistent_percent, b.vis.out_of_bounds_percent,
+      b.vis.zbuffer_rms * 1e3);
+  return b;
+}
 
-  // 4. Alg. 7 around Alg. 2-5, then the origin (Eq. 4.12, averaged) and the TCP-frame model.
-  t0 = std::chrono::steady_clock::now();
-  ModelBuildSettings build;
-  build.visibility = vis;
-  build.max_inconsistent_percent = o.max_inconsistent_percent;
-  build.thresholding.series = o.model == "inner"   ? DepthSeries::kMax
-                              : o.model == "outer" ? DepthSeries::kMin
-                                                   : DepthSeries::kLarger;
-  const ModelBuildResult result = BuildModel(clouds, T_fk, registrar, build);
-  const double build_s = Seconds(t0);
+void PrintCutOff(const ModelBuildResult& result, const BuildModelOptions& o) {
   std::printf(
       "\nautomatic cut-off (Alg. 7): pass when <= %.1f %% of the model's z-buffer pixels "
       "are inconsistent with the synthetic model's (absent there, or > %.1f mm off)\n",
@@ -207,69 +202,99 @@ int RunBuildModel(const BuildModelOptions& o) {
                 a.passed ? "  pass" : "");
   }
   if (!result.passed) std::printf("  no cut-off passed; the last attempt is kept and reported\n");
-  const ModelBuildAttempt& best = result.kept();
+}
+
+// The model's origin: the closing test's (Eq. 4.12) carries the FK error of the best view's
+// pose; beside it the model registered (GICP) to the hand's design geometry in its TCP
+// frame, which needs no FK at all.
+struct Origin {
+  PointCloud design;
+  DesignOrigin from_design;
+  bool use_design = false;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  PoseError vs_fk, vs_true, design_vs_true, fk_error;
+};
+
+Origin ChooseOrigin(const Scenario& scenario, const BuildModelOptions& o,
+                    const std::vector<CapturedView>& views, const ViewData& d,
+                    const ModelBuildResult& result) {
+  const auto t0 = std::chrono::steady_clock::now();
   const int b = result.best_view;
-  // The closing test's origin (Eq. 4.12) carries the FK error of the best view's pose.
-  // Beside it: the model registered (GICP) to the hand's design geometry in its TCP frame,
-  // which needs no FK at all.
-  t0 = std::chrono::steady_clock::now();
+  Origin r;
   std::vector<double> used_angles;
-  for (const int k : best.used) used_angles.push_back(views[k].angle_deg);
-  const PointCloud design = DesignHandModel(scenario, o.pose, used_angles, 0.001);
-  const DesignOrigin from_design = OriginFromDesign(result.model_sensor, design, result.origin,
-                                                    o.design_correspondence_mm * 1e-3);
-  const RegistrationResult& design_fit = from_design.fit;
-  const Eigen::Isometry3d& origin_design = from_design.origin;
+  for (const int k : result.kept().used) used_angles.push_back(views[k].angle_deg);
+  r.design = DesignHandModel(scenario, o.pose, used_angles, 0.001);
+  r.from_design = OriginFromDesign(result.model_sensor, r.design, result.origin,
+                                   o.design_correspondence_mm * 1e-3);
   const double design_s = Seconds(t0);
-  const bool use_design = o.origin == "design" && design_fit.converged;
-  const Eigen::Isometry3d origin = use_design ? origin_design : result.origin;
-  const PoseError vs_fk = ComputePoseError(result.origin, T_fk[b]);      // the synthetic model's
-  const PoseError vs_true = ComputePoseError(result.origin, T_true[b]);  // the twin's TCP_0
-  const PoseError design_vs_true = ComputePoseError(origin_design, T_true[b]);
-  const PoseError fk_error = ComputePoseError(T_fk[b], T_true[b]);
-  const PointCloud model_tcp = Transformed(result.model_sensor, origin.inverse());
+  r.use_design = o.origin == "design" && r.from_design.fit.converged;
+  r.origin = r.use_design ? r.from_design.origin : result.origin;
+  r.vs_fk = ComputePoseError(result.origin, d.T_fk[b]);      // the synthetic model's
+  r.vs_true = ComputePoseError(result.origin, d.T_true[b]);  // the twin's TCP_0
+  r.design_vs_true = ComputePoseError(r.from_design.origin, d.T_true[b]);
+  r.fk_error = ComputePoseError(d.T_fk[b], d.T_true[b]);
   std::printf(
       "\norigin: closing test %.3f mm / %.3f deg from the true TCP_0 (the best view's FK "
       "error: %.3f mm / %.3f deg); registered to the design hand (%zu points, %.1f s, %s) "
       "%.3f mm / %.3f deg; the model is written with the %s origin\n",
-      vs_true.e_t * 1e3, vs_true.e_theta / kDeg, fk_error.e_t * 1e3, fk_error.e_theta / kDeg,
-      design.size(), design_s, design_fit.converged ? "converged" : "not converged",
-      design_vs_true.e_t * 1e3, design_vs_true.e_theta / kDeg,
-      use_design ? "design" : "closing-test");
+      r.vs_true.e_t * 1e3, r.vs_true.e_theta / kDeg, r.fk_error.e_t * 1e3,
+      r.fk_error.e_theta / kDeg, r.design.size(), design_s,
+      r.from_design.fit.converged ? "converged" : "not converged", r.design_vs_true.e_t * 1e3,
+      r.design_vs_true.e_theta / kDeg, r.use_design ? "design" : "closing-test");
+  return r;
+}
 
-  // 6. Evaluation: H_k vs S_k (Tables 4.3-4.4), visibility vs the synthetic and true models,
-  // surface error against the exact hand.
+// Tables 4.3-4.4: H_k against S_k for every registered view, beside the truth.
+struct MotionTable {
+  std::vector<std::vector<double>> rows;
+  double mean = 0.0, max = 0.0;  ///< deg
+};
+
+MotionTable MotionsAgainstSynthetic(const std::vector<CapturedView>& views, const ViewData& d,
+                                    const ModelBuildResult& result) {
+  const ModelBuildAttempt& best = result.kept();
+  const int b = result.best_view;
   const std::vector<Eigen::Isometry3d>& S = result.S;
-  const std::vector<Eigen::Isometry3d> S_true = SyntheticMotions(T_true, b);
-  const Eigen::Vector3d axis = T_fk[b].linear().col(2);
+  const std::vector<Eigen::Isometry3d> S_true = SyntheticMotions(d.T_true, b);
+  const Eigen::Vector3d axis = d.T_fk[b].linear().col(2);
   std::printf("\nTable 4.3 / 4.4 (view %d is the best view):\n  %-5s %8s %10s %10s %10s %10s\n", b,
               "view", "angle", "S_k deg", "H_k deg", "|dev| deg", "true deg");
-  std::vector<std::vector<double>> table;
-  double dev_sum = 0.0, dev_max = 0.0;
+  MotionTable t;
+  double sum = 0.0;
   for (const int k : best.selection.order) {
     if (k == b || !best.metaview.registered[k]) continue;
     const double s = SignedAngle(S[k], axis) / kDeg,
                  h = SignedAngle(best.metaview.H[k], axis) / kDeg;
     const double dev = RotationAngle((S[k].inverse() * best.metaview.H[k]).linear()) / kDeg;
     const double tr = RotationAngle((S_true[k].inverse() * best.metaview.H[k]).linear()) / kDeg;
-    dev_sum += dev;
-    dev_max = std::max(dev_max, dev);
+    sum += dev;
+    t.max = std::max(t.max, dev);
     std::printf("  %-5d %8.0f %10.4f %10.4f %10.4f %10.4f\n", k, views[k].angle_deg, s, h, dev, tr);
-    table.push_back({double(k), views[k].angle_deg, s, h, dev, tr});
+    t.rows.push_back({double(k), views[k].angle_deg, s, h, dev, tr});
   }
-  const double dev_mean = table.empty() ? 0.0 : dev_sum / table.size();
+  t.mean = t.rows.empty() ? 0.0 : sum / t.rows.size();
   std::printf(
       "  deviation |H_k vs S_k|: mean %.3f deg, max %.3f deg (thesis inner model: 0.88 / "
       "2.2 deg)\n",
-      dev_mean, dev_max);
-  const PointCloud true_model = MergeViews(exact, S_true, best.used, 0.001);
+      t.mean, t.max);
+  return t;
+}
+
+// Table 4.7 and the distance to the exact hand.
+VisibilityConsistency PrintModelQuality(const BuildModelOptions& o, const ViewData& d,
+                                        const ModelBuildResult& result, const Origin& origin,
+                                        const VisibilitySettings& vis, double build_s) {
+  const ModelBuildAttempt& best = result.kept();
+  const PointCloud true_model =
+      MergeViews(d.exact, SyntheticMotions(d.T_true, result.best_view), best.used, 0.001);
   const VisibilityConsistency vis_true = CompareVisibility(best.metaview.model, true_model, vis);
   std::printf(
       "\nTable 4.7 (%s): 3D RMS %.3f mm, z-buffer MSE %.4f mm^2 (RMS %.3f mm, median "
       "%.3f mm), out of bounds %.2f %%, origin error %.3f mm / %.3f deg, time %.1f s\n",
       o.method.c_str(), best.vs_synthetic.rms_3d * 1e3, best.vs_synthetic.zbuffer_mse * 1e6,
       best.vs_synthetic.zbuffer_rms * 1e3, best.vs_synthetic.zbuffer_median * 1e3,
-      best.vs_synthetic.out_of_bounds_percent, vs_fk.e_t * 1e3, vs_fk.e_theta / kDeg, build_s);
+      best.vs_synthetic.out_of_bounds_percent, origin.vs_fk.e_t * 1e3,
+      origin.vs_fk.e_theta / kDeg, build_s);
   std::printf(
       "  thesis inner model: 3D RMS 0.003 mm, z-buffer MSE 0.50-0.64 mm, out of bounds "
       "8.3-11.5 %%, origin error 3.3-3.4 mm, 0.3-52 h\n");
@@ -278,35 +303,38 @@ int RunBuildModel(const BuildModelOptions& o) {
       "mm (z-buffer RMS %.3f mm, out of bounds %.1f %%)\n",
       vis_true.median_3d * 1e3, vis_true.rms_3d * 1e3, vis_true.zbuffer_rms * 1e3,
       vis_true.out_of_bounds_percent);
+  return vis_true;
+}
 
-  // 7. Outputs.
-  WritePcd((out / "model_tcp.pcd").string(), model_tcp);
-  WritePly((out / "model_tcp.ply").string(), model_tcp);
-  WritePcd((out / "model_sensor.pcd").string(), best.metaview.model);
-  WritePcd((out / "design_tcp.pcd").string(), design);
+// model.json: what was built, its origins and its quality.
+nlohmann::json ModelJson(const Scenario& scenario, const BuildModelOptions& o, const ViewData& d,
+                         const ModelBuildResult& result, const Origin& origin,
+                         const MotionTable& motions, const VisibilityConsistency& vis_true,
+                         const Baseline& baseline, std::size_t model_points, double build_s) {
+  const ModelBuildAttempt& best = result.kept();
   nlohmann::json j;
   j["scenario"] = scenario.path;
   j["method"] = o.method;
   j["sequence"] = o.sequence;
   j["model"] = o.model;
-  j["views"] = n;
-  j["best_view"] = b;
+  j["views"] = d.n;
+  j["best_view"] = result.best_view;
   j["order"] = best.selection.order;
   j["registered"] = best.used;
   j["cut_off_fraction"] = best.fraction;
   j["passed_visibility_check"] = result.passed;
   j["series"] = best.selection.used_max ? "max" : "min";
-  j["origin_T_sensor_tcp"] = PoseJson(origin);
-  j["origin_method"] = use_design ? "design" : "closing-test";
+  j["origin_T_sensor_tcp"] = PoseJson(origin.origin);
+  j["origin_method"] = origin.use_design ? "design" : "closing-test";
   j["closing_test_origin_T_sensor_tcp"] = PoseJson(result.origin);
-  j["closing_test_origin_vs_synthetic"] = ErrorJson(vs_fk);
-  j["closing_test_origin_vs_true"] = ErrorJson(vs_true);
-  j["design_origin_T_sensor_tcp"] = PoseJson(origin_design);
-  j["design_origin_vs_true"] = ErrorJson(design_vs_true);
-  j["design_fit_converged"] = design_fit.converged;
-  j["fk_error_best_view"] = ErrorJson(fk_error);
-  j["hk_vs_sk_mean_deg"] = dev_mean;
-  j["hk_vs_sk_max_deg"] = dev_max;
+  j["closing_test_origin_vs_synthetic"] = ErrorJson(origin.vs_fk);
+  j["closing_test_origin_vs_true"] = ErrorJson(origin.vs_true);
+  j["design_origin_T_sensor_tcp"] = PoseJson(origin.from_design.origin);
+  j["design_origin_vs_true"] = ErrorJson(origin.design_vs_true);
+  j["design_fit_converged"] = origin.from_design.fit.converged;
+  j["fk_error_best_view"] = ErrorJson(origin.fk_error);
+  j["hk_vs_sk_mean_deg"] = motions.mean;
+  j["hk_vs_sk_max_deg"] = motions.max;
   j["vs_synthetic"] = {{"rms_3d_mm", best.vs_synthetic.rms_3d * 1e3},
                        {"inconsistent_percent", best.vs_synthetic.inconsistent_percent},
                        {"zbuffer_mse_mm2", best.vs_synthetic.zbuffer_mse * 1e6},
@@ -315,26 +343,30 @@ int RunBuildModel(const BuildModelOptions& o) {
                   {"median_3d_mm", vis_true.median_3d * 1e3},
                   {"zbuffer_mse_mm2", vis_true.zbuffer_mse * 1e6},
                   {"out_of_bounds_percent", vis_true.out_of_bounds_percent}};
-  j["baseline_sequential"] = {{"worst_hk_vs_sk_deg", seq_worst / kDeg},
-                              {"out_of_bounds_percent", seq_vis.out_of_bounds_percent},
-                              {"inconsistent_percent", seq_vis.inconsistent_percent},
-                              {"zbuffer_rms_mm", seq_vis.zbuffer_rms * 1e3}};
-  j["model_points"] = model_tcp.size();
+  j["baseline_sequential"] = {{"worst_hk_vs_sk_deg", baseline.worst / kDeg},
+                              {"out_of_bounds_percent", baseline.vis.out_of_bounds_percent},
+                              {"inconsistent_percent", baseline.vis.inconsistent_percent},
+                              {"zbuffer_rms_mm", baseline.vis.zbuffer_rms * 1e3}};
+  j["model_points"] = model_points;
   j["build_seconds"] = build_s;
-  WriteJson((out / "model.json").string(), j);
-  WriteCsv((out / "transformations.csv").string(),
-           {"view", "angle_deg", "S_k_deg", "H_k_deg", "deviation_deg", "vs_true_deg"}, table);
+  return j;
+}
+
+// view_depths.csv and Fig. 4.4-4.6: depth extrema per view, the cut-off and the chosen
+// views in order.
+void WriteViewDepths(const std::filesystem::path& out, const BuildModelOptions& o,
+                     const std::vector<CapturedView>& views, const ViewData& d,
+                     const ModelBuildAttempt& best) {
   std::vector<std::vector<double>> depth_rows;
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < d.n; ++k) {
     const auto pos = std::find(best.selection.order.begin(), best.selection.order.end(), k);
     const double rank =
         pos == best.selection.order.end() ? -1.0 : double(pos - best.selection.order.begin());
     depth_rows.push_back(
-        {double(k), views[k].angle_deg, depths[k].min_depth, depths[k].max_depth, rank});
+        {double(k), views[k].angle_deg, d.depths[k].min_depth, d.depths[k].max_depth, rank});
   }
   WriteCsv((out / "view_depths.csv").string(),
            {"view", "angle_deg", "min_depth_m", "max_depth_m", "order_rank"}, depth_rows);
-  // Fig. 4.4-4.6: depth extrema per view, the cut-off and the chosen views in order.
   const SeriesSelection& used =
       best.selection.used_max ? best.selection.by_max : best.selection.by_min;
   PlotSpec plot;
@@ -345,25 +377,83 @@ int RunBuildModel(const BuildModelOptions& o) {
   PlotSeries pmax{"max depth", {}, {}}, pmin{"min depth", {}, {}},
       cut{"upper cut-off", {}, {}, "lines"},
       chosen{"chosen (label: order)", {}, {}, "points pt 7 ps 1.5"};
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < d.n; ++k) {
     pmax.x.push_back(k);
-    pmax.y.push_back(depths[k].max_depth * 1e3);
+    pmax.y.push_back(d.depths[k].max_depth * 1e3);
     pmin.x.push_back(k);
-    pmin.y.push_back(depths[k].min_depth * 1e3);
+    pmin.y.push_back(d.depths[k].min_depth * 1e3);
     cut.x.push_back(k);
     cut.y.push_back(used.cut_off * 1e3);
   }
   for (std::size_t r = 0; r < best.selection.order.size(); ++r) {
     const int k = best.selection.order[r];
-    const double d = (best.selection.used_max ? depths[k].max_depth : depths[k].min_depth) * 1e3;
+    const double depth =
+        (best.selection.used_max ? d.depths[k].max_depth : d.depths[k].min_depth) * 1e3;
     chosen.x.push_back(k);
-    chosen.y.push_back(d);
+    chosen.y.push_back(depth);
     char label[96];
-    std::snprintf(label, sizeof(label), "set label \"%zu\" at %d,%.2f offset 0,1 center", r, k, d);
+    std::snprintf(label, sizeof(label), "set label \"%zu\" at %d,%.2f offset 0,1 center", r, k,
+                  depth);
     plot.extra.push_back(label);
   }
   plot.series = {pmax, pmin, cut, chosen};
   Plot((out / "view_depths").string(), plot);
+}
+
+}  // namespace
+
+int RunBuildModel(const BuildModelOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  const std::optional<RegistrationMethod> method = ParseMethod(o.method);
+  if (!method) throw std::invalid_argument("--method: unknown method '" + o.method + "'");
+  const std::filesystem::path out =
+      OutputDir(o.out_dir, o.scenario,
+                "model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model));
+  std::filesystem::create_directories(out);
+  std::printf("twinbench build-model %s (%s sequence, %s) -> %s\n", scenario.path.c_str(),
+              o.sequence.c_str(), o.method.c_str(), out.string().c_str());
+  const auto t_all = std::chrono::steady_clock::now();
+  const std::vector<CapturedView> views = ObtainViews(o, scenario, out);
+  const ViewData d = Unpack(views);
+  const RegistrationPipelineSettings reg = ViewRegistration(scenario, o);
+  const PairwiseRegistrar registrar = [&](const PointCloud& source, const PointCloud& model,
+                                          const Eigen::Isometry3d& guess) {
+    const FineRegistrationTarget target(model, reg.fine);
+    return RegisterWithMethod(*method, source, target, guess, reg);
+  };
+  VisibilitySettings vis;
+  vis.consistency_tolerance = o.consistency_tolerance_mm * 1e-3;
+  const Baseline baseline = SequentialBaseline(d, registrar, vis);
+
+  // Alg. 7 around Alg. 2-5, then the origin (Eq. 4.12, averaged) and the TCP-frame model.
+  const auto t0 = std::chrono::steady_clock::now();
+  ModelBuildSettings build;
+  build.visibility = vis;
+  build.max_inconsistent_percent = o.max_inconsistent_percent;
+  build.thresholding.series = o.model == "inner"   ? DepthSeries::kMax
+                              : o.model == "outer" ? DepthSeries::kMin
+                                                   : DepthSeries::kLarger;
+  const ModelBuildResult result = BuildModel(d.clouds, d.T_fk, registrar, build);
+  const double build_s = Seconds(t0);
+  PrintCutOff(result, o);
+  const Origin origin = ChooseOrigin(scenario, o, views, d, result);
+  const PointCloud model_tcp = Transformed(result.model_sensor, origin.origin.inverse());
+
+  // Evaluation: H_k vs S_k (Tables 4.3-4.4), visibility vs the synthetic and true models,
+  // surface error against the exact hand.
+  const MotionTable motions = MotionsAgainstSynthetic(views, d, result);
+  const VisibilityConsistency vis_true = PrintModelQuality(o, d, result, origin, vis, build_s);
+
+  WritePcd((out / "model_tcp.pcd").string(), model_tcp);
+  WritePly((out / "model_tcp.ply").string(), model_tcp);
+  WritePcd((out / "model_sensor.pcd").string(), result.kept().metaview.model);
+  WritePcd((out / "design_tcp.pcd").string(), origin.design);
+  WriteJson((out / "model.json").string(), ModelJson(scenario, o, d, result, origin, motions,
+                                                     vis_true, baseline, model_tcp.size(), build_s));
+  WriteCsv((out / "transformations.csv").string(),
+           {"view", "angle_deg", "S_k_deg", "H_k_deg", "deviation_deg", "vs_true_deg"},
+           motions.rows);
+  WriteViewDepths(out, o, views, d, result.kept());
   std::printf("\nmodel %zu points; %.1f s in all; results in %s\n", model_tcp.size(),
               Seconds(t_all), out.string().c_str());
   return 0;
