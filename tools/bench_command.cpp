@@ -22,19 +22,12 @@ void Print(const char* what, const std::vector<double>& ms) {
               ms.size());
 }
 
-}  // namespace
-
-int RunBench(const BenchOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
-  Twin twin = MakeTwin(scenario);
-  std::printf("twinbench bench %s\n", scenario.path.c_str());
-
-  // Equilibrium of the flexible joints under gravity.
-  const RobotConfiguration commanded = CommandedConfiguration(scenario, 0, twin.nominal());
-  std::mt19937 rng(scenario.seed);
+// Equilibrium of the flexible joints under gravity.
+void BenchEquilibrium(Twin& twin, const RobotConfiguration& commanded, int repeats,
+                      std::mt19937& rng) {
   std::vector<double> eq;
   int iterations = 0;
-  for (int k = 0; k < o.equilibrium_repeats; ++k) {
+  for (int k = 0; k < repeats; ++k) {
     const auto t0 = Clock::now();
     const HeldPose h = twin.Hold(commanded, rng);
     eq.push_back(Ms(t0, Clock::now()));
@@ -42,8 +35,11 @@ int RunBench(const BenchOptions& o) {
   }
   std::printf("equilibrium (pose 0, %d fixed-point iterations):\n", iterations);
   Print("Twin::Hold", eq);
+}
 
-  // Stereo rendering, with and without shadows and the label pass.
+// Stereo rendering, with and without shadows and the label pass.
+void BenchRendering(const Scenario& scenario, Twin& twin, const RobotConfiguration& commanded,
+                    int repeats, std::mt19937& rng) {
   for (const bool labels : {false, true}) {
     for (const bool shadows : {false, true}) {
       RenderSettings rs;
@@ -58,7 +54,7 @@ int RunBench(const BenchOptions& o) {
       const double setup = Ms(c0, Clock::now());
       twin.Hold(commanded, rng);
       std::vector<double> ms;
-      for (int k = 0; k < o.render_repeats + 1; ++k) {
+      for (int k = 0; k < repeats + 1; ++k) {
         const auto t0 = Clock::now();
         renderer.Render(twin.model(), twin.data(), static_cast<std::uint64_t>(k));
         if (k > 0) ms.push_back(Ms(t0, Clock::now()));  // the first frame warms up GL
@@ -70,17 +66,17 @@ int RunBench(const BenchOptions& o) {
       Print(what, ms);
     }
   }
+}
 
-  // IK on reachable targets from random configurations, with random null-space seeds.
+// IK on reachable targets from random configurations, with random null-space seeds.
+void BenchIk(const RobotKinematics& nominal, int poses, std::mt19937& rng) {
   std::vector<double> ik;
   int solved = 0;
-  std::mt19937 ik_rng(scenario.seed + 1);
   double worst_p = 0.0, worst_r = 0.0;
-  for (int k = 0; k < o.ik_poses; ++k) {
-    const Eigen::Isometry3d target =
-        ArmTcpFk(twin.nominal(), RandomArmConfiguration(twin.nominal(), ik_rng));
+  for (int k = 0; k < poses; ++k) {
+    const Eigen::Isometry3d target = ArmTcpFk(nominal, RandomArmConfiguration(nominal, rng));
     const auto t0 = Clock::now();
-    const IkResult r = SolveArmIk(twin.nominal(), target, ik_rng);
+    const IkResult r = SolveArmIk(nominal, target, rng);
     ik.push_back(Ms(t0, Clock::now()));
     if (r.converged) {
       ++solved;
@@ -89,31 +85,33 @@ int RunBench(const BenchOptions& o) {
     }
   }
   std::printf("inverse kinematics: %d / %d solved (%.1f %%), worst residual %.2g m / %.2g rad\n",
-              solved, o.ik_poses, 100.0 * solved / o.ik_poses, worst_p, worst_r);
+              solved, poses, 100.0 * solved / poses, worst_p, worst_r);
   Print("SolveArmIk", ik);
+}
 
-  // Identification (issue 7) on 30 held poses, their true TCPs as the measurement.
-  std::mt19937 id_rng(scenario.seed + 2);
-  auto held_sample = [&] {
-    RobotConfiguration q = commanded;
-    q.arm = RandomArmConfiguration(twin.nominal(), id_rng);
-    const HeldPose h = twin.Hold(q, id_rng);
-    IdentificationSample s;
-    s.torso_yaw = q.torso_yaw;
-    s.head = q.head;
-    s.motor_angles = h.measured_motor_angles;
-    s.torques = h.measured_torques;
-    s.T_sensor_tcp = h.T_sensor_tcp_true;
-    return s;
-  };
-  std::vector<IdentificationSample> samples;
-  while (samples.size() < 30) samples.push_back(held_sample());
-  struct Case {
-    const char* what;
-    IdentificationChoice choice;
-    bool estimate_noise;
-  };
-  const Case cases[] = {
+// A random arm configuration held on the twin, its true TCP as the measurement.
+IdentificationSample HeldSample(Twin& twin, const RobotConfiguration& commanded,
+                                std::mt19937& rng) {
+  RobotConfiguration q = commanded;
+  q.arm = RandomArmConfiguration(twin.nominal(), rng);
+  const HeldPose h = twin.Hold(q, rng);
+  IdentificationSample s;
+  s.torso_yaw = q.torso_yaw;
+  s.head = q.head;
+  s.motor_angles = h.measured_motor_angles;
+  s.torques = h.measured_torques;
+  s.T_sensor_tcp = h.T_sensor_tcp_true;
+  return s;
+}
+
+struct Case {
+  const char* what;
+  IdentificationChoice choice;
+  bool estimate_noise;
+};
+
+const std::vector<Case>& Cases() {
+  static const std::vector<Case> cases = {
       {"offsets + tcp (13), fixed sigmas", {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},
        false},
       {"offsets + tcp (13), estimated noise",
@@ -124,38 +122,66 @@ int RunBench(const BenchOptions& o) {
        true},
       {"all six groups (46), estimated noise", IdentificationChoice::All(), true},
   };
+  return cases;
+}
+
+// Identification (issue 7) on 30 held poses, their true TCPs as the measurement.
+void BenchIdentification(const Twin& twin, const ArmVector& k_nominal,
+                         const std::vector<IdentificationSample>& samples) {
   std::printf("identification (IdentifyKinematics, 30 held poses, their true TCPs):\n");
-  for (const Case& c : cases) {
+  for (const Case& c : Cases()) {
     IdentificationSettings st;
     st.choice = c.choice;
     st.estimate_noise = c.estimate_noise;
     std::vector<double> ms;
     for (int k = 0; k < 3; ++k) {
       const auto t0 = Clock::now();
-      IdentifyKinematics(twin.nominal(), scenario.stiffness.k_nominal, samples, st);
+      IdentifyKinematics(twin.nominal(), k_nominal, samples, st);
       ms.push_back(Ms(t0, Clock::now()));
     }
     Print(c.what, ms);
   }
+}
 
-  // Pose design (verification.pose_design): 30 of 300 held candidates, offsets + stiffness +
-  // TCP frame (20 parameters) and all six groups (46).
-  std::vector<IdentificationSample> candidates = samples;
-  while (candidates.size() < 300) candidates.push_back(held_sample());
+// Pose design (verification.pose_design): 30 of 300 held candidates, offsets + stiffness +
+// TCP frame (20 parameters) and all six groups (46).
+void BenchDesign(const Twin& twin, const ArmVector& k_nominal,
+                 const std::vector<IdentificationSample>& candidates) {
   std::printf("pose design (DesignPoses, 30 of 300 held candidates):\n");
-  for (const Case& c : {cases[2], cases[3]}) {
+  for (const Case& c : {Cases()[2], Cases()[3]}) {
     PoseDesignSettings ds;
     ds.choice = c.choice;
     std::vector<double> ms;
     for (int k = 0; k < 3; ++k) {
       const auto t0 = Clock::now();
-      DesignPoses(twin.nominal(), scenario.stiffness.k_nominal, candidates, 30, ds);
+      DesignPoses(twin.nominal(), k_nominal, candidates, 30, ds);
       ms.push_back(Ms(t0, Clock::now()));
     }
     char what[96];
     std::snprintf(what, sizeof what, "%d parameters", ChosenParameterCount(c.choice));
     Print(what, ms);
   }
+}
+
+}  // namespace
+
+int RunBench(const BenchOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  Twin twin = MakeTwin(scenario);
+  std::printf("twinbench bench %s\n", scenario.path.c_str());
+  const RobotConfiguration commanded = CommandedConfiguration(scenario, 0, twin.nominal());
+  std::mt19937 rng(scenario.seed);
+  BenchEquilibrium(twin, commanded, o.equilibrium_repeats, rng);
+  BenchRendering(scenario, twin, commanded, o.render_repeats, rng);
+  std::mt19937 ik_rng(scenario.seed + 1);
+  BenchIk(twin.nominal(), o.ik_poses, ik_rng);
+  std::mt19937 id_rng(scenario.seed + 2);
+  std::vector<IdentificationSample> samples;
+  while (samples.size() < 30) samples.push_back(HeldSample(twin, commanded, id_rng));
+  BenchIdentification(twin, scenario.stiffness.k_nominal, samples);
+  std::vector<IdentificationSample> candidates = samples;
+  while (candidates.size() < 300) candidates.push_back(HeldSample(twin, commanded, id_rng));
+  BenchDesign(twin, scenario.stiffness.k_nominal, candidates);
   return 0;
 }
 

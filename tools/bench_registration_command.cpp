@@ -50,86 +50,65 @@ double ThesisSeconds(RegistrationMethod m) {
   return 0;
 }
 
-}  // namespace
-
-int RunRegistrationBench(const RegistrationBenchOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
-  std::printf("twinbench bench registration %s\n", scenario.path.c_str());
-  const RegistrationBenchData data = MakeRegistrationBenchData(scenario);
-  const PoseError start = ComputePoseError(data.H_fk, data.T_tcp_sensor_true);
-  std::printf(
-      "data: model %zu points (exact views, TCP frame), source %zu points (stereo, "
-      "filtered, segmented)\n",
-      data.model_tcp.size(), data.source_sensor.size());
-  std::printf(
-      "      stereo %.1f ms, filters + segmentation %.1f ms; FK pre-guess H_fk is "
-      "%.3f mm / %.4f deg from the truth\n",
-      data.stereo_ms, data.filters_ms, start.e_t * 1e3, start.e_theta * 180.0 / M_PI);
-  std::printf("\n  %-40s %2s  %13s   %10s  %11s   %-3s %4s\n", "method", "th", "median time",
-              "|e_t|", "e_theta", "cnv", "iter");
-
-  std::vector<Row> rows;
-  for (const int threads : o.threads) {
-    RegistrationPipelineSettings s = scenario.registration;
-    s.fine.num_threads = s.sift.num_threads = threads;
-    s.fpfh.num_threads = s.shot.num_threads = s.cshot.num_threads = threads;
-    // The model was seen from the sensor: its normals point toward it (TCP frame).
-    const Eigen::Vector3d viewpoint_model = data.T_tcp_sensor_true.translation();
-    s.fpfh.target_viewpoint = s.shot.target_viewpoint = s.cshot.target_viewpoint = viewpoint_model;
-    const auto t0 = std::chrono::steady_clock::now();
-    const FineRegistrationTarget target(data.model_tcp, s.fine);
-    const double prepare_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("  (model prepared once per run: %.1f ms at %d thread%s)\n", prepare_ms, threads,
-                threads > 1 ? "s" : "");
-
-    // Our fine residuals from H_fk, then every method of Ch. 6.
-    std::vector<std::pair<std::string, std::function<RegistrationResult()>>> runs;
-    // Targets are prepared outside the timed runs, once per residual (as a campaign would).
-    std::vector<std::unique_ptr<FineRegistrationTarget>> targets;
-    for (const auto residual :
-         {FineResidual::kPointToPoint, FineResidual::kPointToPlane, FineResidual::kGeneralized}) {
-      FineRegistrationSettings f = s.fine;
-      f.residual = residual;
-      targets.push_back(std::make_unique<FineRegistrationTarget>(data.model_tcp, f));
-      const FineRegistrationTarget* t = targets.back().get();
-      const std::string name = std::string("ours ") + FineResidualName(residual);
-      runs.emplace_back(
-          name, [&data, t, f]() { return RegisterFine(data.source_sensor, *t, data.H_fk, f); });
-    }
-    for (const RegistrationMethod m : AllMethods()) {
-      runs.emplace_back(std::string("method ") + MethodName(m), [&, m]() {
-        return RegisterWithMethod(m, data.source_sensor, target, data.H_fk, s);
-      });
-    }
-    for (auto& [name, run] : runs) {
-      Row row;
-      row.name = name;
-      row.threads = threads;
-      std::vector<double> times;
-      RegistrationResult r;
-      for (int k = 0; k < o.repeats; ++k) {
-        const auto a = std::chrono::steady_clock::now();
-        r = run();
-        times.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a)
-                .count());
-      }
-      row.ms = Median(times);
-      row.error = ComputePoseError(r.T_target_source, data.T_tcp_sensor_true);
-      row.converged = r.converged;
-      row.iterations = r.iterations;
-      if (name.rfind("method ", 0) == 0) {
-        row.thesis_s = ThesisSeconds(*ParseMethod(name.substr(7)));
-      }
-      PrintRow(row);
-      rows.push_back(row);
-    }
+// Every method at one thread count: our fine residuals from H_fk, then every method of
+// Ch. 6, each the median of `repeats` timed runs.
+void BenchMethods(const Scenario& scenario, const RegistrationBenchData& data, int threads,
+                  int repeats) {
+  RegistrationPipelineSettings s = scenario.registration;
+  s.fine.num_threads = s.sift.num_threads = threads;
+  s.fpfh.num_threads = s.shot.num_threads = s.cshot.num_threads = threads;
+  // The model was seen from the sensor: its normals point toward it (TCP frame).
+  const Eigen::Vector3d viewpoint_model = data.T_tcp_sensor_true.translation();
+  s.fpfh.target_viewpoint = s.shot.target_viewpoint = s.cshot.target_viewpoint = viewpoint_model;
+  const auto t0 = std::chrono::steady_clock::now();
+  const FineRegistrationTarget target(data.model_tcp, s.fine);
+  const double prepare_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("  (model prepared once per run: %.1f ms at %d thread%s)\n", prepare_ms, threads,
+              threads > 1 ? "s" : "");
+  std::vector<std::pair<std::string, std::function<RegistrationResult()>>> runs;
+  // Targets are prepared outside the timed runs, once per residual (as a campaign would).
+  std::vector<std::unique_ptr<FineRegistrationTarget>> targets;
+  for (const auto residual :
+       {FineResidual::kPointToPoint, FineResidual::kPointToPlane, FineResidual::kGeneralized}) {
+    FineRegistrationSettings f = s.fine;
+    f.residual = residual;
+    targets.push_back(std::make_unique<FineRegistrationTarget>(data.model_tcp, f));
+    const FineRegistrationTarget* t = targets.back().get();
+    const std::string name = std::string("ours ") + FineResidualName(residual);
+    runs.emplace_back(name,
+                      [&data, t, f]() { return RegisterFine(data.source_sensor, *t, data.H_fk, f); });
   }
+  for (const RegistrationMethod m : AllMethods()) {
+    runs.emplace_back(std::string("method ") + MethodName(m), [&, m]() {
+      return RegisterWithMethod(m, data.source_sensor, target, data.H_fk, s);
+    });
+  }
+  for (auto& [name, run] : runs) {
+    Row row;
+    row.name = name;
+    row.threads = threads;
+    std::vector<double> times;
+    RegistrationResult r;
+    for (int k = 0; k < repeats; ++k) {
+      const auto a = std::chrono::steady_clock::now();
+      r = run();
+      times.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    }
+    row.ms = Median(times);
+    row.error = ComputePoseError(r.T_target_source, data.T_tcp_sensor_true);
+    row.converged = r.converged;
+    row.iterations = r.iterations;
+    if (name.rfind("method ", 0) == 0) row.thesis_s = ThesisSeconds(*ParseMethod(name.substr(7)));
+    PrintRow(row);
+  }
+}
 
-  // Where the error of the fine stage comes from: the same loop (1 m, the thesis's) and a
-  // 1 cm correspondence limit, on the source as segmented, on its points that are truly the
-  // hand's (perfect segmentation), and on the exact hand (no stereo error at all).
+// Where the error of the fine stage comes from: the same loop (1 m, the thesis's) and a
+// 1 cm correspondence limit, on the source as segmented, on its points that are truly the
+// hand's (perfect segmentation), and on the exact hand (no stereo error at all).
+void ErrorSources(const Scenario& scenario, const RegistrationBenchData& data) {
   std::printf("\n  where the error comes from (ours point-to-point / gicp from H_fk, 1 thread):\n");
   std::printf("  %-44s %7s  %10s  %11s\n", "source", "points", "|e_t|", "e_theta");
   const std::pair<const char*, const PointCloud*> sources[] = {
@@ -153,26 +132,49 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
       }
     }
   }
+}
 
-  if (o.peers) {
-    std::printf("\n  peers (same data, same start):\n");
-    std::vector<PeerResult> peers = RunPclPeers(data.source_sensor, data.model_tcp, data.H_fk);
-    for (const int threads : o.threads) {
-      for (auto& p : RunOpen3dPeers(data.source_sensor, data.model_tcp, data.H_fk, threads)) {
-        p.name += " (" + std::to_string(threads) + " th)";
-        peers.push_back(p);
-      }
-    }
-    if (!HaveOpen3d()) std::printf("  (Open3D: not built; configure with it installed)\n");
-    for (const auto& p : peers) {
-      Row row;
-      row.name = p.name;
-      row.ms = p.ms;
-      row.error = ComputePoseError(p.T_target_source, data.T_tcp_sensor_true);
-      row.converged = p.converged;
-      PrintRow(row);
+// PCL's stock ICP / GICP and Open3D's, on the same data from the same start.
+void Peers(const RegistrationBenchData& data, const std::vector<int>& thread_counts) {
+  std::printf("\n  peers (same data, same start):\n");
+  std::vector<PeerResult> peers = RunPclPeers(data.source_sensor, data.model_tcp, data.H_fk);
+  for (const int threads : thread_counts) {
+    for (auto& p : RunOpen3dPeers(data.source_sensor, data.model_tcp, data.H_fk, threads)) {
+      p.name += " (" + std::to_string(threads) + " th)";
+      peers.push_back(p);
     }
   }
+  if (!HaveOpen3d()) std::printf("  (Open3D: not built; configure with it installed)\n");
+  for (const auto& p : peers) {
+    Row row;
+    row.name = p.name;
+    row.ms = p.ms;
+    row.error = ComputePoseError(p.T_target_source, data.T_tcp_sensor_true);
+    row.converged = p.converged;
+    PrintRow(row);
+  }
+}
+
+}  // namespace
+
+int RunRegistrationBench(const RegistrationBenchOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  std::printf("twinbench bench registration %s\n", scenario.path.c_str());
+  const RegistrationBenchData data = MakeRegistrationBenchData(scenario);
+  const PoseError start = ComputePoseError(data.H_fk, data.T_tcp_sensor_true);
+  std::printf(
+      "data: model %zu points (exact views, TCP frame), source %zu points (stereo, "
+      "filtered, segmented)\n",
+      data.model_tcp.size(), data.source_sensor.size());
+  std::printf(
+      "      stereo %.1f ms, filters + segmentation %.1f ms; FK pre-guess H_fk is "
+      "%.3f mm / %.4f deg from the truth\n",
+      data.stereo_ms, data.filters_ms, start.e_t * 1e3, start.e_theta * 180.0 / M_PI);
+  std::printf("\n  %-40s %2s  %13s   %10s  %11s   %-3s %4s\n", "method", "th", "median time",
+              "|e_t|", "e_theta", "cnv", "iter");
+  for (const int threads : o.threads) BenchMethods(scenario, data, threads, o.repeats);
+  ErrorSources(scenario, data);
+  if (o.peers) Peers(data, o.threads);
   std::printf(
       "\nerrors are of the registered pose against the twin's truth (model <- source);\n"
       "thesis times are its mean per pose (Tables 6.3-6.8), on a 2012 machine.\n");

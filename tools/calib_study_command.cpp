@@ -12,22 +12,16 @@ namespace twinbench {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-}  // namespace
 
-int RunCalibStudy(const CalibStudyOptions& o) {
-  const std::filesystem::path out = o.out_dir.empty() ? std::filesystem::path("out/calib_study")
-                                                      : std::filesystem::path(o.out_dir);
-  std::filesystem::create_directories(out);
-  std::printf("twinbench calib-study -> %s (%d trials per cell, seed %u)\n", out.string().c_str(),
-              o.trials, o.seed);
+constexpr double kSigmasT[] = {0.001, 0.0025, 0.005};
 
-  // Centre of rotation: 4 methods x 3 patterns x 3 translation noises x rotation noise 0-5 deg.
+// Centre of rotation: 4 methods x 3 patterns x 3 translation noises x rotation noise 0-5 deg.
+void CorStudy(const CalibStudyOptions& o, const std::filesystem::path& out) {
   const std::pair<int, int> patterns[] = {{9, 7}, {4, 4}, {3, 3}};
-  const double sigmas_t[] = {0.001, 0.0025, 0.005};
   std::vector<std::vector<double>> cor_rows;
   std::printf("\ncentre of rotation, mean error (mm) [max], rotational noise 0 / 2 / 5 deg:\n");
   for (const auto& [nz, ni] : patterns) {
-    for (const double st : sigmas_t) {
+    for (const double st : kSigmasT) {
       PlotSpec plot;
       char title[96];
       std::snprintf(title, sizeof(title), "CoR error, %d measurements, translation noise %.1f mm",
@@ -74,8 +68,10 @@ int RunCalibStudy(const CalibStudyOptions& o) {
   std::printf(
       "  thesis: SFE 0.27 mm with 9 measurements at minimum noise, ~0.2 mm at real "
       "noise; hot spot grows with rotational noise\n");
+}
 
-  // Axes of rotation: z and x, 19 / 10 / 6 measurements.
+// Axes of rotation: z and x, 19 / 10 / 6 measurements.
+void AxisStudy(const CalibStudyOptions& o, const std::filesystem::path& out) {
   std::printf("\naxis of rotation, mean [max] angle error (deg), rotational noise 2 deg:\n");
   std::vector<std::vector<double>> aor_rows;
   PlotSpec aor_plot;
@@ -83,7 +79,7 @@ int RunCalibStudy(const CalibStudyOptions& o) {
   aor_plot.xlabel = "measurements per circle";
   aor_plot.ylabel = "mean axis error (deg)";
   for (const StudyAxis axis : {StudyAxis::kZ, StudyAxis::kInner}) {
-    for (const double st : sigmas_t) {
+    for (const double st : kSigmasT) {
       PlotSeries series;
       char title[48];
       std::snprintf(title, sizeof(title), "%s, %.1f mm", axis == StudyAxis::kZ ? "z" : "x",
@@ -113,8 +109,10 @@ int RunCalibStudy(const CalibStudyOptions& o) {
   WriteCsv((out / "aor.csv").string(),
            {"axis(0=z,1=x)", "sigma_t_mm", "measurements", "mean_deg", "max_deg"}, aor_rows);
   std::printf("  thesis: max 0.5 deg (z) / 0.6 deg (x)\n");
+}
 
-  // Frame with 6 x 6 measurements.
+// The frame with 6 x 6 measurements.
+void FrameStudy(const CalibStudyOptions& o, const std::filesystem::path& out) {
   std::printf(
       "\nframe, 6 x 6 = 36 measurements: translation mean [max] (mm), rotation mean "
       "[max] (deg), mounting (mm / deg):\n");
@@ -150,6 +148,19 @@ int RunCalibStudy(const CalibStudyOptions& o) {
            {"sigma_t_mm", "sigma_r_deg", "t_mean_mm", "t_max_mm", "r_mean_deg", "r_max_deg",
             "mounting_t_mm", "mounting_r_deg", "t_bias_mm"},
            frame_rows);
+}
+
+}  // namespace
+
+int RunCalibStudy(const CalibStudyOptions& o) {
+  const std::filesystem::path out = o.out_dir.empty() ? std::filesystem::path("out/calib_study")
+                                                      : std::filesystem::path(o.out_dir);
+  std::filesystem::create_directories(out);
+  std::printf("twinbench calib-study -> %s (%d trials per cell, seed %u)\n", out.string().c_str(),
+              o.trials, o.seed);
+  CorStudy(o, out);
+  AxisStudy(o, out);
+  FrameStudy(o, out);
   std::printf("\nwrote CSV and PNG/SVG plots to %s\n", out.string().c_str());
   return 0;
 }

@@ -151,34 +151,17 @@ int RunTrackerCalib(const TrackerCalibOptions& o) {
   return 0;
 }
 
-int RunTrackerErrors(const TrackerErrorsOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
-  const std::filesystem::path out = OutDir(o.out_dir, o.scenario, "tracker_errors");
-  std::printf("twinbench tracker-errors %s -> %s\n", scenario.path.c_str(), out.string().c_str());
-  const auto t0 = std::chrono::steady_clock::now();
-  TrackerRun run(scenario, RandomStream::kTrackerErrorsCalibration, o.configs,
-                 o.torso_positions, o.frames_per_pose);
-  const Calibrations& cal = run.cal;
-  PrintCalibrationLog(cal);
-  Twin& twin = run.twin;
-  TrackerSim& tracker = run.tracker;
-  std::mt19937& rng = run.rng;
-  long& frame = run.frame;
-  const PoseError hand_err =
-      ComputePoseError(cal.T_handtarget_tcp, cal.hand[0].T_target_joint_true);
-  const PoseError head_err = ComputePoseError(cal.T_headtarget_J, cal.head[0].T_target_joint_true);
-  std::printf(
-      "\ncalibration used (means): hand %.3f mm / %.3f deg, head %.3f mm / %.3f deg "
-      "from the true mountings\n",
-      hand_err.e_t * 1e3, hand_err.e_theta / kDeg, head_err.e_t * 1e3, head_err.e_theta / kDeg);
+namespace {
 
-  // 30 random poses near the scenario's first one, the same joint angles at every position.
+// Random poses near the scenario's first one (the same joint angles at every position).
+std::vector<RobotConfiguration> PosesNearTheFirst(const Scenario& scenario, Twin& twin, int count,
+                                                  std::mt19937& rng) {
   const RobotConfiguration base = CommandedConfiguration(scenario, 0, twin.nominal());
   const Eigen::Isometry3d T_sensor_tcp0 = ComputeFrames(twin.nominal(), base).T_sensor_tcp;
   std::vector<RobotConfiguration> poses;
   int unreachable = 0;
   std::uniform_real_distribution<double> pan(-20 * kDeg, 20 * kDeg), tilt(15 * kDeg, 35 * kDeg);
-  while (static_cast<int>(poses.size()) < o.poses && unreachable < 50 * o.poses) {
+  while (static_cast<int>(poses.size()) < count && unreachable < 50 * count) {
     RobotConfiguration b = base;
     b.head = Eigen::Vector2d(pan(rng), tilt(rng));
     const auto c = RandomConfigurationNear(twin.nominal(), b, T_sensor_tcp0, 0.08, 25 * kDeg, rng);
@@ -189,7 +172,89 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
     }
   }
   std::printf("%zu random poses (%d unreachable draws)\n", poses.size(), unreachable);
+  return poses;
+}
 
+// One robot position of Table 5.3: every pose measured by the tracker beside the truth; its
+// table lines, its CSV rows appended, its JSON. `seen` and `worst_vs_truth` accumulate.
+nlohmann::json MeasurePosition(int p, TrackerRun& run, const std::vector<RobotConfiguration>& poses,
+                               const Scenario& scenario, int frames_per_pose,
+                               std::vector<std::vector<double>>& rows, int* seen,
+                               double* worst_vs_truth) {
+  const double thesis_max_et[kPositions] = {8.6, 7.9, 7.9, 10.4, 8.2};
+  const RobotPosition& pos = kTable53Positions[p];
+  run.tracker.SetRobotPlacement(Placement(pos.xy));
+  std::vector<double> tr_et, tr_eth, true_et, true_eth, vs_et, vs_eth;
+  int unseen = 0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    RobotConfiguration c = poses[i];
+    c.torso_yaw = pos.torso_deg * kDeg;
+    const TrackerErrorSample s =
+        IdentifyTcpError(run.twin, run.tracker, c, run.cal.T_headtarget_J,
+                         run.cal.T_handtarget_tcp, frames_per_pose, run.rng, &run.frame);
+    if (!s.ok) {
+      ++unseen;
+      continue;
+    }
+    tr_et.push_back(s.tracker_error.e_t);
+    tr_eth.push_back(s.tracker_error.e_theta);
+    true_et.push_back(s.true_error.e_t);
+    true_eth.push_back(s.true_error.e_theta);
+    vs_et.push_back(s.tracker_vs_truth.e_t);
+    vs_eth.push_back(s.tracker_vs_truth.e_theta);
+    rows.push_back({double(p + 1), pos.torso_deg, double(i), s.tracker_error.e_t * 1e3,
+                    s.tracker_error.e_theta / kDeg, s.true_error.e_t * 1e3,
+                    s.true_error.e_theta / kDeg, s.tracker_vs_truth.e_t * 1e3,
+                    s.tracker_vs_truth.e_theta / kDeg, double(s.head_cameras),
+                    double(s.hand_cameras)});
+  }
+  *seen += static_cast<int>(tr_et.size());
+  char name[48];
+  std::snprintf(name, sizeof(name), "%d: torso %+.0f deg", p + 1, pos.torso_deg);
+  auto line = [&](const char* what, const std::vector<double>& et, const std::vector<double>& eth) {
+    const Stats a = StatsOf(et), b = StatsOf(eth);
+    std::printf("  %-22s %-12s %8.2f %8.2f %8.2f %8.3f %8.3f %8.3f\n", name, what, a.max * 1e3,
+                a.mean * 1e3, a.std * 1e3, b.max / kDeg, b.mean / kDeg, b.std / kDeg);
+    name[0] = '\0';
+  };
+  line("tracker", tr_et, tr_eth);
+  line("true", true_et, true_eth);
+  line("trk vs true", vs_et, vs_eth);
+  const Stats v = StatsOf(vs_et);
+  *worst_vs_truth = std::max(*worst_vs_truth, v.max);
+  std::printf("  %-22s %zu poses seen, %d not seen by >= %d cameras; thesis max e_t %.1f mm\n", "",
+              tr_et.size(), unseen, scenario.tracker.min_cameras, thesis_max_et[p]);
+  nlohmann::json jp;
+  jp["torso_deg"] = pos.torso_deg;
+  jp["placement_xy_m"] = {pos.xy.x(), pos.xy.y()};
+  jp["poses_seen"] = tr_et.size();
+  jp["poses_unseen"] = unseen;
+  jp["tracker_max_e_t_mm"] = StatsOf(tr_et).max * 1e3;
+  jp["true_max_e_t_mm"] = StatsOf(true_et).max * 1e3;
+  jp["tracker_vs_true_max_e_t_mm"] = v.max * 1e3;
+  jp["tracker_vs_true_max_e_theta_deg"] = StatsOf(vs_eth).max / kDeg;
+  return jp;
+}
+
+}  // namespace
+
+int RunTrackerErrors(const TrackerErrorsOptions& o) {
+  const Scenario scenario = LoadScenario(o.scenario);
+  const std::filesystem::path out = OutDir(o.out_dir, o.scenario, "tracker_errors");
+  std::printf("twinbench tracker-errors %s -> %s\n", scenario.path.c_str(), out.string().c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  TrackerRun run(scenario, RandomStream::kTrackerErrorsCalibration, o.configs,
+                 o.torso_positions, o.frames_per_pose);
+  const Calibrations& cal = run.cal;
+  PrintCalibrationLog(cal);
+  const PoseError hand_err =
+      ComputePoseError(cal.T_handtarget_tcp, cal.hand[0].T_target_joint_true);
+  const PoseError head_err = ComputePoseError(cal.T_headtarget_J, cal.head[0].T_target_joint_true);
+  std::printf(
+      "\ncalibration used (means): hand %.3f mm / %.3f deg, head %.3f mm / %.3f deg "
+      "from the true mountings\n",
+      hand_err.e_t * 1e3, hand_err.e_theta / kDeg, head_err.e_t * 1e3, head_err.e_theta / kDeg);
+  const std::vector<RobotConfiguration> poses = PosesNearTheFirst(scenario, run.twin, o.poses, run.rng);
   std::vector<std::vector<double>> rows;
   nlohmann::json j;
   j["scenario"] = scenario.path;
@@ -199,64 +264,13 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
       "(TCP_true vs TCP_fk), and the tracker's TCP vs the true TCP\n");
   std::printf("  %-22s %-12s %8s %8s %8s %8s %8s %8s\n", "position", "", "max e_t", "mean e_t",
               "std e_t", "max e_th", "mean e_th", "std e_th");
-  const double thesis_max_et[kPositions] = {8.6, 7.9, 7.9, 10.4, 8.2};
   double worst_vs_truth = 0.0;
   int seen_total = 0;
   for (int p = 0; p < kPositions; ++p) {
-    const RobotPosition& pos = kTable53Positions[p];
-    tracker.SetRobotPlacement(Placement(pos.xy));
-    std::vector<double> tr_et, tr_eth, true_et, true_eth, vs_et, vs_eth, diff_et;
-    int unseen = 0;
-    for (std::size_t i = 0; i < poses.size(); ++i) {
-      RobotConfiguration c = poses[i];
-      c.torso_yaw = pos.torso_deg * kDeg;
-      const TrackerErrorSample s =
-          IdentifyTcpError(twin, tracker, c, cal.T_headtarget_J, cal.T_handtarget_tcp,
-                           o.frames_per_pose, rng, &frame);
-      if (!s.ok) {
-        ++unseen;
-        continue;
-      }
-      tr_et.push_back(s.tracker_error.e_t);
-      tr_eth.push_back(s.tracker_error.e_theta);
-      true_et.push_back(s.true_error.e_t);
-      true_eth.push_back(s.true_error.e_theta);
-      vs_et.push_back(s.tracker_vs_truth.e_t);
-      vs_eth.push_back(s.tracker_vs_truth.e_theta);
-      diff_et.push_back(std::abs(s.tracker_error.e_t - s.true_error.e_t));
-      rows.push_back({double(p + 1), pos.torso_deg, double(i), s.tracker_error.e_t * 1e3,
-                      s.tracker_error.e_theta / kDeg, s.true_error.e_t * 1e3,
-                      s.true_error.e_theta / kDeg, s.tracker_vs_truth.e_t * 1e3,
-                      s.tracker_vs_truth.e_theta / kDeg, double(s.head_cameras),
-                      double(s.hand_cameras)});
-    }
-    seen_total += static_cast<int>(tr_et.size());
-    char name[48];
-    std::snprintf(name, sizeof(name), "%d: torso %+.0f deg", p + 1, pos.torso_deg);
-    auto line = [&](const char* what, const std::vector<double>& et,
-                    const std::vector<double>& eth) {
-      const Stats a = StatsOf(et), b = StatsOf(eth);
-      std::printf("  %-22s %-12s %8.2f %8.2f %8.2f %8.3f %8.3f %8.3f\n", name, what, a.max * 1e3,
-                  a.mean * 1e3, a.std * 1e3, b.max / kDeg, b.mean / kDeg, b.std / kDeg);
-      name[0] = '\0';
-    };
-    line("tracker", tr_et, tr_eth);
-    line("true", true_et, true_eth);
-    line("trk vs true", vs_et, vs_eth);
-    const Stats v = StatsOf(vs_et);
-    worst_vs_truth = std::max(worst_vs_truth, v.max);
-    std::printf("  %-22s %zu poses seen, %d not seen by >= %d cameras; thesis max e_t %.1f mm\n",
-                "", tr_et.size(), unseen, scenario.tracker.min_cameras, thesis_max_et[p]);
-    nlohmann::json jp;
-    jp["torso_deg"] = pos.torso_deg;
-    jp["placement_xy_m"] = {pos.xy.x(), pos.xy.y()};
-    jp["poses_seen"] = tr_et.size();
-    jp["poses_unseen"] = unseen;
-    jp["tracker_max_e_t_mm"] = StatsOf(tr_et).max * 1e3;
-    jp["true_max_e_t_mm"] = StatsOf(true_et).max * 1e3;
-    jp["tracker_vs_true_max_e_t_mm"] = v.max * 1e3;
-    jp["tracker_vs_true_max_e_theta_deg"] = StatsOf(vs_eth).max / kDeg;
-    j["positions"].push_back(jp);
+    j["positions"].push_back(
+        MeasurePosition(p, run, poses, scenario, o.frames_per_pose, rows, &seen_total,
+                        &worst_vs_truth));
+    // Written after each position, so that an interrupted run keeps what it measured.
     WriteCsv((out / "tracker_errors.csv").string(),
              {"position", "torso_deg", "pose", "tracker_e_t_mm", "tracker_e_theta_deg",
               "true_e_t_mm", "true_e_theta_deg", "tracker_vs_true_e_t_mm",
@@ -267,7 +281,7 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\nworst tracker TCP vs true TCP over %d seen poses: %.3f mm (target <= 1.5 mm)\n",
               seen_total, worst_vs_truth * 1e3);
-  std::printf("%ld tracker frames, %.1f s; results in %s\n", frame, s, out.string().c_str());
+  std::printf("%ld tracker frames, %.1f s; results in %s\n", run.frame, s, out.string().c_str());
   return 0;
 }
 

@@ -91,8 +91,10 @@ Eigen::Vector3d AverageDirections(const std::vector<Eigen::Vector3d>& directions
   return sum.normalized();
 }
 
-AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target,
-                                const Eigen::Vector3d& p_art_cor, const AxisFitSettings& settings) {
+namespace {
+
+void CheckAxisInputs(const std::vector<Eigen::Vector3d>& p_art_target,
+                     const Eigen::Vector3d& p_art_cor, const AxisFitSettings& settings) {
   const std::string fn = "FitAxisOfRotation";
   const int n = static_cast<int>(p_art_target.size());
   if (n < 3) {
@@ -111,24 +113,93 @@ AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target
         "), max_evaluations >= 10 (got " + std::to_string(settings.max_evaluations) +
         "), max_restarts >= 0, x_tolerance > 0, inlier_angle > 0 and min_spread_ratio in [0, 1)");
   }
+}
 
-  // Degeneracy: identical or collinear points do not define a circle's plane.
-  const PointSpread spread = ComputePointSpread(p_art_target);
+// Degeneracy: identical or collinear points do not define a circle's plane.
+void CheckSpread(const PointSpread& spread, int n, double ratio, double min_ratio) {
+  const std::string fn = "FitAxisOfRotation";
   if (spread.total_rms < kIdenticalSpreadM) {
     throw std::invalid_argument(
         fn + ": all " + std::to_string(n) + " target positions are identical (rms spread " +
         std::to_string(spread.total_rms) + " m): the joint did not move the target");
   }
-  AxisFitResult result;
-  result.num_measurements = n;
-  result.spread_ratio = spread.rms(1) / spread.rms(0);
-  if (result.spread_ratio < settings.min_spread_ratio) {
+  if (ratio < min_ratio) {
     throw std::invalid_argument(fn + ": target positions are (nearly) collinear, spread ratio " +
-                                std::to_string(result.spread_ratio) + " < " +
-                                std::to_string(settings.min_spread_ratio) +
+                                std::to_string(ratio) + " < " + std::to_string(min_ratio) +
                                 ": the arc is too short (small range of motion) to define the "
                                 "plane of rotation");
   }
+}
+
+// Nelder-Mead from one start direction in its own gnomonic chart (no poles, no flat
+// direction; n and -n cost the same, so the chart reaches every axis), restarted in a fresh
+// chart at its own result until it stops moving: a collapsed simplex can halt it away from a
+// minimum (the thesis's "not perfect" fmin).
+Eigen::Vector3d AxisFromStart(AxisProblem& problem, const Eigen::Vector3d& n0,
+                              const AxisFitSettings& settings, int* evaluations, bool* converged) {
+  Eigen::Vector3d axis = n0.normalized();
+  *converged = false;
+  for (int pass = 0; pass <= settings.max_restarts; ++pass) {
+    problem.n0 = axis;
+    problem.e1 = problem.n0.unitOrthogonal();
+    problem.e2 = problem.n0.cross(problem.e1);
+    nlopt::opt opt(nlopt::LN_NELDERMEAD, 2);
+    opt.set_min_objective(NelderMeadCost, &problem);
+    opt.set_xtol_abs(settings.x_tolerance);
+    opt.set_maxeval(settings.max_evaluations);
+    opt.set_initial_step(pass == 0 ? 0.3 : 0.01);
+    std::vector<double> x = {0.0, 0.0};
+    double f = 0.0;
+    nlopt::result code = nlopt::FAILURE;
+    try {
+      code = opt.optimize(x, f);
+    } catch (const std::exception&) {
+      code = nlopt::FAILURE;  // keep the last point, not converged
+    }
+    *evaluations += opt.get_numevals();
+    const Eigen::Vector3d next = ChartAxis(problem, x.data());
+    const double moved = std::hypot(x[0], x[1]);
+    axis = next;
+    *converged = code > 0 && code != nlopt::MAXEVAL_REACHED && axis.allFinite();
+    if (!*converged || (pass > 0 && moved <= 10.0 * settings.x_tolerance)) break;
+  }
+  // Sign: the commanded motion is a positive rotation about the axis.
+  if (SweptAngle(problem.d, axis) < 0.0) axis = -axis;
+  return axis;
+}
+
+// RANSAC on angular differences (Eq. 5.38): every start is a hypothesis (exhaustive sampling,
+// as the starts are few); the largest consensus set wins, ties go to the lower cost. -1 when
+// no start is finite.
+int BestConsensus(const std::vector<Eigen::Vector3d>& axes, const std::vector<double>& costs,
+                  double inlier_angle) {
+  int best = -1;
+  int best_count = 0;
+  for (std::size_t h = 0; h < axes.size(); ++h) {
+    if (!axes[h].allFinite()) continue;
+    int count = 0;
+    for (const auto& a : axes) {
+      if (a.allFinite() && AngleBetween(a, axes[h]) <= inlier_angle) ++count;
+    }
+    if (count > best_count || (count == best_count && costs[h] < costs[best])) {
+      best = static_cast<int>(h);
+      best_count = count;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target,
+                                const Eigen::Vector3d& p_art_cor, const AxisFitSettings& settings) {
+  CheckAxisInputs(p_art_target, p_art_cor, settings);
+  const int n = static_cast<int>(p_art_target.size());
+  const PointSpread spread = ComputePointSpread(p_art_target);
+  AxisFitResult result;
+  result.num_measurements = n;
+  if (spread.total_rms >= kIdenticalSpreadM) result.spread_ratio = spread.rms(1) / spread.rms(0);
+  CheckSpread(spread, n, result.spread_ratio, settings.min_spread_ratio);
 
   // Eq. 5.28: u_k = v_k - v_mean for the planar term; d_k = v_k - m for the radial term.
   AxisProblem problem;
@@ -140,8 +211,7 @@ AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target
   }
   problem.normaliser = 1.0 / std::max(sum_d2, 1e-300);
 
-  // Nelder-Mead from seeded random directions, each in its own gnomonic chart (no poles, no
-  // flat direction; n and -n cost the same, so the chart reaches every axis).
+  // Nelder-Mead from seeded random directions.
   std::mt19937 rng(settings.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<double> start_costs;
@@ -151,57 +221,14 @@ AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target
     do {
       n0 = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     } while (n0.norm() < 1e-3);
-    // Nelder-Mead, restarted in a fresh chart at its own result until it stops moving: a
-    // collapsed simplex can halt it away from a minimum (the thesis's "not perfect" fmin).
-    Eigen::Vector3d axis = n0.normalized();
     bool converged = false;
-    for (int pass = 0; pass <= settings.max_restarts; ++pass) {
-      problem.n0 = axis;
-      problem.e1 = problem.n0.unitOrthogonal();
-      problem.e2 = problem.n0.cross(problem.e1);
-      nlopt::opt opt(nlopt::LN_NELDERMEAD, 2);
-      opt.set_min_objective(NelderMeadCost, &problem);
-      opt.set_xtol_abs(settings.x_tolerance);
-      opt.set_maxeval(settings.max_evaluations);
-      opt.set_initial_step(pass == 0 ? 0.3 : 0.01);
-      std::vector<double> x = {0.0, 0.0};
-      double f = 0.0;
-      nlopt::result code = nlopt::FAILURE;
-      try {
-        code = opt.optimize(x, f);
-      } catch (const std::exception&) {
-        code = nlopt::FAILURE;  // keep the last point, not converged
-      }
-      result.iterations += opt.get_numevals();
-      const Eigen::Vector3d next = ChartAxis(problem, x.data());
-      const double moved = std::hypot(x[0], x[1]);
-      axis = next;
-      converged = code > 0 && code != nlopt::MAXEVAL_REACHED && axis.allFinite();
-      if (!converged || (pass > 0 && moved <= 10.0 * settings.x_tolerance)) break;
-    }
-    // Sign: the commanded motion is a positive rotation about the axis.
-    if (SweptAngle(problem.d, axis) < 0.0) axis = -axis;
+    const Eigen::Vector3d axis = AxisFromStart(problem, n0, settings, &result.iterations, &converged);
     result.start_axes.push_back(axis);
     const AxisCost c = EvaluateAxisCost(problem, axis);
     start_costs.push_back(c.planar + c.radial);
     start_converged.push_back(converged);
   }
-
-  // RANSAC on angular differences (Eq. 5.38): every start is a hypothesis (exhaustive sampling,
-  // as the starts are few); the largest consensus set wins, ties go to the lower cost.
-  int best = -1;
-  int best_count = 0;
-  for (int h = 0; h < settings.num_starts; ++h) {
-    if (!result.start_axes[h].allFinite()) continue;
-    int count = 0;
-    for (const auto& a : result.start_axes) {
-      if (a.allFinite() && AngleBetween(a, result.start_axes[h]) <= settings.inlier_angle) ++count;
-    }
-    if (count > best_count || (count == best_count && start_costs[h] < start_costs[best])) {
-      best = h;
-      best_count = count;
-    }
-  }
+  const int best = BestConsensus(result.start_axes, start_costs, settings.inlier_angle);
   if (best < 0) {
     result.converged = false;
     return result;

@@ -255,72 +255,107 @@ struct PathRow {
   Acc* at(int x) { return L.data() + static_cast<std::size_t>(x) * stride; }
 };
 
-// Rows [y_out, y_end) of the fixed-point disparity (x16), the paths started kWarmupRows
-// above y_out (or at the first row whose census and aggregation windows fit the image).
-__attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProblem& p, int y_out,
-                                                             int y_end, cv::Mat& disp16) {
-  const int H = p.grey_l.rows, W = p.grey_l.cols, D = p.D, d_min = p.d_min, r = p.radius;
-  const int a = p.aggregation;  // radius of the box summing Hamming costs
-  const int taps = 2 * a + 1;
-  const std::uint8_t off_image = static_cast<std::uint8_t>(((2 * r + 1) * (2 * r + 1) - 1) / 2);
-  std::vector<std::uint64_t> census_l(W), census_r(W);
+#define TWINBENCH_INLINE __attribute__((always_inline)) inline
+
+// The working rows of the census SGM kernel and its steps; every step is inlined into both
+// compiled kernels (AVX2 and baseline).
+struct CensusSgmKernel {
+  const CensusSgmProblem& p;
+  const int H_, W_, D_, d_min_, r_;
+  const int a_;  // radius of the box summing Hamming costs
+  const int taps_;
+  const std::uint8_t off_image_;
+  std::vector<std::uint64_t> census_l, census_r;
   // Ring of the Hamming-cost rows y - a .. y + a, their column sums, and the box sums.
-  std::vector<std::vector<std::uint8_t>> hamming(
-      taps, std::vector<std::uint8_t>(static_cast<std::size_t>(W) * D));
-  std::vector<Cost> column(static_cast<std::size_t>(W) * D);
-  std::vector<Cost> cost(static_cast<std::size_t>(W) * D);
-  std::vector<Acc> sum(static_cast<std::size_t>(W) * D);
-  PathRow up_prev(W, D), up_cur(W, D), ul_prev(W, D), ul_cur(W, D), ur_prev(W, D), ur_cur(W, D);
-  std::vector<Acc> h_a(D + 2), h_b(D + 2);
-  std::vector<Acc> zero(D + 2, 0);
-  zero[0] = zero[D + 1] = kSentinel;
-  std::vector<std::int32_t> right_best(W);
-  std::vector<int> left_d(W);
-  const int x_first = d_min + D - 1 + r + a;  // leftmost column whose every match is on-image
-  const int invalid16 = (d_min - 1) * cv::StereoMatcher::DISP_SCALE;
+  std::vector<std::vector<std::uint8_t>> hamming;
+  std::vector<Cost> column, cost;
+  std::vector<Acc> sum;
+  PathRow up_prev, up_cur, ul_prev, ul_cur, ur_prev, ur_cur;
+  std::vector<Acc> h_a, h_b, zero;
+  std::vector<std::int32_t> right_best;
+  std::vector<int> left_d;
+  const int x_first_;  // leftmost column whose every match is on-image
+  const int invalid16_;
+
+  explicit CensusSgmKernel(const CensusSgmProblem& problem)
+      : p(problem),
+        H_(p.grey_l.rows),
+        W_(p.grey_l.cols),
+        D_(p.D),
+        d_min_(p.d_min),
+        r_(p.radius),
+        a_(p.aggregation),
+        taps_(2 * a_ + 1),
+        off_image_(static_cast<std::uint8_t>(((2 * r_ + 1) * (2 * r_ + 1) - 1) / 2)),
+        census_l(W_),
+        census_r(W_),
+        hamming(taps_, std::vector<std::uint8_t>(static_cast<std::size_t>(W_) * D_)),
+        column(static_cast<std::size_t>(W_) * D_),
+        cost(static_cast<std::size_t>(W_) * D_),
+        sum(static_cast<std::size_t>(W_) * D_),
+        up_prev(W_, D_), up_cur(W_, D_), ul_prev(W_, D_), ul_cur(W_, D_), ur_prev(W_, D_),
+        ur_cur(W_, D_),
+        h_a(D_ + 2),
+        h_b(D_ + 2),
+        zero(D_ + 2, 0),
+        right_best(W_),
+        left_d(W_),
+        x_first_(d_min_ + D_ - 1 + r_ + a_),
+        invalid16_((d_min_ - 1) * cv::StereoMatcher::DISP_SCALE) {
+    zero[0] = zero[D_ + 1] = kSentinel;
+  }
 
   // Hamming costs of image row yy; half the bits where the match would leave the image.
-  auto hamming_row = [&](int yy, std::uint8_t* out) {
-    CensusRow(p.grey_l, yy, r, census_l.data());
-    CensusRow(p.grey_r, yy, r, census_r.data());
+  // (The steps copy members to locals: a store through a byte pointer could alias them.)
+  TWINBENCH_INLINE void HammingRow(int yy, std::uint8_t* out) {
+    const int W = W_, D = D_, d_min = d_min_;
+    const std::uint8_t off_image = off_image_;
+    std::uint64_t* const cl_row = census_l.data();
+    std::uint64_t* const cr_row = census_r.data();
+    CensusRow(p.grey_l, yy, r_, cl_row);
+    CensusRow(p.grey_r, yy, r_, cr_row);
     for (int x = 0; x < W; ++x) {
       std::uint8_t* c = out + static_cast<std::size_t>(x) * D;
       const int k_on = std::clamp(x - d_min + 1, 0, D);  // k < k_on: x - d_min - k >= 0
-      const std::uint64_t cl = census_l[x];
-      const std::uint64_t* cr = census_r.data() + (x - d_min);
+      const std::uint64_t cl = cl_row[x];
+      const std::uint64_t* cr = cr_row + (x - d_min);
       for (int k = 0; k < k_on; ++k) {
         c[k] = static_cast<std::uint8_t>(__builtin_popcountll(cl ^ cr[-k]));
       }
       for (int k = k_on; k < D; ++k) c[k] = off_image;
     }
-  };
+  }
 
-  const int y_begin = std::max(r + a, y_out - kWarmupRows);
-  const int y_stop = std::min(y_end, H - r - a);
-  for (int y = y_begin; y < y_stop; ++y) {
-    const bool first = y == y_begin;
-    // Box sum of the Hamming costs over (2a + 1)^2 pixels.
-    for (int yy = first ? y - a : y + a; yy <= y + a; ++yy)
-      hamming_row(yy, hamming[yy % taps].data());
-    std::fill(column.begin(), column.end(), Cost{0});
+  // Box sum of the Hamming costs over (2a + 1)^2 pixels.
+  TWINBENCH_INLINE void BoxSum(int y, bool first) {
+    const int W = W_, D = D_, a = a_, taps = taps_;
+    for (int yy = first ? y - a : y + a; yy <= y + a; ++yy) HammingRow(yy, hamming[yy % taps].data());
+    Cost* const column_sum = column.data();
+    const std::size_t n = column.size();
+    std::fill(column_sum, column_sum + n, Cost{0});
     for (int t = 0; t < taps; ++t) {
       const std::uint8_t* h = hamming[t].data();
-      for (std::size_t i = 0; i < column.size(); ++i)
-        column[i] = static_cast<Cost>(column[i] + h[i]);
+      for (std::size_t i = 0; i < n; ++i) column_sum[i] = static_cast<Cost>(column_sum[i] + h[i]);
     }
+    Cost* const box = cost.data();
     for (int x = 0; x < W; ++x) {
-      Cost* c = cost.data() + static_cast<std::size_t>(x) * D;
+      Cost* c = box + static_cast<std::size_t>(x) * D;
       std::fill(c, c + D, Cost{0});
       for (int dx = -a; dx <= a; ++dx) {
-        const Cost* col =
-            column.data() + static_cast<std::size_t>(std::clamp(x + dx, 0, W - 1)) * D;
+        const Cost* col = column_sum + static_cast<std::size_t>(std::clamp(x + dx, 0, W - 1)) * D;
         for (int k = 0; k < D; ++k) c[k] = static_cast<Cost>(c[k] + col[k]);
       }
     }
-    // Paths from the row above: straight up (writes the sum), upper-left, upper-right.
+  }
+
+  // Paths from the row above: straight up (writes the sum), upper-left, upper-right.
+  TWINBENCH_INLINE void VerticalPaths(bool first) {
+    const int W = W_, D = D_;
+    const Cost* const box = cost.data();
+    Acc* const total = sum.data();
     for (int x = 0; x < W; ++x) {
-      const Cost* c = cost.data() + static_cast<std::size_t>(x) * D;
-      Acc* s = sum.data() + static_cast<std::size_t>(x) * D;
+      const Cost* c = box + static_cast<std::size_t>(x) * D;
+      Acc* s = total + static_cast<std::size_t>(x) * D;
       up_cur.min[x] =
           PathStep<true>(c, first ? zero.data() : up_prev.at(x), first ? Acc{0} : up_prev.min[x],
                          up_cur.at(x), s, D, p.P1, p.P2);
@@ -336,7 +371,13 @@ __attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProb
     std::swap(up_prev, up_cur);
     std::swap(ul_prev, ul_cur);
     std::swap(ur_prev, ur_cur);
-    // Paths along the row, both ways.
+  }
+
+  // Paths along the row, both ways.
+  TWINBENCH_INLINE void HorizontalPaths() {
+    const int W = W_, D = D_;
+    const Cost* const box = cost.data();
+    Acc* const total = sum.data();
     for (int dir = 0; dir < 2; ++dir) {
       Acc* prev = h_a.data();
       Acc* cur = h_b.data();
@@ -345,23 +386,27 @@ __attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProb
       Acc prev_min = 0;
       for (int j = 0; j < W; ++j) {
         const int x = dir == 0 ? j : W - 1 - j;
-        prev_min =
-            PathStep<false>(cost.data() + static_cast<std::size_t>(x) * D, prev, prev_min, cur,
-                            sum.data() + static_cast<std::size_t>(x) * D, D, p.P1, p.P2);
+        prev_min = PathStep<false>(box + static_cast<std::size_t>(x) * D, prev, prev_min, cur,
+                                   total + static_cast<std::size_t>(x) * D, D, p.P1, p.P2);
         std::swap(prev, cur);
       }
     }
-    if (y < y_out) continue;
+  }
 
-    // Winner-takes-all for the left image and, for the left-right check, the right image.
-    // A cost and its disparity index packed as (cost << 8) | k: one min finds both.
+  // Winner-takes-all for the left image and, for the left-right check, the right image.
+  // A cost and its disparity index packed as (cost << 8) | k: one min finds both.
+  TWINBENCH_INLINE void WinnerTakesAll(std::int16_t* out) {
+    const int W = W_, D = D_, d_min = d_min_, r = r_, x_first = x_first_;
+    const int uniqueness = p.uniqueness_ratio;
     std::fill(right_best.begin(), right_best.end(), std::numeric_limits<std::int32_t>::max());
     std::fill(left_d.begin(), left_d.end(), -1);
-    std::int16_t* out = disp16.ptr<std::int16_t>(y);
+    const Acc* const total = sum.data();
+    std::int32_t* const right = right_best.data();
+    int* const left = left_d.data();
     for (int x = 0; x < W - r; ++x) {
-      const Acc* s = sum.data() + static_cast<std::size_t>(x) * D;
+      const Acc* s = total + static_cast<std::size_t>(x) * D;
       const int k_on = std::clamp(x - d_min + 1, 0, D);
-      std::int32_t* rb = right_best.data() + (x - d_min);  // rb[-k]: right pixel x - d_min - k
+      std::int32_t* rb = right + (x - d_min);  // rb[-k]: right pixel x - d_min - k
       for (int k = 0; k < k_on; ++k) rb[-k] = std::min(rb[-k], (std::int32_t{s[k]} << 8) | k);
       if (x < x_first) continue;
       std::int32_t packed = std::numeric_limits<std::int32_t>::max();
@@ -372,8 +417,8 @@ __attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProb
       Acc rival = kSentinel;
       for (int k = 0; k < best - 1; ++k) rival = std::min(rival, s[k]);
       for (int k = best + 2; k < D; ++k) rival = std::min(rival, s[k]);
-      if (rival * (100 - p.uniqueness_ratio) <= best_cost * 100) continue;
-      left_d[x] = best;
+      if (rival * (100 - uniqueness) <= best_cost * 100) continue;
+      left[x] = best;
       // Sub-pixel: equiangular (V) fit, which suits the V-shaped minimum of Hamming costs
       // (a parabola pulls the estimate toward whole pixels).
       double sub = best;
@@ -385,7 +430,13 @@ __attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProb
       out[x] =
           static_cast<std::int16_t>(std::lround((d_min + sub) * cv::StereoMatcher::DISP_SCALE));
     }
-    if (p.disp12_max_diff < 0) continue;
+  }
+
+  // The left-right check: a left disparity whose right pixel's best match points elsewhere
+  // by more than disp12_max_diff is invalid.
+  TWINBENCH_INLINE void LeftRightCheck(std::int16_t* out) {
+    const int W = W_, d_min = d_min_, r = r_, x_first = x_first_, invalid16 = invalid16_;
+    if (p.disp12_max_diff < 0) return;
     for (int x = x_first; x < W - r; ++x) {
       if (left_d[x] < 0) continue;
       const int xr = x - d_min - left_d[x];
@@ -394,6 +445,25 @@ __attribute__((always_inline)) inline void CensusSgmRowsBody(const CensusSgmProb
         out[x] = static_cast<std::int16_t>(invalid16);
       }
     }
+  }
+};
+
+// Rows [y_out, y_end) of the fixed-point disparity (x16), the paths started kWarmupRows
+// above y_out (or at the first row whose census and aggregation windows fit the image).
+TWINBENCH_INLINE void CensusSgmRowsBody(const CensusSgmProblem& p, int y_out, int y_end,
+                                        cv::Mat& disp16) {
+  CensusSgmKernel k(p);
+  const int y_begin = std::max(k.r_ + k.a_, y_out - kWarmupRows);
+  const int y_stop = std::min(y_end, k.H_ - k.r_ - k.a_);
+  for (int y = y_begin; y < y_stop; ++y) {
+    const bool first = y == y_begin;
+    k.BoxSum(y, first);
+    k.VerticalPaths(first);
+    k.HorizontalPaths();
+    if (y < y_out) continue;
+    std::int16_t* out = disp16.ptr<std::int16_t>(y);
+    k.WinnerTakesAll(out);
+    k.LeftRightCheck(out);
   }
 }
 

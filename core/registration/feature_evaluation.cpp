@@ -75,6 +75,83 @@ Surface NormalSurface(PointCloud cloud, double radius, const Eigen::Vector3f& vi
   return s;
 }
 
+// Steps 3-5 for SIFT: keypoints in both clouds, each original keypoint's distance to the
+// nearest moved one (after the motion).
+void MatchSift(const PointCloud& original, const PointCloud& moved, const Eigen::Isometry3f& Tf,
+               const FeatureEvaluationSettings& settings, Stopwatch& clock,
+               FeatureEvaluationResult& result) {
+  std::vector<Eigen::Vector3f> keys_original, keys_moved;
+#pragma omp parallel sections num_threads(std::min(settings.num_threads, 2))
+  {
+#pragma omp section
+    keys_original = SiftKeypoints(original, settings.sift);
+#pragma omp section
+    keys_moved = SiftKeypoints(moved, settings.sift);
+  }
+  result.times.push_back({"sift keypoints", clock.Lap()});
+  result.num_evaluated = keys_original.size();
+  result.num_described = keys_moved.size();
+  std::vector<double>& distances = result.match_distances;
+  distances.assign(keys_original.size(), std::numeric_limits<double>::infinity());
+  if (!keys_moved.empty()) {
+    const KdTree tree(keys_moved);
+    for (std::size_t i = 0; i < keys_original.size(); ++i) {
+      const Neighbor nb = tree.Nearest(Tf * keys_original[i]);
+      distances[i] = std::sqrt(static_cast<double>(nb.sq_distance));
+    }
+  }
+  result.times.push_back({"matching", clock.Lap()});
+}
+
+// Steps 3-5 for a descriptor: normals, descriptors at the evaluated original points (all, or
+// a uniform subsample) and at every moved point, each original point's distance to the
+// moved point of its nearest descriptor (after the motion).
+void MatchDescriptors(const PointCloud& original, const PointCloud& moved,
+                      const Eigen::Isometry3f& Tf, const FeatureEvaluationSettings& settings,
+                      Stopwatch& clock, FeatureEvaluationResult& result) {
+  const int threads = settings.num_threads;
+  const Descriptor descriptor = DescriptorOf(settings.feature);
+  const double normal_radius =
+      settings.normal_radius > 0.0 ? settings.normal_radius : 0.5 * settings.feature_radius;
+  const Eigen::Vector3f viewpoint = settings.viewpoint.cast<float>();
+  const Surface surface_original = NormalSurface(original, normal_radius, viewpoint, threads);
+  const Surface surface_moved = NormalSurface(moved, normal_radius, Tf * viewpoint, threads);
+  result.times.push_back({"normals", clock.Lap()});
+  const std::vector<int> evaluated =
+      UniformSampleIndices(original.points, settings.keypoint_spacing);
+  std::vector<int> surface_of(original.size(), -1);
+  for (std::size_t j = 0; j < surface_original.original_index.size(); ++j) {
+    surface_of[surface_original.original_index[j]] = static_cast<int>(j);
+  }
+  std::vector<int> queries;
+  for (int i : evaluated) {
+    if (surface_of[i] >= 0) queries.push_back(surface_of[i]);
+  }
+  std::vector<int> all_moved(surface_moved.cloud.size());
+  for (std::size_t j = 0; j < all_moved.size(); ++j) all_moved[j] = static_cast<int>(j);
+  const DescribedPoints d_original =
+      DescribeAt(surface_original.cloud, queries, descriptor, settings.feature_radius, threads);
+  const DescribedPoints d_moved =
+      DescribeAt(surface_moved.cloud, all_moved, descriptor, settings.feature_radius, threads);
+  result.times.push_back({"descriptors", clock.Lap()});
+  result.num_evaluated = evaluated.size();
+  result.num_described = d_original.indices.size();
+  std::vector<double>& distances = result.match_distances;
+  distances.assign(evaluated.size(), std::numeric_limits<double>::infinity());
+  std::vector<int> slot_of(original.size(), -1);
+  for (std::size_t e = 0; e < evaluated.size(); ++e) slot_of[evaluated[e]] = static_cast<int>(e);
+  if (!d_moved.indices.empty()) {
+    const std::vector<int> nearest =
+        KNearestDescriptors(d_original.descriptors, d_moved.descriptors, 1, threads);
+    for (std::size_t q = 0; q < d_original.indices.size(); ++q) {
+      const int i = surface_original.original_index[d_original.indices[q]];
+      const int j = surface_moved.original_index[d_moved.indices[nearest[q]]];
+      distances[slot_of[i]] = (moved.points[j] - Tf * original.points[i]).norm();
+    }
+  }
+  result.times.push_back({"matching", clock.Lap()});
+}
+
 }  // namespace
 
 FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
@@ -87,7 +164,6 @@ FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
   const bool sift = settings.feature == EvaluatedFeature::kSift;
   Check(cloud.has_colors() || (settings.feature != EvaluatedFeature::kCshot && !sift),
         "the cloud has no colours, which CSHOT and SIFT need");
-  const int threads = settings.num_threads;
   FeatureEvaluationResult result;
   Stopwatch clock;
 
@@ -109,73 +185,10 @@ FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
     }
   }
   const Eigen::Isometry3f Tf = T_moved_original.cast<float>();
-
-  // Steps 3-5; `match_distances` per evaluated point.
-  std::vector<double>& distances = result.match_distances;
   if (sift) {
-    std::vector<Eigen::Vector3f> keys_original, keys_moved;
-#pragma omp parallel sections num_threads(std::min(threads, 2))
-    {
-#pragma omp section
-      keys_original = SiftKeypoints(original, settings.sift);
-#pragma omp section
-      keys_moved = SiftKeypoints(moved, settings.sift);
-    }
-    result.times.push_back({"sift keypoints", clock.Lap()});
-    result.num_evaluated = keys_original.size();
-    result.num_described = keys_moved.size();
-    distances.assign(keys_original.size(), std::numeric_limits<double>::infinity());
-    if (!keys_moved.empty()) {
-      const KdTree tree(keys_moved);
-      for (std::size_t i = 0; i < keys_original.size(); ++i) {
-        const Neighbor nb = tree.Nearest(Tf * keys_original[i]);
-        distances[i] = std::sqrt(static_cast<double>(nb.sq_distance));
-      }
-    }
-    result.times.push_back({"matching", clock.Lap()});
+    MatchSift(original, moved, Tf, settings, clock, result);
   } else {
-    const Descriptor descriptor = DescriptorOf(settings.feature);
-    const double normal_radius =
-        settings.normal_radius > 0.0 ? settings.normal_radius : 0.5 * settings.feature_radius;
-    const Eigen::Vector3f viewpoint = settings.viewpoint.cast<float>();
-    const Surface surface_original = NormalSurface(original, normal_radius, viewpoint, threads);
-    const Surface surface_moved = NormalSurface(moved, normal_radius, Tf * viewpoint, threads);
-    result.times.push_back({"normals", clock.Lap()});
-
-    // The evaluated original points (all, or a uniform subsample) that have a normal.
-    const std::vector<int> evaluated =
-        UniformSampleIndices(original.points, settings.keypoint_spacing);
-    std::vector<int> surface_of(original.size(), -1);
-    for (std::size_t j = 0; j < surface_original.original_index.size(); ++j) {
-      surface_of[surface_original.original_index[j]] = static_cast<int>(j);
-    }
-    std::vector<int> queries;
-    for (int i : evaluated) {
-      if (surface_of[i] >= 0) queries.push_back(surface_of[i]);
-    }
-    std::vector<int> all_moved(surface_moved.cloud.size());
-    for (std::size_t j = 0; j < all_moved.size(); ++j) all_moved[j] = static_cast<int>(j);
-    const DescribedPoints d_original =
-        DescribeAt(surface_original.cloud, queries, descriptor, settings.feature_radius, threads);
-    const DescribedPoints d_moved =
-        DescribeAt(surface_moved.cloud, all_moved, descriptor, settings.feature_radius, threads);
-    result.times.push_back({"descriptors", clock.Lap()});
-
-    result.num_evaluated = evaluated.size();
-    result.num_described = d_original.indices.size();
-    distances.assign(evaluated.size(), std::numeric_limits<double>::infinity());
-    std::vector<int> slot_of(original.size(), -1);
-    for (std::size_t e = 0; e < evaluated.size(); ++e) slot_of[evaluated[e]] = static_cast<int>(e);
-    if (!d_moved.indices.empty()) {
-      const std::vector<int> nearest =
-          KNearestDescriptors(d_original.descriptors, d_moved.descriptors, 1, threads);
-      for (std::size_t q = 0; q < d_original.indices.size(); ++q) {
-        const int i = surface_original.original_index[d_original.indices[q]];
-        const int j = surface_moved.original_index[d_moved.indices[nearest[q]]];
-        distances[slot_of[i]] = (moved.points[j] - Tf * original.points[i]).norm();
-      }
-    }
-    result.times.push_back({"matching", clock.Lap()});
+    MatchDescriptors(original, moved, Tf, settings, clock, result);
   }
 
   // Matching percentage vs correspondence threshold.
@@ -183,7 +196,7 @@ FeatureEvaluationResult EvaluateFeature(const PointCloud& cloud,
   for (int t = 0; t < settings.num_thresholds; ++t) {
     const double threshold = settings.max_threshold * t / (settings.num_thresholds - 1);
     std::size_t correct = 0;
-    for (double d : distances) correct += d <= threshold;
+    for (double d : result.match_distances) correct += d <= threshold;
     result.curve.push_back({threshold, result.num_evaluated == 0 ? 0.0 : 100.0 * correct / n});
   }
   return result;

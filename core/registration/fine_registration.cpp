@@ -354,6 +354,64 @@ class Anderson {
   std::vector<Vector6d> g_, f_;
 };
 
+// Why the accepted iterate's correspondences cannot give a step: none within the
+// correspondence limit, too few for the residual, or not fixing all six degrees of freedom;
+// empty when they can.
+std::string DegenerateCorrespondences(const Partial& sums, int iter, int min_inliers,
+                                      const FineRegistrationSettings& s) {
+  std::ostringstream why;
+  if (sums.inliers == 0) {
+    why << "iteration " << iter << ": no source point has a target point within "
+        << "max_correspondence_distance = " << s.max_correspondence_distance << " m";
+    return why.str();
+  }
+  if (sums.inliers < min_inliers) {
+    why << "iteration " << iter << ": only " << sums.inliers
+        << " correspondences within max_correspondence_distance = "
+        << s.max_correspondence_distance << " m; the " << FineResidualName(s.residual)
+        << " residual needs at least " << min_inliers;
+    return why.str();
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sums.H, Eigen::EigenvaluesOnly);
+  const double lmax = eig.eigenvalues()(5), lmin = eig.eigenvalues()(0);
+  if (!std::isfinite(lmax) || !(lmin > 1e-12 * lmax)) {
+    why << "iteration " << iter << ": the " << sums.inliers
+        << " correspondences do not constrain all 6 degrees of freedom (normal equations "
+        << "eigenvalues " << lmin << " .. " << lmax << ")";
+    return why.str();
+  }
+  return "";
+}
+
+// The source's centroid and RMS radius about it (at least 1 um): the frame of Anderson's
+// acceleration.
+std::pair<Eigen::Vector3d, double> CentroidAndRadius(const std::vector<Eigen::Vector3f>& source) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : source) centroid += p.cast<double>();
+  centroid /= static_cast<double>(source.size());
+  double sq_radius = 0.0;
+  for (const auto& p : source) sq_radius += (p.cast<double>() - centroid).squaredNorm();
+  return {centroid, std::max(std::sqrt(sq_radius / source.size()), 1e-6)};
+}
+
+// The (damped) Gauss-Newton step from the accepted iterate's sums, a rigid motion about
+// its centroid c; nullopt when it is not finite. w, v: its rotation vector and shift.
+std::optional<Eigen::Isometry3d> GaussNewtonStep(const Partial& sums, double lambda,
+                                                 const Eigen::Vector3d& c, double* angle,
+                                                 double* shift) {
+  Matrix6d H = sums.H;
+  H.diagonal() *= 1.0 + lambda;
+  const Vector6d xi = -H.ldlt().solve(sums.b);
+  if (!xi.allFinite()) return std::nullopt;
+  const Eigen::Vector3d w = xi.head<3>(), v = xi.tail<3>();
+  Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+  step.linear() = RotationExp(w);
+  step.translation() = c + v - step.linear() * c;
+  *angle = w.norm();
+  *shift = v.norm();
+  return step;
+}
+
 // Alg. 1's loop, shared by all residuals: correspondences, a Gauss-Newton step on the
 // residual, explicit convergence test on the step. The energy (the residual's cost with
 // nearest-neighbour correspondences) guards two things: an accelerated iterate that does
@@ -369,14 +427,8 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
                    double tolerance_scale, Residual residual, std::vector<Match>& matches) {
   const double rotation_tolerance = tolerance_scale * s.rotation_tolerance;
   const double translation_tolerance = tolerance_scale * s.translation_tolerance;
-  Eigen::Vector3d centroid_source = Eigen::Vector3d::Zero();
-  for (const auto& p : source) centroid_source += p.cast<double>();
-  centroid_source /= static_cast<double>(source.size());
-  double sq_radius = 0.0;
-  for (const auto& p : source) sq_radius += (p.cast<double>() - centroid_source).squaredNorm();
-  const double radius = std::max(std::sqrt(sq_radius / source.size()), 1e-6);
+  const auto [centroid_source, radius] = CentroidAndRadius(source);
   Anderson anderson(s.anderson_depth, centroid_source, radius);
-
   const float max_distance = static_cast<float>(s.max_correspondence_distance);
   const double outlier_cost = residual.OutlierCost(s.max_correspondence_distance);
   std::vector<Partial> partials;
@@ -401,7 +453,6 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
     Residual::Finish(sums);
     const double energy =
         sums.cost + outlier_cost * static_cast<double>(source.size() - sums.inliers);
-
     // Keep the iterate if it lowers the energy or came from a long plain step; otherwise
     // fall back to the plain step or damp it.
     const bool long_step = last_angle >= kDampingStepScale * s.rotation_tolerance ||
@@ -414,55 +465,20 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
       accepted_energy = energy;
       c_accepted = c;
       lambda = lambda >= 1e-3 ? 0.1 * lambda : 0.0;
-
-      // Enough correspondences, and do they fix all six degrees of freedom?
-      std::ostringstream why;
-      if (sums.inliers == 0) {
-        why << "iteration " << iter << ": no source point has a target point within "
-            << "max_correspondence_distance = " << s.max_correspondence_distance << " m";
-        out.message = why.str();
-        return out;
-      }
-      if (sums.inliers < Residual::kMinInliers) {
-        why << "iteration " << iter << ": only " << sums.inliers
-            << " correspondences within max_correspondence_distance = "
-            << s.max_correspondence_distance << " m; the " << FineResidualName(s.residual)
-            << " residual needs at least " << Residual::kMinInliers;
-        out.message = why.str();
-        return out;
-      }
-      const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sums.H, Eigen::EigenvaluesOnly);
-      const double lmax = eig.eigenvalues()(5), lmin = eig.eigenvalues()(0);
-      if (!std::isfinite(lmax) || !(lmin > 1e-12 * lmax)) {
-        why << "iteration " << iter << ": the " << sums.inliers
-            << " correspondences do not constrain all 6 degrees of freedom (normal equations "
-            << "eigenvalues " << lmin << " .. " << lmax << ")";
-        out.message = why.str();
-        return out;
-      }
+      out.message = DegenerateCorrespondences(sums, iter, Residual::kMinInliers, s);
+      if (!out.message.empty()) return out;
     } else if (kind == Kind::kAccelerated) {
       anderson.Reset();
     } else {
       lambda = lambda > 0.0 ? 10.0 * lambda : 1e-4;
     }
-
-    // (Damped) Gauss-Newton step from the accepted iterate, a rigid motion about its
-    // centroid.
-    Matrix6d H = out.last.H;
-    H.diagonal() *= 1.0 + lambda;
-    const Vector6d xi = -H.ldlt().solve(out.last.b);
-    if (!xi.allFinite()) {
+    const std::optional<Eigen::Isometry3d> step =
+        GaussNewtonStep(out.last, lambda, c_accepted, &last_angle, &last_shift);
+    if (!step) {
       out.message = "iteration " + std::to_string(iter) + ": the Gauss-Newton step is not finite";
       return out;
     }
-    const Eigen::Vector3d w = xi.head<3>(), v = xi.tail<3>();
-    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
-    step.linear() = RotationExp(w);
-    step.translation() = c_accepted + v - step.linear() * c_accepted;
-    const Eigen::Isometry3d T_plain = step * out.T;
-    last_angle = w.norm();
-    last_shift = v.norm();
-
+    const Eigen::Isometry3d T_plain = *step * out.T;
     // Explicit convergence: the step would move the source by less than both tolerances.
     if (last_angle < rotation_tolerance && last_shift < translation_tolerance) {
       out.converged = true;
