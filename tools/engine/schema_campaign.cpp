@@ -71,13 +71,6 @@ nlohmann::json MethodJson(const MethodResult& m) {
           {"reasons", v.reasons}};
 }
 
-BoundEstimator EstimatorFrom(const JsonIn& j) {
-  const std::string name = j.String();
-  for (BoundEstimator e : {BoundEstimator::kModel, BoundEstimator::kMax}) {
-    if (name == BoundEstimatorName(e)) return e;
-  }
-  j.Fail("expected model or max, got '" + name + "'");
-}
 
 MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
   j.OnlyKeys({"success_percent", "bounds", "model_bounds", "bound_estimator",
@@ -94,7 +87,8 @@ MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
   v.success_percent = j.At("success_percent").Number();
   v.bounds = schema::Bounds(j.At("bounds"));
   if (const auto b = j.FindNonNull("model_bounds")) m.model = ModelBoundsFrom(*b);
-  m.estimator = EstimatorFrom(j.At("bound_estimator"));
+  m.estimator = schema::Named(j.At("bound_estimator"),
+                              {BoundEstimator::kModel, BoundEstimator::kMax}, &BoundEstimatorName);
   v.median_abs_e_t_difference = j.At("median_abs_e_t_difference_mm").Number() * 1e-3;
   v.registration_error_max_t = j.At("registration_error_max_mm").Number() * 1e-3;
   v.registration_error_max_theta = j.At("registration_error_max_deg").Number() * kDeg;
@@ -218,13 +212,6 @@ PoseDesignReport DesignFrom(const JsonIn& j) {
   return d;
 }
 
-RegistrationTarget TargetFrom(const JsonIn& j) {
-  const std::string name = j.String();
-  for (RegistrationTarget t : {RegistrationTarget::kModel, RegistrationTarget::kDesign}) {
-    if (name == RegistrationTargetName(t)) return t;
-  }
-  j.Fail("expected model or design, got '" + name + "'");
-}
 
 }  // namespace
 
@@ -265,7 +252,8 @@ CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::str
   CampaignResult r;
   r.scenario = j.At("scenario").String();
   r.poses = j.At("poses").Int();
-  r.target = TargetFrom(j.At("target"));
+  r.target = schema::Named(j.At("target"), {RegistrationTarget::kModel, RegistrationTarget::kDesign},
+                           &RegistrationTargetName);
   r.run.wall_s = j.At("wall_s").Number();
   r.run.processed_now = j.At("processed_now").Int();
   r.run.threads = j.At("threads").Int();

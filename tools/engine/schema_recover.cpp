@@ -165,8 +165,7 @@ SourceResult SourceFrom(const std::string& name, const JsonIn& j, bool adequate,
   SourceResult s;
   s.name = name;
   bool known = false;
-  for (MeasurementSource m : {MeasurementSource::kRegistration, MeasurementSource::kTracker,
-                              MeasurementSource::kTruth}) {
+  for (MeasurementSource m : schema::kSources) {
     if (name.rfind(MeasurementSourceName(m), 0) == 0) {
       s.source = m;
       known = true;
@@ -252,14 +251,6 @@ std::vector<DesignCheck> DesignFrom(const JsonIn& j) {
   return rows;
 }
 
-MeasurementSource SourceNamed(const JsonIn& j) {
-  const std::string name = j.String();
-  for (MeasurementSource m : {MeasurementSource::kRegistration, MeasurementSource::kTracker,
-                              MeasurementSource::kTruth}) {
-    if (name == MeasurementSourceName(m)) return m;
-  }
-  j.Fail("expected registration, tracker or truth, got '" + name + "'");
-}
 
 }  // namespace
 
@@ -296,7 +287,7 @@ RecoverResult RecoverResultFromJson(const nlohmann::json& json, const std::strin
   const std::optional<RegistrationMethod> method = ParseMethod(j.At("method").String());
   if (!method) j.At("method").Fail("not a registration method");
   r.method = *method;
-  r.judged_source = SourceNamed(j.At("judged_source"));
+  r.judged_source = schema::Named(j.At("judged_source"), schema::kSources, &MeasurementSourceName);
   if (const auto a = j.Find("adequacy")) {
     a->OnlyKeys({"unexplained_rms_mm", "unexplained_rms_deg", "adequate", "expect"});
     Adequacy q;
