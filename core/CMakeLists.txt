@@ -2,6 +2,7 @@
 # PCL stays inside .cpp files (never in public headers) and in few translation units.
 add_library(twinbench_core STATIC
   math/pose.cpp
+  math/field_range.cpp
   kinematics/dh.cpp
   kinematics/robot_kinematics.cpp
   kinematics/robot_errors.cpp

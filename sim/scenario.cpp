@@ -20,8 +20,6 @@ namespace twinbench {
 namespace {
 
 constexpr double kRadPerDeg = M_PI / 180.0;
-constexpr double kMetrePerMm = 1.0e-3;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Background names as written in the YAML, one table for parsing and printing.
 constexpr std::array<std::pair<Background, const char*>, 3> kBackgroundNames = {{
@@ -30,52 +28,7 @@ constexpr std::array<std::pair<Background, const char*>, 3> kBackgroundNames = {
     {Background::kCluttered, "cluttered"},
 }};
 
-// A number as written in messages: "0.05", "200", "1e7".
-std::string FormatNumber(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%g", x);
-  std::string s(buf);
-  // %g writes 1e+07; the YAML reader and a human both prefer 1e7.
-  const auto e = s.find('e');
-  if (e != std::string::npos) {
-    std::string mantissa = s.substr(0, e);
-    std::string exponent = s.substr(e + 1);
-    const bool negative = !exponent.empty() && exponent[0] == '-';
-    if (!exponent.empty() && (exponent[0] == '+' || exponent[0] == '-')) exponent.erase(0, 1);
-    while (exponent.size() > 1 && exponent[0] == '0') exponent.erase(0, 1);
-    s = mantissa + "e" + (negative ? "-" : "") + exponent;
-  }
-  return s;
-}
-
-// The accepted values of one number. NaN and infinities are never accepted.
-struct Range {
-  double lo = -kInf;
-  double hi = kInf;
-  bool lo_open = false;   ///< (lo, hi] instead of [lo, hi]
-  bool zero_too = false;  ///< 0 is accepted as well, outside [lo, hi]
-
-  bool Contains(double x) const {
-    if (!std::isfinite(x)) return false;
-    if (zero_too && x == 0.0) return true;
-    return (lo_open ? x > lo : x >= lo) && x <= hi;
-  }
-  std::string Text() const {
-    if (lo == -kInf && hi == kInf) return "a finite number";
-    const std::string interval =
-        std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) + "]";
-    return zero_too ? "0 or a number in " + interval : "a number in " + interval;
-  }
-};
-
-Range Closed(double lo, double hi) { return {lo, hi, false, false}; }
-Range AbsAtMost(double m) { return Closed(-m, m); }
-Range OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
-Range ZeroOr(Range r) {
-  r.zero_too = true;
-  return r;
-}
-Range AnyFinite() { return {}; }
+using Range = FieldRange;
 
 class MapReader;
 
@@ -292,16 +245,6 @@ Eigen::Isometry3d ReadPose(const Field& f, const std::string& xyz_key, double me
   return PoseFromXyzRpy(metre_per_unit * xyz, kRadPerDeg * rpy_deg);
 }
 
-Background ReadBackground(const Field& f) {
-  const std::string name = f.String();
-  std::string allowed;
-  for (const auto& [background, text] : kBackgroundNames) {
-    if (name == text) return background;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(text);
-  }
-  f.Fail("expected one of " + allowed + ", got " + f.Describe());
-}
-
 void ReadModel(const Field& f, Scenario& s) {
   f.ReadMap([&](MapReader& m) {
     s.mjcf_path = ExistingFile(m.Required("mjcf"));
@@ -309,402 +252,158 @@ void ReadModel(const Field& f, Scenario& s) {
   });
 }
 
-void ReadEnvironment(const Field& f, EnvironmentConfig& env) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("background")) env.background = ReadBackground(*v);
-    if (auto v = m.Optional("torso_yaw_deg")) {
-      env.torso_yaw = kRadPerDeg * v->Number(Closed(-180, 180));
-    }
-    if (auto v = m.Optional("exposure_ms")) env.exposure_ms = v->Number(OpenClosed(0, 200));
-    if (auto v = m.Optional("light_scale")) env.light_scale = v->Number(Closed(0, 5));
-    if (auto v = m.Optional("shadows")) env.shadows = v->Bool();
-  });
-}
+// The YAML side of the field lists next to the settings structs (their VisitFields, see
+// core/math/field_range.hpp): each call looks its key up in the map being read and checks
+// it; every key no call asked for is rejected when the map is done.
+class YamlFields {
+ public:
+  YamlFields(const Field& map, MapReader& reader) : map_(map), m_(reader) {}
 
-void ReadCameraNoise(const Field& f, CameraNoiseConfig& c) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("read_sigma")) c.read_sigma = v->Number(Closed(0, 50));
-    if (auto v = m.Optional("shot_gain")) c.shot_gain = v->Number(Closed(0, 5));
-  });
-}
-
-void ReadSensorNoise(const Field& f, SensorNoiseConfig& c) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("motor_angle_sigma_deg")) {
-      c.motor_angle_sigma = kRadPerDeg * v->Number(Closed(0, 1));
-    }
-    if (auto v = m.Optional("torque_sigma_nm")) c.torque_sigma = v->Number(Closed(0, 50));
-  });
-}
-
-void ReadErrors(const Field& f, KinematicErrors& e, JointStiffness& k) {
-  const Range offset_mm = AbsAtMost(100);
-  const std::array<Range, 3> offset_xyz = {offset_mm, offset_mm, offset_mm};
-  const Range gear_stiffness = Closed(100, 1e7);
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("joint_offsets_deg")) {
-      e.joint_offsets = kRadPerDeg * v->Numbers<kArmDof>(AbsAtMost(10));
-    }
-    if (auto v = m.Optional("link_d_errors_mm")) {
-      e.d_errors = kMetrePerMm * v->Numbers<kArmDof>(AbsAtMost(50));
-    }
-    if (auto v = m.Optional("link_a_errors_mm")) {
-      e.a_errors = kMetrePerMm * v->Numbers<kArmDof>(AbsAtMost(50));
-    }
-    if (auto v = m.Optional("docking")) {
-      e.docking = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, AbsAtMost(10), false);
-    }
-    if (auto v = m.Optional("extrinsics")) {
-      e.extrinsics = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, AbsAtMost(10), false);
-    }
-    if (auto v = m.Optional("stiffness_nominal")) {
-      k.k_nominal = v->Numbers<kArmDof>(gear_stiffness);
-    }
-    // An absent stiffness_true means the nominal model's stiffness is right.
-    if (auto v = m.Optional("stiffness_true")) {
-      k.k_true = v->Numbers<kArmDof>(gear_stiffness);
-    } else {
-      k.k_true = k.k_nominal;
-    }
-    if (auto v = m.Optional("lateral_stiffness")) {
-      k.k_lateral = v->Numbers<kArmDof>(ZeroOr(Closed(100, 1e8)));
-    }
-  });
-}
-
-constexpr RegistrationTarget kRegistrationTargets[] = {RegistrationTarget::kModel,
-                                                       RegistrationTarget::kDesign};
-constexpr BoundEstimator kBoundEstimators[] = {BoundEstimator::kModel, BoundEstimator::kMax};
-constexpr MeasurementSource kMeasurementSources[] = {
-    MeasurementSource::kRegistration, MeasurementSource::kTracker, MeasurementSource::kTruth};
-
-// One of `values`, written as name(value) in the YAML.
-template <typename E, std::size_t N>
-E ReadName(const Field& f, const E (&values)[N], const char* (*name)(E)) {
-  const std::string given = f.String();
-  std::string allowed;
-  for (const E v : values) {
-    if (given == name(v)) return v;
-    allowed += (allowed.empty() ? "" : ", ") + std::string(name(v));
+  bool Number(const char* key, double& v, const Range& range, double scale = 1.0) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = scale * f->Number(range);
+    return f.has_value();
   }
-  f.Fail("expected one of " + allowed + ", got " + f.Describe());
-}
+  template <int N>
+  bool Numbers(const char* key, Eigen::Matrix<double, N, 1>& v, const Range& range,
+               double scale = 1.0) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = scale * f->Numbers<N>(range);
+    return f.has_value();
+  }
+  bool Int(const char* key, int& v, int lo, int hi) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = f->Int(lo, hi);
+    return f.has_value();
+  }
+  bool OddInt(const char* key, int& v, int lo, int hi) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    v = f->Int(lo, hi);
+    if (v % 2 == 0) f->Fail("expected an odd integer, got " + f->Describe());
+    return true;
+  }
+  bool Bool(const char* key, bool& v) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = f->Bool();
+    return f.has_value();
+  }
+  template <std::size_t N>
+  bool Bools(const char* key, std::array<bool, N>& v) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::vector<Field> list = f->List();
+    if (list.size() != N) {
+      f->Fail("expected a list of " + std::to_string(N) + " booleans, got " +
+              std::to_string(list.size()));
+    }
+    for (std::size_t i = 0; i < N; ++i) v[i] = list[i].Bool();
+    return true;
+  }
+  /// A two-word boolean: `yes` is true, `no` false.
+  bool Flag(const char* key, bool& v, const char* yes, const char* no) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::string word = f->String();
+    if (word != yes && word != no) {
+      f->Fail(std::string("expected ") + yes + " or " + no + ", got " + f->Describe());
+    }
+    v = word == yes;
+    return true;
+  }
+  template <typename E, typename Values>
+  bool Name(const char* key, E& v, const Values& values, const char* (*name)(E)) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = OneOf(*f, values, name);
+    return f.has_value();
+  }
+  /// A non-empty list of names.
+  template <typename E, typename Values>
+  bool Names(const char* key, std::vector<E>& v, const Values& values, const char* (*name)(E),
+             const char* noun) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    v.clear();
+    for (const Field& e : f->List()) v.push_back(OneOf(e, values, name));
+    if (v.empty()) f->Fail(std::string("expected at least one ") + noun + ", got an empty list");
+    return true;
+  }
+  /// [min, max]: min < max (`strict`) or min <= max.
+  bool Interval(const char* key, double& lo, double& hi, const Range& range, double scale,
+                bool strict) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const Eigen::Vector2d r = f->Numbers<2>(range);
+    if (strict ? !(r[0] < r[1]) : r[0] > r[1]) {
+      f->Fail(strict ? "expected [min, max] with min < max" : "expected [min, max] with min <= max");
+    }
+    lo = scale * r[0];
+    hi = scale * r[1];
+    return true;
+  }
+  /// {<xyz_key>: [3], rpy_deg: [3]} as a pose in metres and radians.
+  bool Pose(const char* key, Eigen::Isometry3d& T, const char* xyz_key, double metre_per_unit,
+            const std::array<Range, 3>& xyz_ranges, const Range& rpy_range, bool required) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) T = ReadPose(*f, xyz_key, metre_per_unit, xyz_ranges, rpy_range, required);
+    return f.has_value();
+  }
+  /// Another scenario, named relative to this one's folder.
+  bool Scenario(const char* key, std::string& path) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::string p = (std::filesystem::path(map_.file()).parent_path() / f->String()).string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) f->Fail("no such scenario: " + p);
+    path = p;
+    return true;
+  }
+  /// A map of its own: a struct with VisitFields, or a callable taking the sub-visitor.
+  template <typename T>
+  bool Map(const char* key, T&& child) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) Read(*f, std::forward<T>(child));
+    return f.has_value();
+  }
+  void Check(bool ok, const std::string& problem) const {
+    if (!ok) map_.Fail(problem);
+  }
+  /// A problem of one given key's value.
+  void CheckKey(const char* key, bool ok, const std::string& problem) {
+    if (ok) return;
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) f->Fail(problem + ", got " + f->Describe());
+    map_.Fail(problem);
+  }
 
-void ReadFine(const Field& f, FineRegistrationSettings& fine) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("residual")) {
-      fine.residual = ReadName(*v, kFineResiduals, &FineResidualName);
-    }
-    if (auto v = m.Optional("max_correspondence_distance_m")) {
-      fine.max_correspondence_distance = v->Number(OpenClosed(0, 10));
-    }
-    if (auto v = m.Optional("refine_distance_m")) fine.refine_distance = v->Number(Closed(0, 1));
-    if (auto v = m.Optional("max_iterations")) fine.max_iterations = v->Int(1, 100000);
-    if (auto v = m.Optional("translation_tolerance_m")) {
-      fine.translation_tolerance = v->Number(OpenClosed(0, 0.01));
-    }
-    if (auto v = m.Optional("rotation_tolerance_deg")) {
-      fine.rotation_tolerance = kRadPerDeg * v->Number(OpenClosed(0, 1));
-    }
-    if (auto v = m.Optional("gicp_epsilon")) fine.gicp_epsilon = v->Number(OpenClosed(0, 1));
-    if (auto v = m.Optional("covariance_neighbors")) fine.covariance_neighbors = v->Int(3, 200);
-    if (auto v = m.Optional("anderson_depth")) fine.anderson_depth = v->Int(0, 20);
-    if (auto v = m.Optional("warm_up_points")) fine.warm_up_points = v->Int(0, 1000000);
-  });
-}
-
-void ReadStereo(const Field& f, StereoMatcherSettings& st) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("mode")) st.mode = ReadName(*v, kStereoModes, &StereoModeName);
-    if (auto v = m.Optional("min_depth_m")) st.min_depth = v->Number(OpenClosed(0, 10));
-    if (auto v = m.Optional("max_depth_m")) st.max_depth = v->Number(OpenClosed(0, 10));
-    if (st.min_depth >= st.max_depth) {
-      f.Fail("min_depth_m (" + FormatNumber(st.min_depth) + ") must be below max_depth_m (" +
-             FormatNumber(st.max_depth) + ")");
-    }
-    if (auto v = m.Optional("block_size")) {
-      st.block_size = v->Int(1, 21);
-      if (st.block_size % 2 == 0) v->Fail("expected an odd integer, got " + v->Describe());
-    }
-    if (auto v = m.Optional("p1")) st.p1 = v->Int(0, 100000);
-    if (auto v = m.Optional("p2")) st.p2 = v->Int(0, 1000000);
-    if (auto v = m.Optional("uniqueness_ratio")) st.uniqueness_ratio = v->Int(0, 100);
-    if (auto v = m.Optional("speckle_window_size")) st.speckle_window_size = v->Int(0, 100000);
-    if (auto v = m.Optional("speckle_range")) st.speckle_range = v->Int(0, 100);
-    if (auto v = m.Optional("disp12_max_diff")) st.disp12_max_diff = v->Int(-1, 100);
-    if (auto v = m.Optional("discontinuity_jump_px")) {
-      st.discontinuity_jump = v->Number(Closed(0, 100));
-    }
-    if (auto v = m.Optional("discontinuity_radius_px")) st.discontinuity_radius = v->Int(1, 20);
-    if (auto v = m.Optional("subpixel_radius_px")) st.subpixel_radius = v->Int(0, 10);
-    if (auto v = m.Optional("subpixel_iterations")) st.subpixel_iterations = v->Int(1, 20);
-    if (auto v = m.Optional("census_aggregation")) {
-      st.census_aggregation = v->Int(1, 21);
-      if (st.census_aggregation % 2 == 0) v->Fail("expected an odd integer, got " + v->Describe());
-    }
-  });
-}
-
-void ReadSegmentation(const Field& f, HandSegmentationSettings& seg) {
-  const Range box = AbsAtMost(1);
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("box_min_m")) seg.box_min = v->Numbers<3>(box);
-    if (auto v = m.Optional("box_max_m")) seg.box_max = v->Numbers<3>(box);
-    for (int i = 0; i < 3; ++i) {
-      if (seg.box_min[i] >= seg.box_max[i]) {
-        f.Fail("box_min_m must lie below box_max_m on every axis, not on axis " +
-               std::to_string(i));
+  /// Reads the map `f` into `child`, rejecting its unknown keys.
+  template <typename T>
+  static void Read(const Field& f, T&& child) {
+    f.ReadMap([&](MapReader& sub) {
+      YamlFields fields(f, sub);
+      if constexpr (std::is_invocable_v<T&, YamlFields&>) {
+        child(fields);
+      } else {
+        child.VisitFields(fields);
       }
-    }
-    if (auto v = m.Optional("cluster_tolerance_m")) {
-      seg.cluster_tolerance = v->Number(OpenClosed(0, 0.1));
-    }
-    if (auto v = m.Optional("min_cluster_size")) seg.min_cluster_size = v->Int(1, 1000000);
-    if (auto v = m.Optional("keep_radius_m")) seg.keep_radius = v->Number(OpenClosed(0, 1));
-  });
-}
+    });
+  }
 
-void ReadOutliers(const Field& f, HandCloudSettings& p) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("enabled")) p.remove_outliers = v->Bool();
-    if (auto v = m.Optional("k")) p.outliers.k = v->Int(1, 1000);
-    if (auto v = m.Optional("d_thres")) p.outliers.d_thres = v->Number(Closed(0, 100));
-    if (auto v = m.Optional("two_sided")) p.outliers.two_sided = v->Bool();
-  });
-}
+ private:
+  template <typename E, typename Values>
+  static E OneOf(const Field& f, const Values& values, const char* (*name)(E)) {
+    const std::string given = f.String();
+    std::string allowed;
+    for (const E v : values) {
+      if (given == name(v)) return v;
+      allowed += (allowed.empty() ? "" : ", ") + std::string(name(v));
+    }
+    f.Fail("expected one of " + allowed + ", got " + f.Describe());
+  }
 
-void ReadPerception(const Field& f, HandCloudSettings& p) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("stereo")) ReadStereo(*v, p.stereo);
-    if (auto v = m.Optional("pass_through_max_m")) {
-      p.pass_through.max = v->Number(OpenClosed(0, 10));
-    }
-    if (auto v = m.Optional("voxel_leaf_m")) p.voxel_leaf = v->Number(ZeroOr(Closed(1e-4, 0.05)));
-    if (auto v = m.Optional("outlier_removal")) ReadOutliers(*v, p);
-    if (auto v = m.Optional("segmentation")) ReadSegmentation(*v, p.segmentation);
-  });
-}
-
-void ReadSift(const Field& f, SiftSettings& sift) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("min_scale_m")) sift.min_scale = v->Number(OpenClosed(0, 0.1));
-    if (auto v = m.Optional("octaves")) sift.octaves = v->Int(1, 10);
-    if (auto v = m.Optional("scales_per_octave")) sift.scales_per_octave = v->Int(1, 20);
-    if (auto v = m.Optional("min_contrast")) sift.min_contrast = v->Number(Closed(0, 255));
-    if (auto v = m.Optional("max_correspondence_distance_m")) {
-      sift.max_correspondence_distance = v->Number(OpenClosed(0, 10));
-    }
-    if (auto v = m.Optional("max_iterations")) sift.max_iterations = v->Int(1, 100000);
-  });
-}
-
-void ReadCoarse(const Field& f, CoarseRegistrationSettings& c) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("normal_radius_m")) c.normal_radius = v->Number(OpenClosed(0, 0.2));
-    if (auto v = m.Optional("feature_radius_m")) c.feature_radius = v->Number(OpenClosed(0, 0.2));
-    if (auto v = m.Optional("sac_samples")) c.sac_samples = v->Int(3, 10);
-    if (auto v = m.Optional("min_sample_distance_m")) {
-      c.min_sample_distance = v->Number(Closed(0, 0.5));
-    }
-    if (auto v = m.Optional("correspondence_randomness")) {
-      c.correspondence_randomness = v->Int(1, 100);
-    }
-    if (auto v = m.Optional("max_iterations")) c.max_iterations = v->Int(1, 1000000);
-    if (auto v = m.Optional("max_correspondence_distance_m")) {
-      c.max_correspondence_distance = v->Number(OpenClosed(0, 10));
-    }
-    if (auto v = m.Optional("voxel_leaf_m")) c.voxel_leaf = v->Number(ZeroOr(Closed(1e-4, 0.05)));
-    if (auto v = m.Optional("keypoint_spacing_m")) {
-      c.keypoint_spacing = v->Number(ZeroOr(Closed(1e-4, 0.1)));
-    }
-  });
-}
-
-void ReadRegistration(const Field& f, RegistrationPipelineSettings& r) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("fine")) ReadFine(*v, r.fine);
-    if (auto v = m.Optional("sift")) ReadSift(*v, r.sift);
-    if (auto v = m.Optional("fpfh")) ReadCoarse(*v, r.fpfh);
-    if (auto v = m.Optional("shot")) ReadCoarse(*v, r.shot);
-    if (auto v = m.Optional("cshot")) ReadCoarse(*v, r.cshot);
-  });
-}
-
-void ReadTracker(const Field& f, TrackerConfig& t) {
-  const Range offset_mm = AbsAtMost(500);
-  const std::array<Range, 3> offset_xyz = {offset_mm, offset_mm, offset_mm};
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("cameras_enabled")) {
-      const std::vector<Field> list = v->List();
-      if (list.size() != kTrackerCameras) {
-        v->Fail("expected a list of " + std::to_string(kTrackerCameras) + " booleans, got " +
-                std::to_string(list.size()));
-      }
-      for (int i = 0; i < kTrackerCameras; ++i) t.camera_enabled[i] = list[i].Bool();
-    }
-    if (auto v = m.Optional("translation_sigma_mm")) {
-      t.translation_sigma = kMetrePerMm * v->Number(Closed(0, 20));
-    }
-    if (auto v = m.Optional("rotation_sigma_deg")) {
-      t.rotation_sigma = kRadPerDeg * v->Number(Closed(0, 10));
-    }
-    if (auto v = m.Optional("rate_hz")) t.rate_hz = v->Number(OpenClosed(0, 10000));
-    if (auto v = m.Optional("min_cameras")) t.min_cameras = v->Int(1, kTrackerCameras);
-    if (auto v = m.Optional("head_target")) {
-      t.T_head_target = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, Closed(-180, 180), true);
-    }
-    if (auto v = m.Optional("hand_target")) {
-      t.T_tcp_target = ReadPose(*v, "xyz_mm", kMetrePerMm, offset_xyz, Closed(-180, 180), true);
-    }
-  });
-}
-
-void ReadVerification(const Field& f, VerificationConfig& c) {
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("model_from")) {
-      const std::string path =
-          (std::filesystem::path(f.file()).parent_path() / v->String()).string();
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(path, ec)) v->Fail("no such scenario: " + path);
-      c.model_from = path;
-    }
-    if (auto v = m.Optional("poses")) c.poses = v->Int(1, 100000);
-    if (auto v = m.Optional("methods")) {
-      c.methods.clear();
-      for (const Field& e : v->List()) {
-        const std::optional<RegistrationMethod> method = ParseMethod(e.String());
-        if (!method) {
-          e.Fail("expected one of fk-icp, sift, fpfh, shot, cshot, got " + e.Describe());
-        }
-        c.methods.push_back(*method);
-      }
-      if (c.methods.empty()) v->Fail("expected at least one method, got an empty list");
-    }
-    if (auto v = m.Optional("target")) {
-      c.target = ReadName(*v, kRegistrationTargets, &RegistrationTargetName);
-    }
-    if (auto v = m.Optional("depth_range_m")) {
-      const Eigen::Vector2d r = v->Numbers<2>(Closed(0.1, 2.0));
-      if (r[0] >= r[1]) v->Fail("expected [min, max] with min < max");
-      c.z_min = r[0];
-      c.z_max = r[1];
-    }
-    if (auto v = m.Optional("hand_margin_m")) c.hand_margin = v->Number(Closed(0, 0.5));
-    if (auto v = m.Optional("tcp_z_angle_range_deg")) {
-      const Eigen::Vector2d r = v->Numbers<2>(Closed(-360, 360));
-      if (r[0] > r[1]) v->Fail("expected [min, max] with min <= max");
-      c.angle_min = kRadPerDeg * r[0];
-      c.angle_max = kRadPerDeg * r[1];
-    }
-    if (auto v = m.Optional("tolerance_mm")) {
-      c.verdict.bound_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
-    }
-    if (auto v = m.Optional("tolerance_deg")) {
-      c.verdict.bound_theta = kRadPerDeg * v->Number(OpenClosed(0, 90));
-    }
-    if (auto v = m.Optional("min_success_percent")) {
-      c.verdict.min_success_percent = v->Number(Closed(0, 100));
-    }
-    if (auto v = m.Optional("min_points_fraction")) c.min_points_fraction = v->Number(Closed(0, 1));
-    if (auto v = m.Optional("frames_per_pose")) c.frames_per_pose = v->Int(1, 100);
-    if (auto v = m.Optional("bound_estimator")) {
-      c.verdict.estimator = ReadName(*v, kBoundEstimators, &BoundEstimatorName);
-    }
-    if (auto v = m.Optional("head_range_deg")) {
-      c.head_range = kRadPerDeg * v->Numbers<2>(Closed(0, 90));
-    }
-    if (auto v = m.Optional("payload_kg")) {
-      c.payload = v->Numbers<2>(Closed(0, 50));
-      if (c.payload[0] > c.payload[1]) v->Fail("expected [min, max] with min <= max");
-    }
-    if (auto v = m.Optional("payload_offset_m")) c.payload_offset = v->Numbers<3>(Closed(-1, 1));
-    if (auto v = m.Optional("pose_design")) {
-      v->ReadMap([&](MapReader& d) {
-        if (auto w = d.Optional("candidates")) c.design_candidates = w->Int(0, 100000);
-        if (auto w = d.Optional("sigma_mm")) {
-          c.design_sigma_t = kMetrePerMm * w->Numbers<3>(OpenClosed(0, 100));
-        }
-        if (auto w = d.Optional("sigma_deg")) {
-          c.design_sigma_rot = kRadPerDeg * w->Numbers<3>(OpenClosed(0, 90));
-        }
-      });
-    }
-    if (auto v = m.Optional("tracker")) c.tracker = v->Bool();
-    if (auto v = m.Optional("tracker_hand_configurations")) {
-      c.tracker_hand_configurations = v->Int(1, 20);
-    }
-  });
-}
-
-void ReadIdentification(const Field& f, IdentificationConfig& c) {
-  IdentificationSettings& id = c.settings;
-  RecoveryRules& rules = c.rules;
-  f.ReadMap([&](MapReader& m) {
-    if (auto v = m.Optional("parameters")) {
-      id.choice = IdentificationChoice::None();
-      for (const Field& e : v->List()) {
-        const std::optional<ParameterGroup> g = ParseParameterGroup(e.String());
-        if (!g) e.Fail("expected one of " + ParameterGroupNames() + ", got " + e.Describe());
-        id.choice.Set(*g, true);
-      }
-      if (v->List().empty()) v->Fail("expected at least one parameter group, got an empty list");
-    }
-    if (auto v = m.Optional("source")) {
-      c.source = ReadName(*v, kMeasurementSources, &MeasurementSourceName);
-    }
-    if (auto v = m.Optional("method")) {
-      c.method = v->String();
-      if (!ParseMethod(c.method)) {
-        v->Fail("expected one of fk-icp, sift, fpfh, shot, cshot, got " + v->Describe());
-      }
-    }
-    if (auto v = m.Optional("held_out_every")) c.held_out_every = v->Int(0, 1000);
-    if (auto v = m.Optional("sigma_mm")) id.sigma_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
-    if (auto v = m.Optional("sigma_deg")) id.sigma_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
-    if (auto v = m.Optional("outlier_sigmas")) {
-      id.outlier_sigmas = v->Number(Closed(0, 1000));
-      if (id.outlier_sigmas > 0.0 && id.outlier_sigmas < 4.0) {
-        v->Fail("expected 0 (off) or at least 4 (sigmas of a 6-D residual), got " + v->Describe());
-      }
-    }
-    if (auto v = m.Optional("noise")) {
-      const std::string noise = v->String();
-      if (noise != "estimated" && noise != "fixed") {
-        v->Fail("expected estimated or fixed, got " + v->Describe());
-      }
-      id.estimate_noise = noise == "estimated";
-    }
-    ParameterTolerances& tol = rules.tolerances;
-    if (auto v = m.Optional("tolerance_offset_deg")) {
-      tol.joint_angle = kRadPerDeg * v->Number(OpenClosed(0, 90));
-    }
-    if (auto v = m.Optional("tolerance_stiffness_percent")) {
-      tol.stiffness_fraction = 0.01 * v->Number(OpenClosed(0, 1000));
-    }
-    if (auto v = m.Optional("tolerance_mm")) {
-      tol.translation = kMetrePerMm * v->Number(OpenClosed(0, 100));
-    }
-    if (auto v = m.Optional("tolerance_deg")) {
-      tol.rotation = kRadPerDeg * v->Number(OpenClosed(0, 90));
-    }
-    if (auto v = m.Optional("max_held_out_error_mm")) {
-      rules.max_held_out_error = kMetrePerMm * v->Number(OpenClosed(0, 1000));
-    }
-    if (auto v = m.Optional("max_unexplained_mm")) {
-      rules.max_unexplained_t = kMetrePerMm * v->Number(OpenClosed(0, 100));
-    }
-    if (auto v = m.Optional("max_unexplained_deg")) {
-      rules.max_unexplained_rot = kRadPerDeg * v->Number(OpenClosed(0, 90));
-    }
-    if (auto v = m.Optional("expect")) {
-      const std::string expect = v->String();
-      if (expect != "recovery" && expect != "unexplained") {
-        v->Fail("expected recovery or unexplained, got " + v->Describe());
-      }
-      rules.expect_recovery = expect == "recovery";
-    }
-  });
-}
+  const Field& map_;
+  MapReader& m_;
+};
 
 PoseConfig ReadPoseConfig(const Field& f) {
   PoseConfig pose;
@@ -792,15 +491,20 @@ Scenario LoadScenario(const std::string& path) {
   root.ReadMap([&](MapReader& m) {
     if (auto v = m.Optional("seed")) s.seed = v->Unsigned();
     ReadModel(m.Required("model"), s);
-    if (auto v = m.Optional("environment")) ReadEnvironment(*v, s.environment);
-    if (auto v = m.Optional("camera_noise")) ReadCameraNoise(*v, s.camera_noise);
-    if (auto v = m.Optional("sensor_noise")) ReadSensorNoise(*v, s.sensor_noise);
-    if (auto v = m.Optional("errors")) ReadErrors(*v, s.errors, s.stiffness);
-    if (auto v = m.Optional("perception")) ReadPerception(*v, s.perception);
-    if (auto v = m.Optional("registration")) ReadRegistration(*v, s.registration);
-    if (auto v = m.Optional("tracker")) ReadTracker(*v, s.tracker);
-    if (auto v = m.Optional("verification")) ReadVerification(*v, s.verification);
-    if (auto v = m.Optional("identification")) ReadIdentification(*v, s.identification);
+    // Each block's keys are listed next to the struct it fills (its VisitFields).
+    YamlFields fields(root, m);
+    fields.Map("environment", s.environment);
+    fields.Map("camera_noise", s.camera_noise);
+    fields.Map("sensor_noise", s.sensor_noise);
+    fields.Map("errors", [&](YamlFields& f) {
+      s.errors.VisitFields(f);
+      s.stiffness.VisitFields(f);
+    });
+    fields.Map("perception", s.perception);
+    fields.Map("registration", s.registration);
+    fields.Map("tracker", s.tracker);
+    fields.Map("verification", s.verification);
+    fields.Map("identification", s.identification);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

@@ -13,6 +13,7 @@
 #include "core/identification/kinematic_identification.hpp"
 #include "core/identification/recovery_verdict.hpp"
 #include "core/kinematics/robot_errors.hpp"
+#include "core/math/field_range.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "core/registration/pipeline.hpp"
@@ -29,6 +30,10 @@ class ScenarioError : public std::runtime_error {
 };
 
 enum class Background { kNone, kSemiCluttered, kCluttered };
+inline constexpr Background kBackgrounds[] = {Background::kNone, Background::kSemiCluttered,
+                                              Background::kCluttered};
+/// none, semi-cluttered, cluttered (as in scenarios).
+const char* BackgroundName(Background b);
 
 struct EnvironmentConfig {
   Background background = Background::kSemiCluttered;
@@ -36,16 +41,40 @@ struct EnvironmentConfig {
   double exposure_ms = 30.0;  ///< camera exposure (ms); image gain = exposure_ms / 30
   double light_scale = 1.0;   ///< multiplies every light's diffuse and specular colour
   bool shadows = true;
+
+  /// The scenario keys (environment.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Name("background", background, kBackgrounds, &BackgroundName);
+    f.Number("torso_yaw_deg", torso_yaw, Closed(-180, 180), kFieldRadPerDeg);
+    f.Number("exposure_ms", exposure_ms, OpenClosed(0, 200));
+    f.Number("light_scale", light_scale, Closed(0, 5));
+    f.Bool("shadows", shadows);
+  }
 };
 
 struct CameraNoiseConfig {
   double read_sigma = 1.0;  ///< read noise, standard deviation in 8-bit grey levels
   double shot_gain = 0.05;  ///< shot-noise variance per grey level of signal (levels)
+
+  /// The scenario keys (camera_noise.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Number("read_sigma", read_sigma, Closed(0, 50));
+    f.Number("shot_gain", shot_gain, Closed(0, 5));
+  }
 };
 
 struct SensorNoiseConfig {
   double motor_angle_sigma = 0.0;  ///< rad (YAML: motor_angle_sigma_deg)
   double torque_sigma = 0.0;       ///< Nm
+
+  /// The scenario keys (sensor_noise.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Number("motor_angle_sigma_deg", motor_angle_sigma, Closed(0, 1), kFieldRadPerDeg);
+    f.Number("torque_sigma_nm", torque_sigma, Closed(0, 50));
+  }
 };
 
 /// A verification campaign's defaults (YAML: verification.*): its poses, methods, the
@@ -56,8 +85,14 @@ enum class RegistrationTarget {
   kModel,   ///< the hand model built from views (Ch. 4, the thesis's)
   kDesign,  ///< the hand's design geometry build-model writes beside it
 };
+inline constexpr RegistrationTarget kRegistrationTargets[] = {RegistrationTarget::kModel,
+                                                              RegistrationTarget::kDesign};
 /// model, design (as in scenarios and on the command line).
 const char* RegistrationTargetName(RegistrationTarget t);
+/// model, max (as in scenarios and on the command line).
+const char* BoundEstimatorName(BoundEstimator e);
+inline constexpr BoundEstimator kBoundEstimators[] = {BoundEstimator::kModel,
+                                                      BoundEstimator::kMax};
 
 struct VerificationConfig {
   int poses = 30;
@@ -102,12 +137,43 @@ struct VerificationConfig {
   /// recover scenarios' estimated noise.
   Eigen::Vector3d design_sigma_t = Eigen::Vector3d(0.02e-3, 0.12e-3, 0.16e-3);
   Eigen::Vector3d design_sigma_rot = Eigen::Vector3d(0.09, 0.03, 0.04) * M_PI / 180.0;
+
+  /// The scenario keys (verification.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Scenario("model_from", model_from);
+    f.Int("poses", poses, 1, 100000);
+    f.Names("methods", methods, AllMethods(), &MethodName, "method");
+    f.Name("target", target, kRegistrationTargets, &RegistrationTargetName);
+    f.Interval("depth_range_m", z_min, z_max, Closed(0.1, 2.0), 1.0, /*strict=*/true);
+    f.Number("hand_margin_m", hand_margin, Closed(0, 0.5));
+    f.Interval("tcp_z_angle_range_deg", angle_min, angle_max, Closed(-360, 360), kFieldRadPerDeg,
+               /*strict=*/false);
+    f.Number("tolerance_mm", verdict.bound_t, OpenClosed(0, 100), kFieldMetrePerMm);
+    f.Number("tolerance_deg", verdict.bound_theta, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Number("min_success_percent", verdict.min_success_percent, Closed(0, 100));
+    f.Number("min_points_fraction", min_points_fraction, Closed(0, 1));
+    f.Int("frames_per_pose", frames_per_pose, 1, 100);
+    f.Name("bound_estimator", verdict.estimator, kBoundEstimators, &BoundEstimatorName);
+    f.Numbers("head_range_deg", head_range, Closed(0, 90), kFieldRadPerDeg);
+    f.Interval("payload_kg", payload[0], payload[1], Closed(0, 50), 1.0, /*strict=*/false);
+    f.Numbers("payload_offset_m", payload_offset, Closed(-1, 1));
+    f.Map("pose_design", [this](auto& g) {
+      g.Int("candidates", design_candidates, 0, 100000);
+      g.Numbers("sigma_mm", design_sigma_t, OpenClosed(0, 100), kFieldMetrePerMm);
+      g.Numbers("sigma_deg", design_sigma_rot, OpenClosed(0, 90), kFieldRadPerDeg);
+    });
+    f.Bool("tracker", tracker);
+    f.Int("tracker_hand_configurations", tracker_hand_configurations, 1, 20);
+  }
 };
 
 /// Where the TCP measurements `twinbench recover` identifies from come from.
 enum class MeasurementSource { kRegistration, kTracker, kTruth };
 /// registration, tracker, truth (as in scenarios).
 const char* MeasurementSourceName(MeasurementSource s);
+inline constexpr MeasurementSource kMeasurementSources[] = {
+    MeasurementSource::kRegistration, MeasurementSource::kTracker, MeasurementSource::kTruth};
 
 /// What `twinbench recover` identifies from a campaign and how it judges the result.
 struct IdentificationConfig {
@@ -130,12 +196,46 @@ struct IdentificationConfig {
   /// expect: recovery or unexplained).
   RecoveryRules rules;
   MeasurementSource source = MeasurementSource::kRegistration;  ///< the verdict's
-  std::string method;      ///< registration method; empty: the campaign's first one
+  /// The registration method; none: the campaign's first one by name.
+  std::optional<RegistrationMethod> method;
   int held_out_every = 3;  ///< every k-th pose by index is held out (0: none)
 
   /// Whether `recover` holds campaign pose `pose` out of the fit (held_out_every).
   bool HeldOut(int pose) const {
     return held_out_every > 0 && pose % held_out_every == held_out_every - 1;
+  }
+
+  /// The scenario keys (identification.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    std::vector<ParameterGroup> groups;
+    if (f.Names("parameters", groups, AllParameterGroups(), &ParameterGroupName,
+                "parameter group")) {
+      settings.choice = IdentificationChoice::None();
+      for (ParameterGroup g : groups) settings.choice.Set(g, true);
+    }
+    f.Name("source", source, kMeasurementSources, &MeasurementSourceName);
+    RegistrationMethod m = RegistrationMethod::kFkIcp;
+    if (f.Name("method", m, AllMethods(), &MethodName)) method = m;
+    f.Int("held_out_every", held_out_every, 0, 1000);
+    f.Number("sigma_mm", settings.sigma_t, OpenClosed(0, 100), kFieldMetrePerMm);
+    f.Number("sigma_deg", settings.sigma_rot, OpenClosed(0, 90), kFieldRadPerDeg);
+    if (f.Number("outlier_sigmas", settings.outlier_sigmas, Closed(0, 1000))) {
+      f.CheckKey("outlier_sigmas",
+                 settings.outlier_sigmas == 0.0 || settings.outlier_sigmas >= 4.0,
+                 "expected 0 (off) or at least 4 (sigmas of a 6-D residual)");
+    }
+    f.Flag("noise", settings.estimate_noise, "estimated", "fixed");
+    ParameterTolerances& tol = rules.tolerances;
+    f.Number("tolerance_offset_deg", tol.joint_angle, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Number("tolerance_stiffness_percent", tol.stiffness_fraction, OpenClosed(0, 1000), 0.01);
+    f.Number("tolerance_mm", tol.translation, OpenClosed(0, 100), kFieldMetrePerMm);
+    f.Number("tolerance_deg", tol.rotation, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Number("max_held_out_error_mm", rules.max_held_out_error, OpenClosed(0, 1000),
+             kFieldMetrePerMm);
+    f.Number("max_unexplained_mm", rules.max_unexplained_t, OpenClosed(0, 100), kFieldMetrePerMm);
+    f.Number("max_unexplained_deg", rules.max_unexplained_rot, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Flag("expect", rules.expect_recovery, "recovery", "unexplained");
   }
 };
 
@@ -183,8 +283,6 @@ std::string ResolvedScenarioYaml(const std::string& path, bool without_identific
 /// out-of-range value, missing required key, or a referenced file that does not exist.
 Scenario LoadScenario(const std::string& path);
 
-const char* BackgroundName(Background b);
-/// "model" or "max".
-const char* BoundEstimatorName(BoundEstimator e);
+
 
 }  // namespace twinbench

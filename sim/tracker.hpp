@@ -10,6 +10,7 @@
 #include <array>
 #include <random>
 #include <vector>
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -36,6 +37,21 @@ struct TrackerConfig {
   /// The twin's default mounting: head target on top of the head, hand target on the back
   /// of the hand, tracker base offset and turned in the room.
   static TrackerConfig Default();
+
+  /// The scenario keys (tracker.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    const FieldRange offset_mm = AbsAtMost(500);
+    f.Bools("cameras_enabled", camera_enabled);
+    f.Number("translation_sigma_mm", translation_sigma, Closed(0, 20), kFieldMetrePerMm);
+    f.Number("rotation_sigma_deg", rotation_sigma, Closed(0, 10), kFieldRadPerDeg);
+    f.Number("rate_hz", rate_hz, OpenClosed(0, 10000));
+    f.Int("min_cameras", min_cameras, 1, kTrackerCameras);
+    f.Pose("head_target", T_head_target, "xyz_mm", kFieldMetrePerMm,
+           {offset_mm, offset_mm, offset_mm}, Closed(-180, 180), /*required=*/true);
+    f.Pose("hand_target", T_tcp_target, "xyz_mm", kFieldMetrePerMm,
+           {offset_mm, offset_mm, offset_mm}, Closed(-180, 180), /*required=*/true);
+  }
 };
 
 enum class TrackerTarget { kHead, kHand };

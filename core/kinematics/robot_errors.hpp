@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "core/kinematics/robot_kinematics.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -17,6 +18,19 @@ struct KinematicErrors {
   Eigen::Isometry3d docking = Eigen::Isometry3d::Identity();
   /// Stereo extrinsic error: T_head_sensor_true = T_head_sensor_nom * extrinsics.
   Eigen::Isometry3d extrinsics = Eigen::Isometry3d::Identity();
+
+  /// The scenario keys (errors.*, beside JointStiffness's).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    const FieldRange offset_mm = AbsAtMost(100);
+    f.Numbers("joint_offsets_deg", joint_offsets, AbsAtMost(10), kFieldRadPerDeg);
+    f.Numbers("link_d_errors_mm", d_errors, AbsAtMost(50), kFieldMetrePerMm);
+    f.Numbers("link_a_errors_mm", a_errors, AbsAtMost(50), kFieldMetrePerMm);
+    f.Pose("docking", docking, "xyz_mm", kFieldMetrePerMm, {offset_mm, offset_mm, offset_mm},
+           AbsAtMost(10), /*required=*/false);
+    f.Pose("extrinsics", extrinsics, "xyz_mm", kFieldMetrePerMm, {offset_mm, offset_mm, offset_mm},
+           AbsAtMost(10), /*required=*/false);
+  }
 };
 
 /// The true robot's rigid kinematics: the nominal model with the errors applied.
@@ -28,6 +42,16 @@ struct JointStiffness {
   ArmVector k_true = ArmVector::Constant(1.0e4);     ///< what the twin's joints have
   /// Lateral stiffness about the two axes orthogonal to each joint; 0 = perfectly rigid.
   ArmVector k_lateral = ArmVector::Zero();
+
+  /// The scenario keys (errors.*, beside KinematicErrors's). An absent stiffness_true means
+  /// the nominal model's stiffness is right.
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    const FieldRange gear = Closed(100, 1e7);
+    f.Numbers("stiffness_nominal", k_nominal, gear);
+    if (!f.Numbers("stiffness_true", k_true, gear)) k_true = k_nominal;
+    f.Numbers("lateral_stiffness", k_lateral, ZeroOr(Closed(100, 1e8)));
+  }
 };
 
 /// Eq. 4.6: theta_i = delta_i + tau_i / K_i, the link angle from motor angle and torque.

@@ -14,6 +14,7 @@
 #include "core/perception/hand_segmentation.hpp"
 #include "core/perception/point_cloud.hpp"
 #include "core/perception/stereo.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -24,6 +25,21 @@ struct HandCloudSettings {
   double voxel_leaf = 0.002;    ///< m, 0 = no voxel grid (2 mm: the thesis's, Sec. 6.4)
   bool remove_outliers = true;  ///< Eq. 2.11 on the voxelized box
   OutlierRemovalSettings outliers;
+
+  /// The scenario keys (perception.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Map("stereo", stereo);
+    f.Number("pass_through_max_m", pass_through.max, OpenClosed(0, 10));
+    f.Number("voxel_leaf_m", voxel_leaf, ZeroOr(Closed(1e-4, 0.05)));
+    f.Map("outlier_removal", [this](auto& g) {
+      g.Bool("enabled", remove_outliers);
+      g.Int("k", outliers.k, 1, 1000);
+      g.Number("d_thres", outliers.d_thres, Closed(0, 100));
+      g.Bool("two_sided", outliers.two_sided);
+    });
+    f.Map("segmentation", segmentation);
+  }
 };
 
 struct HandCloudResult {

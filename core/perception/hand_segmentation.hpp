@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/perception/point_cloud.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -27,6 +28,20 @@ struct HandSegmentationSettings {
   /// palm's corners are ~8.5 cm from it, the finger roots ~4.5 cm.
   double keep_radius = 0.06;
   int num_threads = 2;
+
+  /// The scenario keys (perception.segmentation.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Numbers("box_min_m", box_min, AbsAtMost(1));
+    f.Numbers("box_max_m", box_max, AbsAtMost(1));
+    for (int i = 0; i < 3; ++i) {
+      f.Check(box_min[i] < box_max[i],
+              "box_min_m must lie below box_max_m on every axis, not on axis " + std::to_string(i));
+    }
+    f.Number("cluster_tolerance_m", cluster_tolerance, OpenClosed(0, 0.1));
+    f.Int("min_cluster_size", min_cluster_size, 1, 1000000);
+    f.Number("keep_radius_m", keep_radius, OpenClosed(0, 1));
+  }
 };
 
 struct HandSegmentationResult {

@@ -6,6 +6,7 @@
 
 #include "core/perception/camera.hpp"
 #include "core/perception/point_cloud.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -59,6 +60,29 @@ struct StereoMatcherSettings {
   /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
   /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.
   int census_aggregation = 5;
+
+  /// The scenario keys (perception.stereo.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Name("mode", mode, kStereoModes, &StereoModeName);
+    f.Number("min_depth_m", min_depth, OpenClosed(0, 10));
+    f.Number("max_depth_m", max_depth, OpenClosed(0, 10));
+    f.Check(min_depth < max_depth, "min_depth_m (" + FormatNumber(min_depth) +
+                                       ") must be below max_depth_m (" + FormatNumber(max_depth) +
+                                       ")");
+    f.OddInt("block_size", block_size, 1, 21);
+    f.Int("p1", p1, 0, 100000);
+    f.Int("p2", p2, 0, 1000000);
+    f.Int("uniqueness_ratio", uniqueness_ratio, 0, 100);
+    f.Int("speckle_window_size", speckle_window_size, 0, 100000);
+    f.Int("speckle_range", speckle_range, 0, 100);
+    f.Int("disp12_max_diff", disp12_max_diff, -1, 100);
+    f.Number("discontinuity_jump_px", discontinuity_jump, Closed(0, 100));
+    f.Int("discontinuity_radius_px", discontinuity_radius, 1, 20);
+    f.Int("subpixel_radius_px", subpixel_radius, 0, 10);
+    f.Int("subpixel_iterations", subpixel_iterations, 1, 20);
+    f.OddInt("census_aggregation", census_aggregation, 1, 21);
+  }
 };
 
 struct StereoResult {

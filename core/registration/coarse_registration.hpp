@@ -9,6 +9,7 @@
 
 #include "core/perception/point_cloud.hpp"
 #include "core/registration/registration_result.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -39,6 +40,20 @@ struct CoarseRegistrationSettings {
   /// The source's normals are computed and oriented before the pre-guess moves it.
   Eigen::Vector3d source_viewpoint = Eigen::Vector3d::Zero();
   Eigen::Vector3d target_viewpoint = Eigen::Vector3d::Zero();
+
+  /// The scenario keys (registration.fpfh / shot / cshot.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Number("normal_radius_m", normal_radius, OpenClosed(0, 0.2));
+    f.Number("feature_radius_m", feature_radius, OpenClosed(0, 0.2));
+    f.Int("sac_samples", sac_samples, 3, 10);
+    f.Number("min_sample_distance_m", min_sample_distance, Closed(0, 0.5));
+    f.Int("correspondence_randomness", correspondence_randomness, 1, 100);
+    f.Int("max_iterations", max_iterations, 1, 1000000);
+    f.Number("max_correspondence_distance_m", max_correspondence_distance, OpenClosed(0, 10));
+    f.Number("voxel_leaf_m", voxel_leaf, ZeroOr(Closed(1e-4, 0.05)));
+    f.Number("keypoint_spacing_m", keypoint_spacing, ZeroOr(Closed(1e-4, 0.1)));
+  }
 };
 
 struct SiftSettings {
@@ -49,6 +64,17 @@ struct SiftSettings {
   double max_correspondence_distance = 0.05;  ///< m, ICP between keypoint sets
   int max_iterations = 100;
   int num_threads = 1;
+
+  /// The scenario keys (registration.sift.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Number("min_scale_m", min_scale, OpenClosed(0, 0.1));
+    f.Int("octaves", octaves, 1, 10);
+    f.Int("scales_per_octave", scales_per_octave, 1, 20);
+    f.Number("min_contrast", min_contrast, Closed(0, 255));
+    f.Number("max_correspondence_distance_m", max_correspondence_distance, OpenClosed(0, 10));
+    f.Int("max_iterations", max_iterations, 1, 100000);
+  }
 };
 
 /// SAC-IA with FPFH / SHOT / CSHOT (Sec. 3.1.2-3.1.3). Steps: both clouds voxelized

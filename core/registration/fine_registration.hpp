@@ -8,6 +8,7 @@
 
 #include "core/perception/point_cloud.hpp"
 #include "core/registration/registration_result.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -43,6 +44,21 @@ struct FineRegistrationSettings {
   /// stereo's background band at the hand's silhouette.
   double refine_distance = 0.0;
   int num_threads = 1;
+
+  /// The scenario keys (registration.fine.*, scenarios/README.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Name("residual", residual, kFineResiduals, &FineResidualName);
+    f.Number("max_correspondence_distance_m", max_correspondence_distance, OpenClosed(0, 10));
+    f.Number("refine_distance_m", refine_distance, Closed(0, 1));
+    f.Int("max_iterations", max_iterations, 1, 100000);
+    f.Number("translation_tolerance_m", translation_tolerance, OpenClosed(0, 0.01));
+    f.Number("rotation_tolerance_deg", rotation_tolerance, OpenClosed(0, 1), kFieldRadPerDeg);
+    f.Number("gicp_epsilon", gicp_epsilon, OpenClosed(0, 1));
+    f.Int("covariance_neighbors", covariance_neighbors, 3, 200);
+    f.Int("anderson_depth", anderson_depth, 0, 20);
+    f.Int("warm_up_points", warm_up_points, 0, 1000000);
+  }
 };
 
 /// A target cloud prepared once (search index, normals / covariances as the residual

@@ -10,6 +10,7 @@
 
 #include "core/registration/coarse_registration.hpp"
 #include "core/registration/fine_registration.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -31,6 +32,16 @@ struct RegistrationPipelineSettings {
 
   /// Sec. 3.1.2-3.1.3: FPFH r = 2 cm, SHOT / CSHOT r = 3 cm, normals at half the radius.
   static CoarseRegistrationSettings DefaultCoarse(Descriptor d);
+
+  /// The scenario keys (registration.*).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Map("fine", fine);
+    f.Map("sift", sift);
+    f.Map("fpfh", fpfh);
+    f.Map("shot", shot);
+    f.Map("cshot", cshot);
+  }
 };
 
 /// Registers `source` (a cloud in the sensor frame) to the model (`target`, prepared once)

@@ -546,7 +546,7 @@ TEST(Scenario, IdentificationKeys) {
             (IdentificationChoice{ParameterGroup::kDocking, ParameterGroup::kExtrinsics,
                                   ParameterGroup::kTcp}));
   EXPECT_EQ(s.identification.source, MeasurementSource::kTruth);
-  EXPECT_EQ(s.identification.method, "fpfh");
+  EXPECT_EQ(s.identification.method, RegistrationMethod::kFpfh);
   EXPECT_EQ(s.identification.held_out_every, 4);
   EXPECT_NEAR(s.identification.rules.tolerances.joint_angle, 0.05 * kRadPerDeg, 1e-15);
   EXPECT_DOUBLE_EQ(s.identification.rules.tolerances.stiffness_fraction, 0.1);

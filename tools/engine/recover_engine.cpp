@@ -248,11 +248,9 @@ AttributionResult Attribute(const Setup& s, const SourceSamples& src, const std:
 }  // namespace
 
 RegistrationMethod RecoverMethod(const CampaignResult& campaign, const Scenario& scenario) {
-  const std::string& wanted = scenario.identification.method;
-  if (!wanted.empty()) {
-    const std::optional<RegistrationMethod> m = ParseMethod(wanted);
-    if (!m || !campaign.Method(*m)) {
-      throw std::runtime_error("the campaign has no method '" + wanted +
+  if (const std::optional<RegistrationMethod> m = scenario.identification.method) {
+    if (!campaign.Method(*m)) {
+      throw std::runtime_error(std::string("the campaign has no method '") + MethodName(*m) +
                                "' (identification.method)");
     }
     return *m;
