@@ -493,18 +493,7 @@ Scenario LoadScenario(const std::string& path) {
     ReadModel(m.Required("model"), s);
     // Each block's keys are listed next to the struct it fills (its VisitFields).
     YamlFields fields(root, m);
-    fields.Map("environment", s.environment);
-    fields.Map("camera_noise", s.camera_noise);
-    fields.Map("sensor_noise", s.sensor_noise);
-    fields.Map("errors", [&](YamlFields& f) {
-      s.errors.VisitFields(f);
-      s.stiffness.VisitFields(f);
-    });
-    fields.Map("perception", s.perception);
-    fields.Map("registration", s.registration);
-    fields.Map("tracker", s.tracker);
-    fields.Map("verification", s.verification);
-    fields.Map("identification", s.identification);
+    s.VisitBlocks(fields);
     const Field poses = m.Required("poses");
     const std::vector<Field> list = poses.List();
     if (list.empty()) poses.Fail("expected at least one pose, got an empty list");

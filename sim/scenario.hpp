@@ -272,6 +272,24 @@ struct Scenario {
   IdentificationConfig identification;  ///< YAML: identification.*
   /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
   TrackerConfig tracker = TrackerConfig::Default();
+
+  /// The blocks below the top level, each filled by its struct's own field list (the
+  /// top-level seed, model and poses are read by LoadScenario).
+  template <class Fields>
+  void VisitBlocks(Fields& f) {
+    f.Map("environment", environment);
+    f.Map("camera_noise", camera_noise);
+    f.Map("sensor_noise", sensor_noise);
+    f.Map("errors", [this](auto& g) {
+      errors.VisitFields(g);
+      stiffness.VisitFields(g);
+    });
+    f.Map("perception", perception);
+    f.Map("registration", registration);
+    f.Map("tracker", tracker);
+    f.Map("verification", verification);
+    f.Map("identification", identification);
+  }
 };
 
 /// The scenario file as LoadScenario reads it (its `extends:` chain overlaid), as YAML text;

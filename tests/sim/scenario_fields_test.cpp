@@ -73,18 +73,7 @@ std::vector<std::string> ScenarioKeys() {
   Scenario s;
   std::vector<std::string> keys;
   KeyCollector root("", &keys);
-  root.Map("environment", s.environment);
-  root.Map("camera_noise", s.camera_noise);
-  root.Map("sensor_noise", s.sensor_noise);
-  root.Map("errors", [&](KeyCollector& f) {
-    s.errors.VisitFields(f);
-    s.stiffness.VisitFields(f);
-  });
-  root.Map("perception", s.perception);
-  root.Map("registration", s.registration);
-  root.Map("tracker", s.tracker);
-  root.Map("verification", s.verification);
-  root.Map("identification", s.identification);
+  s.VisitBlocks(root);
   return keys;
 }
 
