@@ -39,6 +39,8 @@ class HandViewRenderer {
   HandView RenderPose(const PoseConfig& pose, unsigned stream, std::uint64_t noise_seed = 1);
 
   Twin& twin() { return twin_; }
+  /// The rendered cameras' intrinsics.
+  CameraIntrinsics camera() const { return renderer_->intrinsics(); }
 
  private:
   HandView HoldAndRender(const RobotConfiguration& commanded, std::mt19937& rng,

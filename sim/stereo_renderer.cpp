@@ -390,18 +390,28 @@ StereoFrame StereoRenderer::Render(const mjModel* model, mjData* data, std::uint
   return frame;
 }
 
-CameraIntrinsics StereoRenderer::intrinsics() const {
-  // MuJoCo has square pixels, so fx = fy = (H/2) / tan(fovy/2) = 732.5 px for the twin; the
-  // thesis's calibrated fy = 732.2 px cannot be reproduced. Pixel centres are at integer
-  // coordinates: the principal point of a symmetric frustum is at (W/2 - 0.5, H/2 - 0.5).
+namespace {
+
+// MuJoCo has square pixels, so fx = fy = (H/2) / tan(fovy/2) = 732.5 px for the twin; the
+// thesis's calibrated fy = 732.2 px cannot be reproduced. Pixel centres are at integer
+// coordinates: the principal point of a symmetric frustum is at (W/2 - 0.5, H/2 - 0.5).
+CameraIntrinsics IntrinsicsForFovy(double fovy_deg) {
   CameraIntrinsics k;
   k.width = kWidth;
   k.height = kHeight;
-  k.fx = k.fy = (kHeight / 2.0) / std::tan(impl_->fovy_deg * kPi / 360.0);
+  k.fx = k.fy = (kHeight / 2.0) / std::tan(fovy_deg * kPi / 360.0);
   k.cx = kWidth / 2.0 - 0.5;
   k.cy = kHeight / 2.0 - 0.5;
   return k;
 }
+
+}  // namespace
+
+CameraIntrinsics StereoIntrinsicsOf(const mjModel* model) {
+  return IntrinsicsForFovy(model->cam_fovy[RequireId(model, mjOBJ_CAMERA, "left")]);
+}
+
+CameraIntrinsics StereoRenderer::intrinsics() const { return IntrinsicsForFovy(impl_->fovy_deg); }
 
 RenderSettings RenderSettingsFor(const Scenario& s) {
   RenderSettings r;

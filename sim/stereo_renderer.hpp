@@ -17,6 +17,11 @@ namespace twinbench {
 /// pixels: fx = fy (models/README.md).
 using CameraIntrinsics = PinholeCamera;
 
+/// The intrinsics of the model's cameras "left" and "right" at the rendered image size, from
+/// their vertical field of view (what StereoRenderer::intrinsics gives, without a GL
+/// context). Throws std::runtime_error when the model has no camera "left".
+CameraIntrinsics StereoIntrinsicsOf(const mjModel* model);
+
 struct RenderSettings {
   Background background = Background::kSemiCluttered;
   double exposure_ms = 30.0;  ///< gain = exposure_ms / 30, applied before noise and clipping

@@ -132,7 +132,7 @@ PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
   std::optional<HandView> first;
   for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !first; ++attempt) {
     pose = is_designed ? designed->second.pose
-                       : RandomPose(scenario, nominal, CampaignFieldOfView(), pose_rng);
+                       : RandomPose(scenario, nominal, FieldOfViewOf(w.renderer.camera()), pose_rng);
     try {
       first = w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, 0));
     } catch (const std::runtime_error&) {

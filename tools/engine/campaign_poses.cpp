@@ -6,11 +6,11 @@
 #include "core/identification/pose_design.hpp"
 #include "core/kinematics/ik.hpp"
 #include "sim/random_streams.hpp"
+#include "sim/stereo_renderer.hpp"
 
 namespace twinbench {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 // The campaign poses recover fits (all but the held-out ones), by index.
 std::vector<int> FittedPoses(const Scenario& scenario) {
@@ -44,6 +44,7 @@ struct Candidates {
 Candidates DrawCandidates(const Scenario& scenario, Twin& twin) {
   const VerificationConfig& vc = scenario.verification;
   const RobotKinematics& nominal = twin.nominal();
+  const FieldOfView fov = FieldOfViewOf(StereoIntrinsicsOf(twin.model()));
   Candidates out;
   for (int c = 0; c < vc.design_candidates; ++c) {
     std::mt19937 rng =
@@ -58,7 +59,7 @@ Candidates DrawCandidates(const Scenario& scenario, Twin& twin) {
     }
     std::optional<RobotConfiguration> q;
     for (int attempt = 0; attempt < 20 && !q; ++attempt) {
-      d.pose = RandomPose(scenario, nominal, CampaignFieldOfView(), rng);
+      d.pose = RandomPose(scenario, nominal, fov, rng);
       try {
         q = CommandedForPose(scenario, d.pose, d.stream, nominal);
       } catch (const std::runtime_error&) {
@@ -81,7 +82,12 @@ Candidates DrawCandidates(const Scenario& scenario, Twin& twin) {
 
 }  // namespace
 
-FieldOfView CampaignFieldOfView() { return {28.0 * kDeg, 21.6 * kDeg}; }
+FieldOfView FieldOfViewOf(const CameraIntrinsics& k) {
+  constexpr double kDeg = M_PI / 180.0;
+  auto tenths = [](double rad) { return std::round(rad / kDeg * 10.0) / 10.0; };
+  return {tenths(std::atan(0.5 * k.width / k.fx)) * kDeg,
+          tenths(std::atan(0.5 * k.height / k.fy)) * kDeg};
+}
 
 PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal, const FieldOfView& fov,
                       std::mt19937& rng) {

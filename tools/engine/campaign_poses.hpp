@@ -14,7 +14,13 @@ namespace twinbench {
 struct FieldOfView {
   double half_x = 0.0, half_y = 0.0;
 };
-FieldOfView CampaignFieldOfView();
+/// The camera's: the half angles of the image's width and height at the focal lengths,
+/// rounded to 0.1 deg (the volume's edge moves by under 0.3 mm at 0.5 m). The rounding
+/// keeps the twin's random poses those of every campaign before the angles came from the
+/// intrinsics (28.0 / 21.6 deg; exact: 28.03 / 21.60): without it the poses move by up to
+/// 0.3 mm and the recover scenarios' seed-42 verdicts, which sit near their tolerances,
+/// change (the closing note of issue 14).
+FieldOfView FieldOfViewOf(const CameraIntrinsics& camera);
 
 /// A random pose (Eq. 6.10-6.16): depth in the stable range, x / y inside the field of view
 /// shrunk by the hand's size, the first pose's orientation turned about the TCP z within the
