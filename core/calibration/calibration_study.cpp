@@ -38,9 +38,10 @@ class ErrorAccumulator {
   Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
 };
 
-// Stream of trial t: seeded by (seed, t), independent of every other trial.
+// Stream of trial t: seeded by (seed, t, the studies' tag), independent of every other trial.
+constexpr std::uint32_t kStudyTrialStream = 0x5eedu;
 std::mt19937 TrialStream(std::uint32_t seed, int trial) {
-  std::seed_seq seq{seed, static_cast<std::uint32_t>(trial), 0x5eedu};
+  std::seed_seq seq{seed, static_cast<std::uint32_t>(trial), kStudyTrialStream};
   return std::mt19937(seq);
 }
 

@@ -16,8 +16,9 @@ Eigen::Vector3d InnerUnit(InnerAxis inner) {
 }
 
 // Seed of circle c from the settings' seed: independent streams per circle.
+constexpr std::uint32_t kCircleStream = 0x41u;
 std::uint32_t CircleSeed(std::uint32_t seed, int circle) {
-  std::seed_seq seq{seed, static_cast<std::uint32_t>(circle), 0x41u};
+  std::seed_seq seq{seed, static_cast<std::uint32_t>(circle), kCircleStream};
   std::uint32_t out = 0;
   seq.generate(&out, &out + 1);
   return out;
