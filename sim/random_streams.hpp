@@ -11,13 +11,13 @@
 namespace twinbench {
 
 enum class RandomStream : unsigned {
-  kCampaignPose = 0xca3u,         ///< a random campaign pose: where the hand goes, the IK's start
-  kPayload = 0x10adu,             ///< a campaign pose's payload
-  kTrackerPose = 0x7ac4u,         ///< the tracker's frames at a campaign pose
-  kTrackerCalibration = 0x7a3c1u,        ///< campaign's and tracker-calib's target calibration
+  kCampaignPose = 0xca3u,          ///< a random campaign pose: where the hand goes, the IK's start
+  kPayload = 0x10adu,              ///< a campaign pose's payload
+  kTrackerPose = 0x7ac4u,          ///< the tracker's frames at a campaign pose
+  kTrackerCalibration = 0x7a3c1u,  ///< campaign's and tracker-calib's target calibration
   kTrackerErrorsCalibration = 0x7a3c2u,  ///< tracker-errors' target calibration
-  kDesignCandidate = 0xde51u,     ///< a pose design candidate
-  kDesignPayload = 0xde5au,       ///< a design candidate's payload
+  kDesignCandidate = 0xde51u,            ///< a pose design candidate
+  kDesignPayload = 0xde5au,              ///< a design candidate's payload
 };
 
 /// The generator of stream `s` for (seed, index).

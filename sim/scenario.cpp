@@ -335,7 +335,8 @@ class YamlFields {
     if (!f) return false;
     const Eigen::Vector2d r = f->Numbers<2>(range);
     if (strict ? !(r[0] < r[1]) : r[0] > r[1]) {
-      f->Fail(strict ? "expected [min, max] with min < max" : "expected [min, max] with min <= max");
+      f->Fail(strict ? "expected [min, max] with min < max"
+                     : "expected [min, max] with min <= max");
     }
     lo = scale * r[0];
     hi = scale * r[1];

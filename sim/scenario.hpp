@@ -13,8 +13,8 @@
 #include "core/identification/kinematic_identification.hpp"
 #include "core/identification/recovery_verdict.hpp"
 #include "core/kinematics/robot_errors.hpp"
-#include "core/math/field_range.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
+#include "core/math/field_range.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "core/registration/pipeline.hpp"
 #include "core/verification/method_verdict.hpp"
@@ -91,16 +91,15 @@ inline constexpr RegistrationTarget kRegistrationTargets[] = {RegistrationTarget
 const char* RegistrationTargetName(RegistrationTarget t);
 /// model, max (as in scenarios and on the command line).
 const char* BoundEstimatorName(BoundEstimator e);
-inline constexpr BoundEstimator kBoundEstimators[] = {BoundEstimator::kModel,
-                                                      BoundEstimator::kMax};
+inline constexpr BoundEstimator kBoundEstimators[] = {BoundEstimator::kModel, BoundEstimator::kMax};
 
 struct VerificationConfig {
   int poses = 30;
   std::vector<RegistrationMethod> methods{RegistrationMethod::kFkIcp};
   RegistrationTarget target = RegistrationTarget::kModel;
-  double z_min = 0.38, z_max = 0.52;           ///< m, along the line of sight
-  double hand_margin = 0.08;                   ///< m, the field of view shrunk by the hand
-  double angle_min = -20.0 * M_PI / 180.0;     ///< rad, about the TCP z: the model's views
+  double z_min = 0.38, z_max = 0.52;        ///< m, along the line of sight
+  double hand_margin = 0.08;                ///< m, the field of view shrunk by the hand
+  double angle_min = -20.0 * M_PI / 180.0;  ///< rad, about the TCP z: the model's views
   double angle_max = 80.0 * M_PI / 180.0;
   /// The verdict (YAML: tolerance_mm 1, tolerance_deg 0.2, min_success_percent 90,
   /// bound_estimator: "model" (the identification's error model fitted to the kept poses,
@@ -221,8 +220,7 @@ struct IdentificationConfig {
     f.Number("sigma_mm", settings.sigma_t, OpenClosed(0, 100), kFieldMetrePerMm);
     f.Number("sigma_deg", settings.sigma_rot, OpenClosed(0, 90), kFieldRadPerDeg);
     if (f.Number("outlier_sigmas", settings.outlier_sigmas, Closed(0, 1000))) {
-      f.CheckKey("outlier_sigmas",
-                 settings.outlier_sigmas == 0.0 || settings.outlier_sigmas >= 4.0,
+      f.CheckKey("outlier_sigmas", settings.outlier_sigmas == 0.0 || settings.outlier_sigmas >= 4.0,
                  "expected 0 (off) or at least 4 (sigmas of a 6-D residual)");
     }
     f.Flag("noise", settings.estimate_noise, "estimated", "fixed");
@@ -300,7 +298,5 @@ std::string ResolvedScenarioYaml(const std::string& path, bool without_identific
 /// problem on: unreadable or malformed YAML, unknown key, wrong type, wrong list length,
 /// out-of-range value, missing required key, or a referenced file that does not exist.
 Scenario LoadScenario(const std::string& path);
-
-
 
 }  // namespace twinbench

@@ -10,6 +10,7 @@
 #include <array>
 #include <random>
 #include <vector>
+
 #include "core/math/field_range.hpp"
 
 namespace twinbench {

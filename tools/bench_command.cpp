@@ -112,7 +112,8 @@ struct Case {
 
 const std::vector<Case>& Cases() {
   static const std::vector<Case> cases = {
-      {"offsets + tcp (13), fixed sigmas", {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},
+      {"offsets + tcp (13), fixed sigmas",
+       {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},
        false},
       {"offsets + tcp (13), estimated noise",
        {ParameterGroup::kJointOffsets, ParameterGroup::kTcp},

@@ -76,8 +76,8 @@ void BenchMethods(const Scenario& scenario, const RegistrationBenchData& data, i
     targets.push_back(std::make_unique<FineRegistrationTarget>(data.model_tcp, f));
     const FineRegistrationTarget* t = targets.back().get();
     const std::string name = std::string("ours ") + FineResidualName(residual);
-    runs.emplace_back(name,
-                      [&data, t, f]() { return RegisterFine(data.source_sensor, *t, data.H_fk, f); });
+    runs.emplace_back(
+        name, [&data, t, f]() { return RegisterFine(data.source_sensor, *t, data.H_fk, f); });
   }
   for (const RegistrationMethod m : AllMethods()) {
     runs.emplace_back(std::string("method ") + MethodName(m), [&, m]() {

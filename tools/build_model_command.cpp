@@ -140,7 +140,8 @@ ViewData Unpack(const std::vector<CapturedView>& views) {
 // Registration of one view to the model, by the chosen method: view to view (or to the
 // growing model) in one pass, as Ch. 4; the refinement pass is the campaign's, for a cloud
 // against a finished model.
-RegistrationPipelineSettings ViewRegistration(const Scenario& scenario, const BuildModelOptions& o) {
+RegistrationPipelineSettings ViewRegistration(const Scenario& scenario,
+                                              const BuildModelOptions& o) {
   RegistrationPipelineSettings reg = scenario.registration;
   reg.fine.max_correspondence_distance = o.max_correspondence_mm * 1e-3;
   reg.fine.refine_distance = 0.0;
@@ -293,8 +294,8 @@ VisibilityConsistency PrintModelQuality(const BuildModelOptions& o, const ViewDa
       "%.3f mm), out of bounds %.2f %%, origin error %.3f mm / %.3f deg, time %.1f s\n",
       o.method.c_str(), best.vs_synthetic.rms_3d * 1e3, best.vs_synthetic.zbuffer_mse * 1e6,
       best.vs_synthetic.zbuffer_rms * 1e3, best.vs_synthetic.zbuffer_median * 1e3,
-      best.vs_synthetic.out_of_bounds_percent, origin.vs_fk.e_t * 1e3,
-      origin.vs_fk.e_theta / kDeg, build_s);
+      best.vs_synthetic.out_of_bounds_percent, origin.vs_fk.e_t * 1e3, origin.vs_fk.e_theta / kDeg,
+      build_s);
   std::printf(
       "  thesis inner model: 3D RMS 0.003 mm, z-buffer MSE 0.50-0.64 mm, out of bounds "
       "8.3-11.5 %%, origin error 3.3-3.4 mm, 0.3-52 h\n");
@@ -448,8 +449,9 @@ int RunBuildModel(const BuildModelOptions& o) {
   WritePly((out / "model_tcp.ply").string(), model_tcp);
   WritePcd((out / "model_sensor.pcd").string(), result.kept().metaview.model);
   WritePcd((out / "design_tcp.pcd").string(), origin.design);
-  WriteJson((out / "model.json").string(), ModelJson(scenario, o, d, result, origin, motions,
-                                                     vis_true, baseline, model_tcp.size(), build_s));
+  WriteJson((out / "model.json").string(),
+            ModelJson(scenario, o, d, result, origin, motions, vis_true, baseline, model_tcp.size(),
+                      build_s));
   WriteCsv((out / "transformations.csv").string(),
            {"view", "angle_deg", "S_k_deg", "H_k_deg", "deviation_deg", "vs_true_deg"},
            motions.rows);

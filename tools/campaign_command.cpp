@@ -33,8 +33,9 @@ void CheckResume(const CampaignSettings& s, const CampaignOptions& o) {
                                " than this run's; " + o.rerun_hint + " (or use another --out)");
     }
   } else if (o.resume && std::filesystem::exists(jsonl)) {
-    throw std::runtime_error(s.out_dir.string() +
-                             ": poses without a campaign.json (an older campaign): " + o.rerun_hint);
+    throw std::runtime_error(
+        s.out_dir.string() +
+        ": poses without a campaign.json (an older campaign): " + o.rerun_hint);
   }
   WriteJsonFile(fingerprint_file, fingerprint);
 }

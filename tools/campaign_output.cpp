@@ -93,8 +93,8 @@ void PrintPoseProgress(const PoseRecord& r, const PoseProgress& p, RegistrationM
   const MethodRecord* m = r.Method(first);
   const double est_mm = m && m->registered ? m->registered->error.e_t_mm : NAN;
   const double rate = p.done / p.elapsed_s;
-  std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n",
-              p.done, p.total, r.pose, MethodName(first), est_mm, r.true_error.e_t_mm, rate,
+  std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n", p.done,
+              p.total, r.pose, MethodName(first), est_mm, r.true_error.e_t_mm, rate,
               (p.total - p.done) / rate);
   std::fflush(stdout);
 }

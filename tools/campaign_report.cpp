@@ -28,9 +28,7 @@ bool Kept(const MethodResult& m, int pose) {
 }
 
 // The plotted quantity of an error tuple: |e_t| (mm) or e_theta (deg).
-double Quantity(const ErrorRecord& e, bool rotation) {
-  return rotation ? e.e_theta_deg : e.e_t_mm;
-}
+double Quantity(const ErrorRecord& e, bool rotation) { return rotation ? e.e_theta_deg : e.e_t_mm; }
 
 // The truth and the tracker per pose: the tracker measures from the head's joint frame, so
 // its truth leaves out the camera's extrinsic error and has its own series.

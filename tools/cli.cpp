@@ -26,7 +26,8 @@ CLI::Validator Above(double lo, bool or_equal) {
   return CLI::Validator(
       [lo, or_equal](std::string& s) -> std::string {
         double v = 0.0;
-        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || (or_equal ? v < lo : v <= lo)) {
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) ||
+            (or_equal ? v < lo : v <= lo)) {
           char msg[96];
           std::snprintf(msg, sizeof msg, "expected a number %s %g, got '%s'", or_equal ? ">=" : ">",
                         lo, s.c_str());
@@ -141,8 +142,7 @@ std::vector<Verb> AddTracker(CLI::App& app, TrackerCalibOptions& tc, TrackerErro
       ->check(CLI::Range(1, 12));
   e->add_option("--frames", te.frames_per_pose, "Tracker frames averaged per pose")
       ->check(kPositive);
-  return {{c, [&tc] { return RunTrackerCalib(tc); }},
-          {e, [&te] { return RunTrackerErrors(te); }}};
+  return {{c, [&tc] { return RunTrackerCalib(tc); }}, {e, [&te] { return RunTrackerErrors(te); }}};
 }
 
 Verb AddBuildModel(CLI::App& app, BuildModelOptions& o) {
@@ -195,7 +195,8 @@ struct CampaignArgs {
     CampaignOptions o = options;
     for (const std::string& m : methods) o.overrides.methods.push_back(*ParseMethod(m));
     if (!target.empty()) {
-      o.overrides.target = target == "design" ? RegistrationTarget::kDesign : RegistrationTarget::kModel;
+      o.overrides.target =
+          target == "design" ? RegistrationTarget::kDesign : RegistrationTarget::kModel;
     }
     if (!bounds.empty()) {
       o.overrides.bounds = bounds == "max" ? BoundEstimator::kMax : BoundEstimator::kModel;
@@ -294,11 +295,10 @@ int RunCommandLine(int argc, char** argv) {
   DepthSweepOptions sweep;
   RecoverOptions recover;
   std::vector<Verb> verbs = {AddRender(app, render)};
-  for (auto& group : {AddBench(app, bench, reg_bench),
-                      AddEvaluations(app, feature, perception, calib),
-                      AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
-                      std::vector<Verb>{AddCampaign(app, campaign)},
-                      AddSweepAndRecover(app, sweep, recover)}) {
+  for (auto& group :
+       {AddBench(app, bench, reg_bench), AddEvaluations(app, feature, perception, calib),
+        AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
+        std::vector<Verb>{AddCampaign(app, campaign)}, AddSweepAndRecover(app, sweep, recover)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {
@@ -316,8 +316,9 @@ int RunCommandLine(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::fprintf(stderr, "twinbench: %s\n(twinbench --help lists the verbs, twinbench VERB --help "
-                         "their options)\n",
+    std::fprintf(stderr,
+                 "twinbench: %s\n(twinbench --help lists the verbs, twinbench VERB --help "
+                 "their options)\n",
                  FirstLine(e.what()).c_str());
     return 2;
   }

@@ -66,7 +66,8 @@ DepthSweep SweepDepths(const Scenario& scenario) {
                             100 * q.precision, 100 * q.recall});
     }
   }
-  if (d.true_depths.empty()) throw std::runtime_error("perception-eval: no depth could be rendered");
+  if (d.true_depths.empty())
+    throw std::runtime_error("perception-eval: no depth could be rendered");
   return d;
 }
 

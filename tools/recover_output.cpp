@@ -39,8 +39,10 @@ void PrintParameter(const ParameterResult& p, bool adequate) {
   }
   std::printf("  %-18s %12.4f %10.4f %12.4f %10.4f %8s %s%s\n", name.c_str(), e.value,
               e.standard_error, truth, j.tolerance,
-              !j.judged ? "-" : j.within_tolerance ? "ok" : "OFF", ParameterUnit(e.id),
-              note.c_str());
+              !j.judged            ? "-"
+              : j.within_tolerance ? "ok"
+                                   : "OFF",
+              ParameterUnit(e.id), note.c_str());
 }
 
 void PrintFit(const SourceFit& f, const RecoverResult& r, const CampaignResult& campaign,

@@ -139,8 +139,7 @@ void DesignTable(std::ostringstream& h, const std::vector<DesignCheck>& rows) {
     h << "<tr><td>" << Html(ParameterName(d.id)) << "</td><td>"
       << Html(stiffness ? "%" : ParameterUnit(d.id)) << "</td><td>" << Num(d.tolerance, digits)
       << "</td><td>" << Num(d.se_random, digits) << "</td><td>" << Num(d.se_designed, digits)
-      << "</td><td>" << (d.se_achieved ? Num(*d.se_achieved, digits) : "&ndash;")
-      << "</td></tr>\n";
+      << "</td><td>" << (d.se_achieved ? Num(*d.se_achieved, digits) : "&ndash;") << "</td></tr>\n";
   }
   h << "</table>\n";
 }

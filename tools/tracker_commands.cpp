@@ -190,8 +190,8 @@ nlohmann::json MeasurePosition(int p, TrackerRun& run, const std::vector<RobotCo
     RobotConfiguration c = poses[i];
     c.torso_yaw = pos.torso_deg * kDeg;
     const TrackerErrorSample s =
-        IdentifyTcpError(run.twin, run.tracker, c, run.cal.T_headtarget_J,
-                         run.cal.T_handtarget_tcp, frames_per_pose, run.rng, &run.frame);
+        IdentifyTcpError(run.twin, run.tracker, c, run.cal.T_headtarget_J, run.cal.T_handtarget_tcp,
+                         frames_per_pose, run.rng, &run.frame);
     if (!s.ok) {
       ++unseen;
       continue;
@@ -243,8 +243,8 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
   const std::filesystem::path out = OutDir(o.out_dir, o.scenario, "tracker_errors");
   std::printf("twinbench tracker-errors %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   const auto t0 = std::chrono::steady_clock::now();
-  TrackerRun run(scenario, RandomStream::kTrackerErrorsCalibration, o.configs,
-                 o.torso_positions, o.frames_per_pose);
+  TrackerRun run(scenario, RandomStream::kTrackerErrorsCalibration, o.configs, o.torso_positions,
+                 o.frames_per_pose);
   const Calibrations& cal = run.cal;
   PrintCalibrationLog(cal);
   const PoseError hand_err =
@@ -254,7 +254,8 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
       "\ncalibration used (means): hand %.3f mm / %.3f deg, head %.3f mm / %.3f deg "
       "from the true mountings\n",
       hand_err.e_t * 1e3, hand_err.e_theta / kDeg, head_err.e_t * 1e3, head_err.e_theta / kDeg);
-  const std::vector<RobotConfiguration> poses = PosesNearTheFirst(scenario, run.twin, o.poses, run.rng);
+  const std::vector<RobotConfiguration> poses =
+      PosesNearTheFirst(scenario, run.twin, o.poses, run.rng);
   std::vector<std::vector<double>> rows;
   nlohmann::json j;
   j["scenario"] = scenario.path;
@@ -267,9 +268,8 @@ int RunTrackerErrors(const TrackerErrorsOptions& o) {
   double worst_vs_truth = 0.0;
   int seen_total = 0;
   for (int p = 0; p < kPositions; ++p) {
-    j["positions"].push_back(
-        MeasurePosition(p, run, poses, scenario, o.frames_per_pose, rows, &seen_total,
-                        &worst_vs_truth));
+    j["positions"].push_back(MeasurePosition(p, run, poses, scenario, o.frames_per_pose, rows,
+                                             &seen_total, &worst_vs_truth));
     // Written after each position, so that an interrupted run keeps what it measured.
     WriteCsv((out / "tracker_errors.csv").string(),
              {"position", "torso_deg", "pose", "tracker_e_t_mm", "tracker_e_theta_deg",

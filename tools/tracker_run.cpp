@@ -28,8 +28,8 @@ void CalibrateHand(Twin& twin, TrackerSim& tracker, const RobotConfiguration& ba
       Format("hand target (%d x %d grid: z over %.0f deg, x over %.0f deg; %d frames per pose):",
              settings.z_count, settings.inner_count, settings.hand_z_range / kDeg,
              settings.hand_x_range / kDeg, settings.frames_per_pose));
-  out.log.push_back(Format("  %-3s %9s %9s %9s %9s   %s", "#", "|e_t| mm", "e_th deg",
-                           "axes deg", "CoR rms", "reference TCP in the world (m)"));
+  out.log.push_back(Format("  %-3s %9s %9s %9s %9s   %s", "#", "|e_t| mm", "e_th deg", "axes deg",
+                           "CoR rms", "reference TCP in the world (m)"));
   for (int attempt = 0; static_cast<int>(out.hand.size()) < configs && attempt < 40 * configs;
        ++attempt) {
     const std::optional<RobotConfiguration> ref =
@@ -64,9 +64,8 @@ void CalibrateHead(Twin& twin, TrackerSim& tracker, const RobotConfiguration& ba
                    int torso_positions, const TargetCalibrationSettings& settings,
                    std::mt19937& rng, long* frame, Calibrations& out) {
   out.log.push_back(Format("head target (%d x %d grid: pan over %.0f deg, tilt %.0f..%.0f deg):",
-                           settings.z_count, settings.inner_count,
-                           settings.head_pan_range / kDeg, settings.head_tilt_min / kDeg,
-                           settings.head_tilt_max / kDeg));
+                           settings.z_count, settings.inner_count, settings.head_pan_range / kDeg,
+                           settings.head_tilt_min / kDeg, settings.head_tilt_max / kDeg));
   const double torso_angles[] = {0.0,   -45.0, -30.0, -15.0, 15.0, 30.0,
                                  -60.0, 45.0,  -90.0, 60.0,  90.0, 180.0};
   for (std::size_t k = 0;
@@ -76,8 +75,8 @@ void CalibrateHead(Twin& twin, TrackerSim& tracker, const RobotConfiguration& ba
     ref.arm = ParkedArm();
     TargetCalibration c = CalibrateHeadTarget(twin, tracker, ref, settings, rng, frame);
     if (!c.ok) {
-      out.log.push_back(Format("  torso %6.1f deg: rejected: %s", torso_angles[k],
-                               c.failure.c_str()));
+      out.log.push_back(
+          Format("  torso %6.1f deg: rejected: %s", torso_angles[k], c.failure.c_str()));
       out.head_failures.push_back(std::move(c));
       out.head_failed_torso_deg.push_back(torso_angles[k]);
       continue;

@@ -222,7 +222,8 @@ AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target
       n0 = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     } while (n0.norm() < 1e-3);
     bool converged = false;
-    const Eigen::Vector3d axis = AxisFromStart(problem, n0, settings, &result.iterations, &converged);
+    const Eigen::Vector3d axis =
+        AxisFromStart(problem, n0, settings, &result.iterations, &converged);
     result.start_axes.push_back(axis);
     const AxisCost c = EvaluateAxisCost(problem, axis);
     start_costs.push_back(c.planar + c.radial);

@@ -21,8 +21,8 @@ double ExplainedShare(const Vector6d& error, const Vector6d& col) {
 }  // namespace
 
 JointAttribution AttributeToJoints(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                   const std::vector<IdentificationSample>& samples,
-                                   double sigma_t, double sigma_rot) {
+                                   const std::vector<IdentificationSample>& samples, double sigma_t,
+                                   double sigma_rot) {
   if (!(k_nominal.array() > 0.0).all()) {
     throw std::invalid_argument("AttributeToJoints: nominal stiffness must be > 0");
   }
@@ -68,7 +68,8 @@ JointAttribution AttributeToJoints(const RobotKinematics& nominal, const ArmVect
       const double alpha = den > 0.0 ? num / den : 0.0;
       double left = 0.0;
       for (std::size_t p = 0; p < samples.size(); ++p) {
-        left += (errors[p] - alpha * Column(jacobians[p], samples[p], i, with_torque)).squaredNorm();
+        left +=
+            (errors[p] - alpha * Column(jacobians[p], samples[p], i, with_torque)).squaredNorm();
       }
       (with_torque ? a.compliance : a.offset)[i] = total > 0.0 ? 1.0 - left / total : 0.0;
       if (!with_torque) a.offset_value[i] = alpha;

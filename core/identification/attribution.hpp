@@ -24,7 +24,7 @@ struct JointAttribution {
 /// angles plus tau / k_nominal); the Jacobian is the nominal body Jacobian at the same link
 /// angles. Throws std::invalid_argument for a non-positive k_nominal or sigma.
 JointAttribution AttributeToJoints(const RobotKinematics& nominal, const ArmVector& k_nominal,
-                                   const std::vector<IdentificationSample>& samples,
-                                   double sigma_t, double sigma_rot);
+                                   const std::vector<IdentificationSample>& samples, double sigma_t,
+                                   double sigma_rot);
 
 }  // namespace twinbench

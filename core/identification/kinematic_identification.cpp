@@ -19,7 +19,6 @@ namespace {
 // residual counts as an outlier in the noise and scale estimates.
 constexpr double kOutlierNorm = 4.2;
 
-
 // The chosen parameters with their Jacobian column scales (ParameterScale).
 struct Spec {
   ParameterId id;
@@ -28,7 +27,8 @@ struct Spec {
 
 std::vector<Spec> Specs(const IdentificationChoice& c, const ArmVector& k_nominal) {
   std::vector<Spec> s;
-  for (const ParameterId& id : ChosenParameters(c)) s.push_back({id, ParameterScale(id, k_nominal)});
+  for (const ParameterId& id : ChosenParameters(c))
+    s.push_back({id, ParameterScale(id, k_nominal)});
   return s;
 }
 

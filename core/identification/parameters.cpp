@@ -78,8 +78,8 @@ const std::array<GroupRow, kParameterGroupCount> kGroups = {{
      [](int a, const KinematicErrors& e, const JointStiffness&) -> std::optional<double> {
        return FrameValue(e.docking, a);
      }},
-    {ParameterGroup::kExtrinsics, "extrinsics", 6,
-     [](int a) { return FrameName("extrinsics", a); }, FrameQuantity, Milli,
+    {ParameterGroup::kExtrinsics, "extrinsics", 6, [](int a) { return FrameName("extrinsics", a); },
+     FrameQuantity, Milli,
      [](int a, double x, KinematicParameters& p) { MoveFrame(p.errors.extrinsics, a, x); },
      [](int a, const KinematicErrors& e, const JointStiffness&) -> std::optional<double> {
        return FrameValue(e.extrinsics, a);

@@ -27,7 +27,7 @@ struct PoseDesignSettings {
 };
 
 struct PoseDesign {
-  std::vector<int> chosen;  ///< candidate indices, in the order they were chosen
+  std::vector<int> chosen;              ///< candidate indices, in the order they were chosen
   std::vector<ParameterId> parameters;  ///< the chosen ones, in ChosenParameters order
   /// A parameter enters the criterion when it is judged and all the candidates together
   /// would determine it within its tolerance; others (e.g. the stiffness of a joint no

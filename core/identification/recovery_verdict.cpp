@@ -53,8 +53,7 @@ std::vector<std::string> SourceFailures(const std::string& source,
     judged += j.judged;
     if (!j.within_tolerance) {
       reasons.push_back(source + ": " + ParameterName(p.id) + " off by " +
-                        std::to_string(std::abs(p.value - *j.truth)) + " " +
-                        ParameterUnit(p.id));
+                        std::to_string(std::abs(p.value - *j.truth)) + " " + ParameterUnit(p.id));
     }
   }
   if (adequate && rules.expect_recovery && judged == 0) {
@@ -73,8 +72,7 @@ std::optional<std::string> AdequacyFailure(const Adequacy& adequacy, const Recov
     return "the model leaves " + std::to_string(adequacy.rms_t * 1e3) +
            " mm unexplained: the errors are not the chosen parameters'";
   }
-  return std::string(
-      "the scenario expects an unexplained residual, the model explains the errors");
+  return std::string("the scenario expects an unexplained residual, the model explains the errors");
 }
 
 }  // namespace twinbench

@@ -9,12 +9,12 @@
 #include <cstddef>
 #include <opencv2/core.hpp>
 
+#include "core/math/field_range.hpp"
 #include "core/perception/camera.hpp"
 #include "core/perception/filters.hpp"
 #include "core/perception/hand_segmentation.hpp"
 #include "core/perception/point_cloud.hpp"
 #include "core/perception/stereo.hpp"
-#include "core/math/field_range.hpp"
 
 namespace twinbench {
 

@@ -9,8 +9,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "core/perception/point_cloud.hpp"
 #include "core/math/field_range.hpp"
+#include "core/perception/point_cloud.hpp"
 
 namespace twinbench {
 

@@ -293,7 +293,11 @@ struct CensusSgmKernel {
         column(static_cast<std::size_t>(W_) * D_),
         cost(static_cast<std::size_t>(W_) * D_),
         sum(static_cast<std::size_t>(W_) * D_),
-        up_prev(W_, D_), up_cur(W_, D_), ul_prev(W_, D_), ul_cur(W_, D_), ur_prev(W_, D_),
+        up_prev(W_, D_),
+        up_cur(W_, D_),
+        ul_prev(W_, D_),
+        ul_cur(W_, D_),
+        ur_prev(W_, D_),
         ur_cur(W_, D_),
         h_a(D_ + 2),
         h_b(D_ + 2),
@@ -329,7 +333,8 @@ struct CensusSgmKernel {
   // Box sum of the Hamming costs over (2a + 1)^2 pixels.
   TWINBENCH_INLINE void BoxSum(int y, bool first) {
     const int W = W_, D = D_, a = a_, taps = taps_;
-    for (int yy = first ? y - a : y + a; yy <= y + a; ++yy) HammingRow(yy, hamming[yy % taps].data());
+    for (int yy = first ? y - a : y + a; yy <= y + a; ++yy)
+      HammingRow(yy, hamming[yy % taps].data());
     Cost* const column_sum = column.data();
     const std::size_t n = column.size();
     std::fill(column_sum, column_sum + n, Cost{0});

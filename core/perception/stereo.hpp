@@ -4,9 +4,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/math/field_range.hpp"
 #include "core/perception/camera.hpp"
 #include "core/perception/point_cloud.hpp"
-#include "core/math/field_range.hpp"
 
 namespace twinbench {
 

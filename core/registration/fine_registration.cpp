@@ -367,9 +367,8 @@ std::string DegenerateCorrespondences(const Partial& sums, int iter, int min_inl
   }
   if (sums.inliers < min_inliers) {
     why << "iteration " << iter << ": only " << sums.inliers
-        << " correspondences within max_correspondence_distance = "
-        << s.max_correspondence_distance << " m; the " << FineResidualName(s.residual)
-        << " residual needs at least " << min_inliers;
+        << " correspondences within max_correspondence_distance = " << s.max_correspondence_distance
+        << " m; the " << FineResidualName(s.residual) << " residual needs at least " << min_inliers;
     return why.str();
   }
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(sums.H, Eigen::EigenvaluesOnly);

@@ -6,9 +6,9 @@
 #include <Eigen/Geometry>
 #include <memory>
 
+#include "core/math/field_range.hpp"
 #include "core/perception/point_cloud.hpp"
 #include "core/registration/registration_result.hpp"
-#include "core/math/field_range.hpp"
 
 namespace twinbench {
 

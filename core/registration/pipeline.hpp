@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "core/math/field_range.hpp"
 #include "core/registration/coarse_registration.hpp"
 #include "core/registration/fine_registration.hpp"
-#include "core/math/field_range.hpp"
 
 namespace twinbench {
 

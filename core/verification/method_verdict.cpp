@@ -28,8 +28,8 @@ void BoundReasons(const ErrorBounds& judged, const ErrorBounds& truth, const cha
                   "%s rotational bound %.3f deg is %.3f deg off the true %.3f deg (tolerance "
                   "%.2f)",
                   which, judged.max_e_theta / kDeg,
-                  std::abs(judged.max_e_theta - truth.max_e_theta) / kDeg,
-                  truth.max_e_theta / kDeg, tol.bound_theta / kDeg);
+                  std::abs(judged.max_e_theta - truth.max_e_theta) / kDeg, truth.max_e_theta / kDeg,
+                  tol.bound_theta / kDeg);
     reasons.push_back(line);
   }
 }

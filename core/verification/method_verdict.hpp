@@ -28,9 +28,9 @@ struct MethodPose {
 };
 
 struct PoseRejection {
-  FitnessRejection fitness;  ///< RejectByFitness on the fitness scores
-  std::vector<bool> kept;    ///< per pose: neither rejection hit it
-  int rejected = 0;          ///< by either
+  FitnessRejection fitness;       ///< RejectByFitness on the fitness scores
+  std::vector<bool> kept;         ///< per pose: neither rejection hit it
+  int rejected = 0;               ///< by either
   std::vector<int> sparse_poses;  ///< pose indices rejected for a sparse cloud alone
 };
 
@@ -59,17 +59,17 @@ struct ModelBoundsInput {
 
 struct MethodVerdict {
   // The rejection (RejectPoses).
-  int rejected = 0;                      ///< poses rejected, by fitness or a sparse cloud
-  double fitness_threshold = 0.0;        ///< m^2: poorer fits were rejected
-  double fitness_center = 0.0;           ///< m^2: the consensus's fitness
-  std::vector<int> rejected_poses;       ///< pose indices, all rejected ones
+  int rejected = 0;                        ///< poses rejected, by fitness or a sparse cloud
+  double fitness_threshold = 0.0;          ///< m^2: poorer fits were rejected
+  double fitness_center = 0.0;             ///< m^2: the consensus's fitness
+  std::vector<int> rejected_poses;         ///< pose indices, all rejected ones
   std::vector<int> rejected_sparse_poses;  ///< of them, for a sparse cloud alone
   // What it got wrong (the twin's truth): a pose is right when its registered TCP lies
   // within the translational bound tolerance of the true TCP.
   std::vector<int> rejected_but_right_poses, kept_but_wrong_poses;
   // The kept poses.
-  double success_percent = 0.0;  ///< Eq. 6.17
-  ErrorBounds bounds;            ///< Eq. 7.1
+  double success_percent = 0.0;               ///< Eq. 6.17
+  ErrorBounds bounds;                         ///< Eq. 7.1
   double registration_error_max_t = 0.0;      ///< m: the registration's own error
   double registration_error_max_theta = 0.0;  ///< rad
   double median_abs_e_t_difference = 0.0;     ///< m: |e_t estimated - e_t true|

@@ -20,27 +20,49 @@ class KeyCollector {
       : prefix_(std::move(prefix)), keys_(keys) {}
 
   template <typename... Rest>
-  bool Number(const char* key, Rest&&...) { return Add(key); }
+  bool Number(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Numbers(const char* key, Rest&&...) { return Add(key); }
+  bool Numbers(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Int(const char* key, Rest&&...) { return Add(key); }
+  bool Int(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool OddInt(const char* key, Rest&&...) { return Add(key); }
+  bool OddInt(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Bool(const char* key, Rest&&...) { return Add(key); }
+  bool Bool(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Bools(const char* key, Rest&&...) { return Add(key); }
+  bool Bools(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Flag(const char* key, Rest&&...) { return Add(key); }
+  bool Flag(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Name(const char* key, Rest&&...) { return Add(key); }
+  bool Name(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Names(const char* key, Rest&&...) { return Add(key); }
+  bool Names(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Interval(const char* key, Rest&&...) { return Add(key); }
+  bool Interval(const char* key, Rest&&...) {
+    return Add(key);
+  }
   template <typename... Rest>
-  bool Scenario(const char* key, Rest&&...) { return Add(key); }
+  bool Scenario(const char* key, Rest&&...) {
+    return Add(key);
+  }
   bool Pose(const char* key, Eigen::Isometry3d&, const char* xyz_key, double,
             const std::array<FieldRange, 3>&, const FieldRange&, bool) {
     keys_->push_back(prefix_ + key + "." + xyz_key);

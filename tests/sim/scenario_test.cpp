@@ -443,8 +443,8 @@ TEST(Scenario, VerificationKeys) {
           "verification:\n  poses: 8\n  methods: [fk-icp, fpfh]\n  target: design\n"
           "  depth_range_m: [0.4, 0.5]\n  tolerance_mm: 1.5\n  tolerance_deg: 0.3\n"));
   EXPECT_EQ(s.verification.poses, 8);
-  EXPECT_EQ(s.verification.methods,
-            (std::vector<RegistrationMethod>{RegistrationMethod::kFkIcp, RegistrationMethod::kFpfh}));
+  EXPECT_EQ(s.verification.methods, (std::vector<RegistrationMethod>{RegistrationMethod::kFkIcp,
+                                                                     RegistrationMethod::kFpfh}));
   EXPECT_EQ(s.verification.target, RegistrationTarget::kDesign);
   EXPECT_DOUBLE_EQ(s.verification.z_max, 0.5);
   EXPECT_DOUBLE_EQ(s.verification.verdict.bound_t, 1.5e-3);

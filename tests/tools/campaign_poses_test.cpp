@@ -29,8 +29,7 @@ TEST(CampaignPoses, TheFieldOfViewIsTheCamerasToATenthOfADegree) {
 
 TEST(CampaignPoses, RandomPosesLieInTheVerificationVolume) {
   const Scenario s = LoadScenario(test::SourcePath("scenarios/default.yaml"));
-  const RobotKinematics nominal =
-      NominalKinematicsFromUrdf(UrdfKinematics::Load(s.urdf_path));
+  const RobotKinematics nominal = NominalKinematicsFromUrdf(UrdfKinematics::Load(s.urdf_path));
   const FieldOfView fov = FieldOfViewOf(PinholeCamera{});
   const VerificationConfig& vc = s.verification;
   for (unsigned i = 0; i < 200; ++i) {
@@ -43,7 +42,8 @@ TEST(CampaignPoses, RandomPosesLieInTheVerificationVolume) {
     EXPECT_LE(std::abs(t.x()), t.z() * std::tan(fov.half_x) - vc.hand_margin + 1e-12);
     EXPECT_LE(std::abs(t.y()), t.z() * std::tan(fov.half_y) - vc.hand_margin + 1e-12);
     // Turned about the first pose's TCP z within the model's angle range.
-    const Eigen::Matrix3d R = s.poses[0].T_sensor_tcp->linear().transpose() * p.T_sensor_tcp->linear();
+    const Eigen::Matrix3d R =
+        s.poses[0].T_sensor_tcp->linear().transpose() * p.T_sensor_tcp->linear();
     const double a = std::atan2(R(1, 0), R(0, 0));
     EXPECT_GE(a, vc.angle_min - 1e-9);
     EXPECT_LE(a, vc.angle_max + 1e-9);

@@ -118,8 +118,8 @@ inline std::string FirstDifference(const nlohmann::json& a, const nlohmann::json
                                    double relative = 0.0, const std::string& path = "") {
   if (a.is_number() && b.is_number()) {
     const double x = a.get<double>(), y = b.get<double>();
-    const bool same = relative > 0.0 ? std::abs(x - y) <= relative * std::max(std::abs(x), std::abs(y))
-                                     : x == y;
+    const bool same =
+        relative > 0.0 ? std::abs(x - y) <= relative * std::max(std::abs(x), std::abs(y)) : x == y;
     return same ? "" : path + ": " + a.dump() + " vs " + b.dump();
   }
   if (a.type() != b.type()) return path + ": " + a.dump() + " vs " + b.dump();
@@ -135,10 +135,12 @@ inline std::string FirstDifference(const nlohmann::json& a, const nlohmann::json
     return "";
   }
   if (a.is_array()) {
-    if (a.size() != b.size()) return path + ": " + std::to_string(a.size()) + " vs " +
-                                     std::to_string(b.size()) + " elements";
+    if (a.size() != b.size())
+      return path + ": " + std::to_string(a.size()) + " vs " + std::to_string(b.size()) +
+             " elements";
     for (std::size_t i = 0; i < a.size(); ++i) {
-      const std::string d = FirstDifference(a[i], b[i], relative, path + "[" + std::to_string(i) + "]");
+      const std::string d =
+          FirstDifference(a[i], b[i], relative, path + "[" + std::to_string(i) + "]");
       if (!d.empty()) return d;
     }
     return "";

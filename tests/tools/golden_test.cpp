@@ -2,11 +2,12 @@
 // 395d517 (tests/data/golden), give their summaries and recovery reports again, and poses
 // processed live give their records again, apart from timing fields, paths and the keys
 // schema 2 added.
+#include "tests/tools/golden.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "tests/tools/golden.hpp"
 #include "tools/commands.hpp"
 #include "tools/engine/campaign_engine.hpp"
 #include "tools/engine/recover_engine.hpp"
@@ -73,14 +74,13 @@ TEST(GoldenRecords, PosesProcessedNowGiveTheRecordedOnes) {
       {"ci_regression", {6, 7}}, {"recover_stiffness", {0, 2}}};
   for (const auto& [name, poses] : cases) {
     SCOPED_TRACE(name);
-    const CampaignSettings settings =
-        ResolveCampaignSettings(ScenarioFile(name), {}, (tmp / name).string(), (tmp / "model").string());
+    const CampaignSettings settings = ResolveCampaignSettings(
+        ScenarioFile(name), {}, (tmp / name).string(), (tmp / "model").string());
     const CampaignContext context =
         PrepareCampaign(settings, LoadRegistrationTarget(settings), /*calibrate_tracker=*/true);
     std::map<int, nlohmann::json> live;
-    RunCampaignPoses(context, poses, 2, [&](const PoseRecord& r, const PoseProgress&) {
-      live[r.pose] = ToJson(r);
-    });
+    RunCampaignPoses(context, poses, 2,
+                     [&](const PoseRecord& r, const PoseProgress&) { live[r.pose] = ToJson(r); });
     ASSERT_EQ(live.size(), poses.size());
     for (const nlohmann::json& golden : GoldenLines(name)) {
       const int pose = golden["pose"].get<int>();
@@ -91,9 +91,9 @@ TEST(GoldenRecords, PosesProcessedNowGiveTheRecordedOnes) {
       ASSERT_TRUE(context.design);
       CampaignResult only_design;
       only_design.pose_design = context.design;
-      EXPECT_EQ(FirstDifference(Comparable(ToJson(only_design)["pose_design"], "pose_design"),
-                                Comparable(GoldenJson(name, "summary.json")["pose_design"],
-                                           "pose_design")),
+      EXPECT_EQ(FirstDifference(
+                    Comparable(ToJson(only_design)["pose_design"], "pose_design"),
+                    Comparable(GoldenJson(name, "summary.json")["pose_design"], "pose_design")),
                 "");
       EXPECT_TRUE(live[0].contains("design_candidate"));
       EXPECT_FALSE(live[2].contains("design_candidate"));

@@ -67,8 +67,8 @@ TEST(PoseLog, ACrashAtAnyByteResumesToTheSameRecords) {
     if (full[k] == '\n') ends.push_back(k + 1);
   }
   ASSERT_EQ(ends.size(), 4u);
-  const std::vector<std::size_t> cuts = {0, 1, ends[0] - 1, ends[0], ends[0] + 1,
-                                         (ends[1] + ends[2]) / 2, ends[3] - 1, ends[3]};
+  const std::vector<std::size_t> cuts = {
+      0, 1, ends[0] - 1, ends[0], ends[0] + 1, (ends[1] + ends[2]) / 2, ends[3] - 1, ends[3]};
   for (const std::size_t cut : cuts) {
     SCOPED_TRACE("cut at byte " + std::to_string(cut));
     WriteText(file, full.substr(0, cut));

@@ -70,8 +70,8 @@ TEST(Reports, CampaignReportAndErrorsCsvFromTheTypedResult) {
   std::getline(row, e_t, ',');
   EXPECT_EQ(method, "0");
   EXPECT_EQ(pose, "0");
-  EXPECT_NEAR(std::stod(e_t), records[0].Method(RegistrationMethod::kFkIcp)->registered->error.e_t_mm,
-              1e-8);
+  EXPECT_NEAR(std::stod(e_t),
+              records[0].Method(RegistrationMethod::kFkIcp)->registered->error.e_t_mm, 1e-8);
 }
 
 TEST(Reports, RecoverReportAndAttributionFromTheTypedResult) {

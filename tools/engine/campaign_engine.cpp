@@ -85,8 +85,7 @@ struct Worker {
 };
 
 // The tracker's measurement at the held pose (Sec. 5.3), on its own stream.
-TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose& held,
-                             int pose) {
+TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose& held, int pose) {
   const Scenario& scenario = c.settings.scenario;
   std::mt19937 rng =
       StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(pose));
@@ -105,8 +104,8 @@ TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose
     m.true_error_head_frame = ErrorRecord::Of(t.true_error);
     // The tracker's TCP in the sensor frame of the nominal model: it cannot see the
     // camera's extrinsic error.
-    m.T_sensor_tcp = w.renderer.twin().nominal().T_head_sensor.inverse() *
-                     HeadFrameToJointFrame() * t.T_J_tcp_tracker;
+    m.T_sensor_tcp = w.renderer.twin().nominal().T_head_sensor.inverse() * HeadFrameToJointFrame() *
+                     t.T_J_tcp_tracker;
     r.measurement = m;
   }
   return r;
@@ -131,8 +130,9 @@ PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
   PoseConfig pose;
   std::optional<HandView> first;
   for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !first; ++attempt) {
-    pose = is_designed ? designed->second.pose
-                       : RandomPose(scenario, nominal, FieldOfViewOf(w.renderer.camera()), pose_rng);
+    pose = is_designed
+               ? designed->second.pose
+               : RandomPose(scenario, nominal, FieldOfViewOf(w.renderer.camera()), pose_rng);
     try {
       first = w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, 0));
     } catch (const std::runtime_error&) {
@@ -140,8 +140,9 @@ PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
     }
   }
   if (!first) {
-    throw std::runtime_error("campaign: pose " + std::to_string(i) +
-                             (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
+    throw std::runtime_error(
+        "campaign: pose " + std::to_string(i) +
+        (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
   }
   // Further frames of the same hold: the camera noise differs, nothing else.
   std::vector<HandView> frames = {*first};
@@ -159,7 +160,8 @@ PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
 
 }  // namespace
 
-PointCloud LoadRegistrationTarget(const CampaignSettings& s, const std::function<void()>& on_build) {
+PointCloud LoadRegistrationTarget(const CampaignSettings& s,
+                                  const std::function<void()>& on_build) {
   const std::filesystem::path& dir = s.model_dir;
   if (!std::filesystem::exists(dir / "model_tcp.pcd")) {
     if (s.model_dir_given) {
@@ -193,8 +195,8 @@ CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& tar
   if (vc.tracker && calibrate_tracker) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
-      TrackerRun run(scenario, RandomStream::kTrackerCalibration, vc.tracker_hand_configurations,
-                     1, 10);
+      TrackerRun run(scenario, RandomStream::kTrackerCalibration, vc.tracker_hand_configurations, 1,
+                     10);
       c.tracker = std::move(run.cal);
     } catch (const std::runtime_error& e) {
       c.tracker_failure = e.what();
@@ -240,9 +242,9 @@ int CampaignThreads(int requested, std::size_t poses) {
   return std::min(requested > 0 ? requested : hw, static_cast<int>(poses));
 }
 
-PoseRunStats RunCampaignPoses(const CampaignContext& c, const std::vector<int>& poses, int threads,
-                              const std::function<void(const PoseRecord&, const PoseProgress&)>&
-                                  on_pose_done) {
+PoseRunStats RunCampaignPoses(
+    const CampaignContext& c, const std::vector<int>& poses, int threads,
+    const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done) {
   const Scenario& scenario = c.settings.scenario;
   // Every registration runs on one thread and OpenCV's 3-way SGBM cuts the image into
   // getNumThreads() stripes, fixed here, so the results do not depend on the thread count.

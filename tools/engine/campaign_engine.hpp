@@ -81,10 +81,9 @@ int CampaignThreads(int requested, std::size_t poses);
 /// depend on its index only, so the records do not depend on the threads or the subset.
 /// `on_pose_done` is called for each finished pose, one call at a time (in no fixed pose
 /// order). The first failure stops the run and is rethrown.
-PoseRunStats RunCampaignPoses(const CampaignContext& context, const std::vector<int>& poses,
-                              int threads,
-                              const std::function<void(const PoseRecord&, const PoseProgress&)>&
-                                  on_pose_done);
+PoseRunStats RunCampaignPoses(
+    const CampaignContext& context, const std::vector<int>& poses, int threads,
+    const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done);
 
 /// One pose's frames (the same held pose, camera noise drawn anew per frame) through the
 /// pipeline: each frame's hand cloud, every method from H_fk to the target, the frames'

@@ -11,7 +11,6 @@
 namespace twinbench {
 namespace {
 
-
 // The campaign poses recover fits (all but the held-out ones), by index.
 std::vector<int> FittedPoses(const Scenario& scenario) {
   std::vector<int> fitted;
@@ -143,9 +142,8 @@ std::map<int, DesignedPose> DesignCampaignPoses(const Scenario& scenario,
   ds.choice = ic.settings.choice;
   ds.sigma << vc.design_sigma_t, vc.design_sigma_rot;
   ds.tolerance = DesignTolerances(ic);
-  const PoseDesign design =
-      DesignPoses(twin.nominal(), scenario.stiffness.k_nominal, c.samples,
-                  static_cast<int>(fitted.size()), ds);
+  const PoseDesign design = DesignPoses(twin.nominal(), scenario.stiffness.k_nominal, c.samples,
+                                        static_cast<int>(fitted.size()), ds);
   std::map<int, DesignedPose> out;
   for (std::size_t k = 0; k < fitted.size(); ++k) out[fitted[k]] = c.poses[design.chosen[k]];
 

@@ -38,7 +38,6 @@ double RandomPayload(const Scenario& s, int pose);
 /// identification's parameters chosen among them for the poses it fits. Returns the
 /// designed poses by campaign index and, in *report, what the design predicts beside
 /// random poses. Throws ScenarioError when there are fewer candidates than poses to fit.
-std::map<int, DesignedPose> DesignCampaignPoses(const Scenario& scenario,
-                                                PoseDesignReport* report);
+std::map<int, DesignedPose> DesignCampaignPoses(const Scenario& scenario, PoseDesignReport* report);
 
 }  // namespace twinbench

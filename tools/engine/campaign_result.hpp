@@ -58,9 +58,9 @@ struct TrackerSummary {
 /// What the pose design (verification.pose_design) chose and predicted.
 struct PoseDesignReport {
   int candidates = 0, reachable = 0;
-  int unreachable_draws = 0;  ///< candidate draws the IK could not reach
-  std::vector<int> fitted_poses;       ///< the campaign poses that were designed
-  std::vector<int> chosen_candidates;  ///< by fitted pose, in pose order
+  int unreachable_draws = 0;                            ///< candidate draws the IK could not reach
+  std::vector<int> fitted_poses;                        ///< the campaign poses that were designed
+  std::vector<int> chosen_candidates;                   ///< by fitted pose, in pose order
   Eigen::Vector3d sigma_t = Eigen::Vector3d::Zero();    ///< m, the noise assumed
   Eigen::Vector3d sigma_rot = Eigen::Vector3d::Zero();  ///< rad
   double criterion_random = 0.0, criterion_designed = 0.0;
@@ -77,8 +77,8 @@ struct PoseDesignReport {
 
 /// How this run went (not a result: it varies with the machine and with resuming).
 struct CampaignRunInfo {
-  double wall_s = 0.0;     ///< the pose phase
-  int processed_now = 0;   ///< poses processed in this run (the rest were resumed)
+  double wall_s = 0.0;    ///< the pose phase
+  int processed_now = 0;  ///< poses processed in this run (the rest were resumed)
   int threads = 1;
 };
 

@@ -39,7 +39,8 @@ std::map<int, PoseRecord> ReadPoseLog(const std::filesystem::path& file, bool al
     const std::string where = file.string() + ": line " + std::to_string(line);
     if (end == std::string::npos) {
       if (allow_torn_tail) break;
-      throw RecordError(where + ": cut short (no newline: a crash while it was written); "
+      throw RecordError(where +
+                        ": cut short (no newline: a crash while it was written); "
                         "resume the campaign to redo its pose");
     }
     const std::string body = text.substr(start, end - start);

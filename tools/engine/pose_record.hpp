@@ -34,7 +34,7 @@ struct ErrorRecord {
 /// A method's registered TCP, when any frame registered.
 struct RegisteredTcp {
   Eigen::Isometry3d T_sensor_tcp = Eigen::Isometry3d::Identity();  ///< frames averaged
-  ErrorRecord error;  ///< dT = T_reg^-1 T_fk (Eq. 5.46): the estimated error tuple
+  ErrorRecord error;               ///< dT = T_reg^-1 T_fk (Eq. 5.46): the estimated error tuple
   ErrorRecord registration_error;  ///< against the true TCP (only the twin knows it)
 };
 
@@ -83,9 +83,9 @@ struct PoseRecord {
   Eigen::Isometry3d T_sensor_tcp_commanded = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_sensor_tcp_fk = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_sensor_tcp_true = Eigen::Isometry3d::Identity();
-  ErrorRecord true_error;  ///< TCP_true^-1 TCP_fk, each in its own sensor frame
-  int hand_points = 0;   ///< the first frame's hand cloud
-  int frames = 1;        ///< stereo frames registered and averaged
+  ErrorRecord true_error;             ///< TCP_true^-1 TCP_fk, each in its own sensor frame
+  int hand_points = 0;                ///< the first frame's hand cloud
+  int frames = 1;                     ///< stereo frames registered and averaged
   std::vector<MethodRecord> methods;  ///< look one up with Method()
   JointRecord joints;
   std::optional<TrackerRecord> tracker;  ///< when the campaign used the tracker

@@ -151,8 +151,8 @@ SourceFit ReportFit(const Setup& s, const SourceSamples& src, const Identificati
   f.rms_rot_before = r.rms_rot_before;
   f.rms_rot_after = r.rms_rot_after;
   if (r.noise_iterations > 0) {
-    f.noise = NoiseEstimate{r.noise_covariance.diagonal().cwiseSqrt(), r.noise_iterations,
-                            r.noise_full};
+    f.noise =
+        NoiseEstimate{r.noise_covariance.diagonal().cwiseSqrt(), r.noise_iterations, r.noise_full};
   }
   for (int k : r.outliers) f.outliers.push_back({src.fit_poses[k], r.residual_sigmas[k]});
   const HeldOut h_meas = EvaluateHeldOut(s.nominal, s.start, r.estimate, src.held_out);
@@ -303,19 +303,19 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
           judgements.push_back(p.judgement);
         }
       }
-      const HeldOutCheck held{r.identified ? static_cast<int>(r.identified->held_out_truth.size())
-                                           : 0,
-                              r.identified ? r.identified->held_out_truth_after : 0.0};
-      for (std::string& why : SourceFailures(src.name, r.identified ? &params : nullptr,
-                                             judgements, held, s.adequate, ic.rules)) {
+      const HeldOutCheck held{
+          r.identified ? static_cast<int>(r.identified->held_out_truth.size()) : 0,
+          r.identified ? r.identified->held_out_truth_after : 0.0};
+      for (std::string& why : SourceFailures(src.name, r.identified ? &params : nullptr, judgements,
+                                             held, s.adequate, ic.rules)) {
         out.reasons.push_back(std::move(why));
       }
     }
     out.sources.push_back(std::move(r));
   }
   if (campaign.pose_design && out.sources[0].identified) {
-    out.pose_design =
-        CheckDesign(*campaign.pose_design, *out.sources[0].identified, scenario.stiffness.k_nominal);
+    out.pose_design = CheckDesign(*campaign.pose_design, *out.sources[0].identified,
+                                  scenario.stiffness.k_nominal);
   }
   if (out.adequacy) {
     if (auto why = AdequacyFailure(*out.adequacy, ic.rules)) out.reasons.push_back(*why);

@@ -64,7 +64,7 @@ struct SourceResult {
   MeasurementSource source = MeasurementSource::kRegistration;
   std::string name;  ///< "registration (fk-icp)", "tracker", "truth"
   int fit_poses = 0, held_out_poses = 0;
-  bool judged = false;  ///< the verdict's source (identification.source)
+  bool judged = false;                  ///< the verdict's source (identification.source)
   std::optional<SourceFit> identified;  ///< none: too few poses for the parameters
 };
 

@@ -16,9 +16,8 @@ nlohmann::json ModelBoundsJson(const ModelBoundsResult& m) {
   j["parameters"] = m.parameters;
   j["per_pose"] = nlohmann::json::array();
   for (const auto& p : m.per_pose) {
-    j["per_pose"].push_back({{"pose", p.pose},
-                             {"e_t_mm", p.error.e_t * 1e3},
-                             {"e_theta_deg", p.error.e_theta / kDeg}});
+    j["per_pose"].push_back(
+        {{"pose", p.pose}, {"e_t_mm", p.error.e_t * 1e3}, {"e_theta_deg", p.error.e_theta / kDeg}});
   }
   return j;
 }
@@ -71,14 +70,27 @@ nlohmann::json MethodJson(const MethodResult& m) {
           {"reasons", v.reasons}};
 }
 
-
 MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
-  j.OnlyKeys({"success_percent", "bounds", "model_bounds", "bound_estimator",
-              "median_abs_e_t_difference_mm", "registration_error_max_mm",
-              "registration_error_max_deg", "fitness_threshold", "fitness_center", "mean_fitness",
-              "rejected", "rejected_poses", "rejected_sparse_poses", "rejected_but_right",
-              "rejected_but_right_poses", "kept_but_wrong", "kept_but_wrong_poses", "mean_ms",
-              "pass", "reasons"});
+  j.OnlyKeys({"success_percent",
+              "bounds",
+              "model_bounds",
+              "bound_estimator",
+              "median_abs_e_t_difference_mm",
+              "registration_error_max_mm",
+              "registration_error_max_deg",
+              "fitness_threshold",
+              "fitness_center",
+              "mean_fitness",
+              "rejected",
+              "rejected_poses",
+              "rejected_sparse_poses",
+              "rejected_but_right",
+              "rejected_but_right_poses",
+              "kept_but_wrong",
+              "kept_but_wrong_poses",
+              "mean_ms",
+              "pass",
+              "reasons"});
   MethodResult m;
   const std::optional<RegistrationMethod> method = ParseMethod(name);
   if (!method) j.Fail("not a registration method (fk-icp, sift, fpfh, shot, cshot)");
@@ -129,7 +141,6 @@ nlohmann::json TrackerJson(const TrackerSummary& t) {
   return j;
 }
 
-
 TrackerSummary TrackerFrom(const JsonIn& j) {
   j.OnlyKeys({"seen", "bounds", "true_bounds", "vs_truth_max_mm", "vs_truth_max_deg",
               "calibration_failure", "calibration"});
@@ -158,31 +169,34 @@ TrackerSummary TrackerFrom(const JsonIn& j) {
 nlohmann::json DesignJson(const PoseDesignReport& d) {
   nlohmann::json params = nlohmann::json::array();
   for (const auto& p : d.parameters) {
-    params.push_back({{"name", ParameterName(p.id)},
-                      {"unit", p.id.group == ParameterGroup::kStiffness ? "%" : ParameterUnit(p.id)},
-                      {"tolerance", p.tolerance},
-                      {"in_criterion", p.in_criterion},
-                      {"se_random", p.se_random},
-                      {"se_designed", p.se_designed},
-                      {"se_all_candidates", p.se_all_candidates}});
+    params.push_back(
+        {{"name", ParameterName(p.id)},
+         {"unit", p.id.group == ParameterGroup::kStiffness ? "%" : ParameterUnit(p.id)},
+         {"tolerance", p.tolerance},
+         {"in_criterion", p.in_criterion},
+         {"se_random", p.se_random},
+         {"se_designed", p.se_designed},
+         {"se_all_candidates", p.se_all_candidates}});
   }
-  return {{"candidates", d.candidates},
-          {"reachable", d.reachable},
-          {"unreachable_draws", d.unreachable_draws},
-          {"fitted_poses", d.fitted_poses},
-          {"chosen_candidates", d.chosen_candidates},
-          {"sigma_mm", std::vector<double>{d.sigma_t[0] * 1e3, d.sigma_t[1] * 1e3, d.sigma_t[2] * 1e3}},
-          {"sigma_deg", std::vector<double>{d.sigma_rot[0] / kDeg, d.sigma_rot[1] / kDeg,
-                                            d.sigma_rot[2] / kDeg}},
-          {"criterion_random", d.criterion_random},
-          {"criterion_designed", d.criterion_designed},
-          {"parameters", params},
-          {"ms", d.ms}};
+  return {
+      {"candidates", d.candidates},
+      {"reachable", d.reachable},
+      {"unreachable_draws", d.unreachable_draws},
+      {"fitted_poses", d.fitted_poses},
+      {"chosen_candidates", d.chosen_candidates},
+      {"sigma_mm", std::vector<double>{d.sigma_t[0] * 1e3, d.sigma_t[1] * 1e3, d.sigma_t[2] * 1e3}},
+      {"sigma_deg",
+       std::vector<double>{d.sigma_rot[0] / kDeg, d.sigma_rot[1] / kDeg, d.sigma_rot[2] / kDeg}},
+      {"criterion_random", d.criterion_random},
+      {"criterion_designed", d.criterion_designed},
+      {"parameters", params},
+      {"ms", d.ms}};
 }
 
 PoseDesignReport DesignFrom(const JsonIn& j) {
-  j.OnlyKeys({"candidates", "reachable", "unreachable_draws", "fitted_poses", "chosen_candidates", "sigma_mm",
-              "sigma_deg", "criterion_random", "criterion_designed", "parameters", "ms"});
+  j.OnlyKeys({"candidates", "reachable", "unreachable_draws", "fitted_poses", "chosen_candidates",
+              "sigma_mm", "sigma_deg", "criterion_random", "criterion_designed", "parameters",
+              "ms"});
   PoseDesignReport d;
   d.candidates = j.At("candidates").Int();
   d.reachable = j.At("reachable").Int();
@@ -211,7 +225,6 @@ PoseDesignReport DesignFrom(const JsonIn& j) {
   d.ms = j.At("ms").Number();
   return d;
 }
-
 
 }  // namespace
 
@@ -246,14 +259,14 @@ nlohmann::json ToJson(const CampaignResult& r) {
 CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::string& where) {
   const JsonIn j(json, where);
   CheckSchemaVersion(j, kSchemaVersion);
-  j.OnlyKeys({"schema_version", "scenario", "poses", "target", "wall_s", "processed_now",
-              "threads", "true_bounds", "tolerances", "pose_design", "tracker", "methods",
-              "verdict"});
+  j.OnlyKeys({"schema_version", "scenario", "poses", "target", "wall_s", "processed_now", "threads",
+              "true_bounds", "tolerances", "pose_design", "tracker", "methods", "verdict"});
   CampaignResult r;
   r.scenario = j.At("scenario").String();
   r.poses = j.At("poses").Int();
-  r.target = schema::Named(j.At("target"), {RegistrationTarget::kModel, RegistrationTarget::kDesign},
-                           &RegistrationTargetName);
+  r.target =
+      schema::Named(j.At("target"), {RegistrationTarget::kModel, RegistrationTarget::kDesign},
+                    &RegistrationTargetName);
   r.run.wall_s = j.At("wall_s").Number();
   r.run.processed_now = j.At("processed_now").Int();
   r.run.threads = j.At("threads").Int();

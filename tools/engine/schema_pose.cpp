@@ -44,8 +44,8 @@ nlohmann::json JointsJson(const JointRecord& q) {
 }
 
 JointRecord JointsFrom(const JsonIn& j) {
-  j.OnlyKeys({"torso_deg", "head_deg", "commanded_deg", "motor_deg", "torque_nm",
-              "true_link_deg", "payload_kg"});
+  j.OnlyKeys({"torso_deg", "head_deg", "commanded_deg", "motor_deg", "torque_nm", "true_link_deg",
+              "payload_kg"});
   JointRecord q;
   q.torso_deg = j.At("torso_deg").Number();
   q.head_deg = j.At("head_deg").Numbers<2>();
@@ -108,8 +108,8 @@ nlohmann::json TrackerJson(const TrackerRecord& t) {
 }
 
 TrackerRecord TrackerFrom(const JsonIn& j) {
-  j.OnlyKeys({"seen", "head_cameras", "hand_cameras", "error", "vs_truth",
-              "true_error_head_frame", "T_sensor_tcp"});
+  j.OnlyKeys({"seen", "head_cameras", "hand_cameras", "error", "vs_truth", "true_error_head_frame",
+              "T_sensor_tcp"});
   TrackerRecord t;
   t.seen = j.At("seen").Bool();
   t.head_cameras = j.At("head_cameras").Int();

@@ -38,8 +38,8 @@ ParameterId ParameterFrom(const JsonIn& j) {
 }
 
 ParameterResult ParameterFrom(const JsonIn& j, bool adequate) {
-  j.OnlyKeys({"name", "unit", "identifiable", "estimate", "standard_error", "true",
-              "coupled_with", "judged", "determined", "tolerance", "within_tolerance"});
+  j.OnlyKeys({"name", "unit", "identifiable", "estimate", "standard_error", "true", "coupled_with",
+              "judged", "determined", "tolerance", "within_tolerance"});
   ParameterResult p;
   p.estimate.id = ParameterFrom(j.At("name"));
   if (j.At("unit").String() != ParameterUnit(p.estimate.id)) j.At("unit").Fail("wrong unit");
@@ -84,7 +84,8 @@ nlohmann::json FitJson(const SourceFit& f) {
   j["held_out_vs_truth_mm"] = Pair(f.held_out_truth_before, f.held_out_truth_after, 1e3);
   nlohmann::json per_pose = nlohmann::json::array();
   for (const auto& h : f.held_out_truth) {
-    per_pose.push_back({{"pose", h.pose}, {"before_mm", h.before * 1e3}, {"after_mm", h.after * 1e3}});
+    per_pose.push_back(
+        {{"pose", h.pose}, {"before_mm", h.before * 1e3}, {"after_mm", h.after * 1e3}});
   }
   j["held_out_vs_truth_per_pose"] = per_pose;
   j["measurement_spread_mm"] = f.measurement_spread_t * 1e3;
@@ -179,17 +180,36 @@ SourceResult SourceFrom(const std::string& name, const JsonIn& j, bool adequate,
     j.OnlyKeys({"fit_poses", "held_out_poses", "identified"});
     return s;
   }
-  j.OnlyKeys({"fit_poses", "held_out_poses", "identified", "outlier_poses", "undetermined",
-              "model_bounds", "ms", "rank", "chosen", "condition_number", "converged", "iterations",
-              "rms_fit_mm", "rms_fit_deg", "held_out_vs_measurement_mm", "held_out_vs_truth_mm",
-              "held_out_vs_truth_per_pose", "judged", "measurement_spread_mm",
-              "measurement_spread_deg", "noise_sigma_tcp_frame", "parameters"});
+  j.OnlyKeys({"fit_poses",
+              "held_out_poses",
+              "identified",
+              "outlier_poses",
+              "undetermined",
+              "model_bounds",
+              "ms",
+              "rank",
+              "chosen",
+              "condition_number",
+              "converged",
+              "iterations",
+              "rms_fit_mm",
+              "rms_fit_deg",
+              "held_out_vs_measurement_mm",
+              "held_out_vs_truth_mm",
+              "held_out_vs_truth_per_pose",
+              "judged",
+              "measurement_spread_mm",
+              "measurement_spread_deg",
+              "noise_sigma_tcp_frame",
+              "parameters"});
   if (j.At("judged").Bool() != s.judged) j.At("judged").Fail("differs from judged_source");
   s.identified = FitFrom(j, adequate);
   return s;
 }
 
-nlohmann::json Shares(const ArmVector& v) { return std::vector<double>(v.data(), v.data() + kArmDof); }
+nlohmann::json Shares(const ArmVector& v) {
+  return std::vector<double>(v.data(), v.data() + kArmDof);
+}
 
 nlohmann::json AttributionJson(const AttributionResult& a) {
   nlohmann::json per_pose = nlohmann::json::array();
@@ -225,12 +245,13 @@ AttributionResult AttributionFrom(const std::string& source, const JsonIn& j) {
 nlohmann::json DesignJson(const std::vector<DesignCheck>& rows) {
   nlohmann::json out = nlohmann::json::array();
   for (const DesignCheck& d : rows) {
-    out.push_back({{"name", ParameterName(d.id)},
-                   {"unit", d.id.group == ParameterGroup::kStiffness ? "%" : ParameterUnit(d.id)},
-                   {"tolerance", d.tolerance},
-                   {"se_random", d.se_random},
-                   {"se_designed", d.se_designed},
-                   {"se_achieved", d.se_achieved ? nlohmann::json(*d.se_achieved) : nlohmann::json()}});
+    out.push_back(
+        {{"name", ParameterName(d.id)},
+         {"unit", d.id.group == ParameterGroup::kStiffness ? "%" : ParameterUnit(d.id)},
+         {"tolerance", d.tolerance},
+         {"se_random", d.se_random},
+         {"se_designed", d.se_designed},
+         {"se_achieved", d.se_achieved ? nlohmann::json(*d.se_achieved) : nlohmann::json()}});
   }
   return out;
 }
@@ -250,7 +271,6 @@ std::vector<DesignCheck> DesignFrom(const JsonIn& j) {
   }
   return rows;
 }
-
 
 }  // namespace
 

@@ -32,7 +32,8 @@ TEST(Parameters, EveryParameterHasANameThatParsesBackAndAUnit) {
   EXPECT_EQ(ChosenParameterCount(IdentificationChoice::All()), total);
   EXPECT_FALSE(ParseParameterGroup("joint_offset"));
   EXPECT_FALSE(ParseParameterName("joint_offset_8"));
-  EXPECT_EQ(ParameterGroupNames(), "joint_offsets, stiffness, docking, extrinsics, tcp, link_lengths");
+  EXPECT_EQ(ParameterGroupNames(),
+            "joint_offsets, stiffness, docking, extrinsics, tcp, link_lengths");
 }
 
 TEST(Parameters, NamesUnitsAndJointsOfEachKind) {

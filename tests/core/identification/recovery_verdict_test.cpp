@@ -29,9 +29,9 @@ TEST(RecoveryVerdict, JudgesOnlyWhatIsIdentifiableDeterminedAndHasATruth) {
   k.k_true[4] = 6000;
   ParameterTolerances tol;  // 0.02 deg, 5 %, 0.5 mm, 0.05 deg
   std::vector<IdentifiedParameter> p = {
-      Estimate(kOffset3, 0.51, 0.005),      // within 0.02 deg, determined
-      Estimate(kStiffness5, 6500, 100),     // 500 off, tolerance 300: OFF
-      Estimate(kTcpZ, 0.3, 0.01),           // no truth
+      Estimate(kOffset3, 0.51, 0.005),   // within 0.02 deg, determined
+      Estimate(kStiffness5, 6500, 100),  // 500 off, tolerance 300: OFF
+      Estimate(kTcpZ, 0.3, 0.01),        // no truth
       Estimate(kDockingRz, 0.0, 0.0, false),
       Estimate({ParameterGroup::kStiffness, 6}, 10000, 900),  // SE over 5 % of 10000
   };
@@ -76,7 +76,8 @@ TEST(RecoveryVerdict, JudgesOnlyWhatIsIdentifiableDeterminedAndHasATruth) {
 }
 
 TEST(RecoveryVerdict, NothingDeterminedFailsARecoveryButNotAnUnexplainedCheck) {
-  const std::vector<IdentifiedParameter> p = {Estimate({ParameterGroup::kStiffness, 6}, 5000, 2000)};
+  const std::vector<IdentifiedParameter> p = {
+      Estimate({ParameterGroup::kStiffness, 6}, 5000, 2000)};
   JointStiffness k;
   k.k_true[6] = 5000;
   const auto j = JudgeParameters(p, {}, k, {}, true);

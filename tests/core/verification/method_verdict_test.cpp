@@ -30,9 +30,9 @@ std::vector<MethodPose> Poses() {
     p.hand_points = 5000;
     out.push_back(p);
   }
-  out[7].fitness = 1e-4;                      // 100 times worse: rejected, and was wrong
+  out[7].fitness = 1e-4;  // 100 times worse: rejected, and was wrong
   out[7].registration_error = Tuple(3e-3, 1 * kDeg);
-  out[8].hand_points = 100;                   // sparse: rejected although right
+  out[8].hand_points = 100;  // sparse: rejected although right
   return out;
 }
 
