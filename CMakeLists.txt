@@ -35,6 +35,8 @@ find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_c
 find_package(Ceres 2.1 REQUIRED)
 find_package(mujoco REQUIRED)
 find_package(urdfdom REQUIRED)
+# urdfdom reports parse errors through console_bridge; sim/urdf_tree.cpp collects them.
+find_package(console_bridge REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

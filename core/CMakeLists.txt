@@ -7,6 +7,7 @@ add_library(twinbench_core STATIC
   kinematics/robot_kinematics.cpp
   kinematics/robot_errors.cpp
   kinematics/ik.cpp
+  kinematics/kinematic_tree.cpp
   perception/point_cloud.cpp
   perception/camera.cpp
   registration/pipeline.cpp

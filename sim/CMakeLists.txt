@@ -4,6 +4,7 @@ add_library(twinbench_sim STATIC
   stereo_renderer.cpp
   scenario.cpp
   urdf_kinematics.cpp
+  urdf_tree.cpp
   twin.cpp
   hand_views.cpp
   tracker.cpp
@@ -13,5 +14,5 @@ add_library(twinbench_sim STATIC
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim
   PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS}
-  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model yaml-cpp)
+  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge yaml-cpp)
 twinbench_warnings(twinbench_sim)
