@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
+#include "core/identification/least_squares.hpp"
 #include "core/identification/parameters.hpp"
 #include "core/kinematics/robot_errors.hpp"
 #include "core/kinematics/robot_kinematics.hpp"
@@ -26,42 +27,11 @@ struct IdentificationSample {
   Eigen::Isometry3d T_sensor_tcp = Eigen::Isometry3d::Identity();  ///< measured TCP
 };
 
-struct IdentificationSettings {
+/// The fit's settings (least_squares.hpp) and the parameters to identify. A pose residual
+/// is [t / sigma_t; w / sigma_rot] in the measured TCP frame, where a registration's error
+/// is strongly anisotropic.
+struct IdentificationSettings : LeastSquaresSettings {
   IdentificationChoice choice;
-  /// Residual scaling: a pose residual is [t / sigma_t; w / sigma_rot] (m, rad), so that
-  /// the Huber loss and the standard errors speak of measurement sigmas.
-  double sigma_t = 0.5e-3;
-  double sigma_rot = 2.0e-3;
-  /// When true, the measurement noise is estimated instead: after a first fit with the
-  /// sigmas above, the residuals' 6x6 covariance (in the measured TCP frame, where a
-  /// registration's error is strongly anisotropic) is estimated from the fit and the
-  /// problem is solved again whitened by it (feasible generalised least squares), until
-  /// the covariance settles. The identifiability decision stays the first pass's.
-  bool estimate_noise = false;
-  int max_noise_iterations = 5;
-  /// Degrees of freedom (poses less parameters / 6) the estimate needs: at least
-  /// min_noise_dof for the covariance's diagonal (else the sigmas stay), full_noise_dof for
-  /// the full 6x6.
-  double min_noise_dof = 12.0;
-  double full_noise_dof = 20.0;
-  /// Huber loss threshold, in sigmas of the scaled residual; <= 0: plain least squares.
-  double huber_sigmas = 3.0;
-  /// Gross outliers (a registration in a wrong minimum): > 0 drops every sample whose
-  /// whitened residual at the estimate is longer than this (in sigmas of the final
-  /// weighting, the 6-D norm; a Gaussian pose exceeds 8 once in ~10^10) and fits again,
-  /// until none is left, at most a fifth of the samples; the dropped ones are reported.
-  /// 0: off.
-  double outlier_sigmas = 0.0;
-  /// A parameter is not identifiable when its column of the column-normalised Jacobian lies
-  /// within this distance (the sine of the angle) of the span of the identifiable columns
-  /// before it, in the order of the groups.
-  double identifiability_tolerance = 1e-3;
-  /// A parameter is not identifiable either when a change of its typical size (1 mdeg-ish
-  /// offsets, 10 % of a compliance, 1 mm, 1 mrad) moves the stacked residuals by less than
-  /// this many sigmas in all (root sum of squares): the poses hardly see it (e.g. the
-  /// compliance of a joint that carries no torque).
-  double min_sensitivity = 0.05;
-  int max_iterations = 100;
 };
 
 struct IdentifiedParameter {
