@@ -2,6 +2,7 @@
 add_library(twinbench_sim STATIC
   mujoco_handles.cpp
   stereo_renderer.cpp
+  yaml_reader.cpp
   scenario.cpp
   urdf_kinematics.cpp
   urdf_tree.cpp
@@ -13,6 +14,6 @@ add_library(twinbench_sim STATIC
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim
-  PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS}
-  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge yaml-cpp)
+  PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS} yaml-cpp
+  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge)
 twinbench_warnings(twinbench_sim)

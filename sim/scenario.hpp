@@ -19,15 +19,13 @@
 #include "core/registration/pipeline.hpp"
 #include "core/verification/method_verdict.hpp"
 #include "sim/tracker.hpp"
+#include "sim/yaml_reader.hpp"
 
 namespace twinbench {
 
-/// Any problem with a scenario file. The message names the file, the key path
-/// (e.g. "errors.joint_offsets_deg[3]") and the problem.
-class ScenarioError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+/// Any problem with a scenario file (sim/yaml_reader.hpp): the message names the file, the
+/// key path (e.g. "errors.joint_offsets_deg[3]") and the problem.
+using ScenarioError = YamlError;
 
 enum class Background { kNone, kSemiCluttered, kCluttered };
 inline constexpr Background kBackgrounds[] = {Background::kNone, Background::kSemiCluttered,

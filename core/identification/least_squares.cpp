@@ -73,6 +73,9 @@ struct Problem {
   int rows = 0;
   std::vector<Channel> channels;
   std::vector<double> scale;  ///< the model's, per parameter
+  /// Per parameter: scale / prior sigma, the prior row's derivative in solver units; 0: no
+  /// prior.
+  std::vector<double> prior;
 
   // The parameters for solver values z of the parameters `free` (x = z * scale), in x.
   void X(const std::vector<int>& free, const double* z, Eigen::VectorXd& x) const {
@@ -101,8 +104,16 @@ struct Problem {
 
 Problem MakeProblem(const ResidualModel& model, const LeastSquaresSettings& o,
                     const std::vector<int>& samples) {
-  Problem p{model, o, {}, {}, 0, {}, {}};
-  for (int k = 0; k < model.NumParameters(); ++k) p.scale.push_back(model.Scale(k));
+  Problem p{model, o, {}, {}, 0, {}, {}, {}};
+  for (int k = 0; k < model.NumParameters(); ++k) {
+    p.scale.push_back(model.Scale(k));
+    const double sigma = model.PriorSigma(k);
+    if (sigma < 0.0 || !std::isfinite(sigma)) {
+      throw std::invalid_argument("parameter " + std::to_string(k) + ": prior sigma " +
+                                  std::to_string(sigma) + " (expected >= 0)");
+    }
+    p.prior.push_back(sigma > 0.0 ? p.scale.back() / sigma : 0.0);
+  }
   std::vector<bool> active(model.NumSamples(), false);
   for (int s : samples) active[s] = true;
   const std::vector<ResidualModel::Block>& all = model.Blocks();
@@ -129,10 +140,60 @@ Eigen::VectorXd WhitenedAll(const Problem& p, const Eigen::VectorXd& x) {
   return out;
 }
 
-// d(whitened residuals) / dz by central differences, all active blocks stacked.
+// The free parameters that have a prior.
+std::vector<int> PriorRows(const Problem& p, const std::vector<int>& free) {
+  std::vector<int> rows;
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    if (p.prior[free[k]] > 0.0) rows.push_back(static_cast<int>(k));
+  }
+  return rows;
+}
+
+// Block b's whitened residual and its derivative with respect to the free parameters' z
+// (d x free, row-major into `jz` when given) from the model's analytic Jacobian; false when
+// the model has none.
+bool AnalyticBlock(const Problem& p, int b, const std::vector<int>& free, const Eigen::VectorXd& x,
+                   double* w, double* jz) {
+  double r[6];
+  Eigen::MatrixXd J;
+  if (!p.model.ResidualJacobian(b, x, r, J)) return false;
+  const int d = p.Size(b);
+  const Channel& ch = p.channels[p.model.Blocks()[b].channel];
+  ch.Whiten(r, w);
+  if (jz == nullptr) return true;
+  const Eigen::MatrixXd WJ = d == 6 ? Eigen::MatrixXd(ch.W6 * J) : Eigen::MatrixXd(ch.W3 * J);
+  const int n = static_cast<int>(free.size());
+  for (int i = 0; i < d; ++i) {
+    for (int k = 0; k < n; ++k) jz[i * n + k] = WJ(i, free[k]) * p.scale[free[k]];
+  }
+  return true;
+}
+
+// d(whitened residuals) / dz, all active blocks stacked (the model's analytic Jacobian, or
+// central differences), then one row per prior (z_k scale_k / sigma_k: linear).
 Eigen::MatrixXd Jacobian(const Problem& p, const std::vector<int>& free,
                          const std::vector<double>& z) {
-  Eigen::MatrixXd J(p.rows, free.size());
+  const std::vector<int> priors = PriorRows(p, free);
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(p.rows + static_cast<int>(priors.size()),
+                                            static_cast<int>(free.size()));
+  for (std::size_t i = 0; i < priors.size(); ++i) {
+    J(p.rows + static_cast<int>(i), priors[i]) = p.prior[free[priors[i]]];
+  }
+  if (!p.blocks.empty()) {
+    const Eigen::VectorXd x = p.X(free, z.data());
+    const int n = static_cast<int>(free.size());
+    std::vector<double> w(6), jz(6 * std::max(1, n));
+    if (AnalyticBlock(p, p.blocks[0], free, x, w.data(), jz.data())) {
+      for (std::size_t i = 0; i < p.blocks.size(); ++i) {
+        AnalyticBlock(p, p.blocks[i], free, x, w.data(), jz.data());
+        const int d = p.Size(p.blocks[i]);
+        for (int r = 0; r < d; ++r) {
+          for (int k = 0; k < n; ++k) J(p.row[i] + r, k) = jz[r * n + k];
+        }
+      }
+      return J;
+    }
+  }
   const double h = 1e-4;
   for (std::size_t k = 0; k < free.size(); ++k) {
     std::vector<double> zp = z, zm = z;
@@ -155,6 +216,29 @@ Eigen::MatrixXd Jacobian(const Problem& p, const std::vector<int>& free,
   return J;
 }
 
+// A block with the model's analytic Jacobian.
+class AnalyticCost : public ceres::CostFunction {
+ public:
+  AnalyticCost(const Problem* p, const std::vector<int>* free, int block)
+      : p_(p), free_(free), block_(block) {
+    set_num_residuals(p->Size(block));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(free->size()));
+  }
+  bool Evaluate(double const* const* z, double* residuals, double** jacobians) const override {
+    p_->X(*free_, z[0], x_);
+    AnalyticBlock(*p_, block_, *free_, x_, residuals,
+                  jacobians != nullptr ? jacobians[0] : nullptr);
+    const int d = p_->Size(block_);
+    return std::all_of(residuals, residuals + d, [](double v) { return std::isfinite(v); });
+  }
+
+ private:
+  const Problem* p_;
+  const std::vector<int>* free_;
+  int block_;
+  mutable Eigen::VectorXd x_;  ///< reused (Ceres evaluates on one thread)
+};
+
 struct BlockCost {
   const Problem* p;
   const std::vector<int>* free;
@@ -165,6 +249,16 @@ struct BlockCost {
     p->Whitened(block, x, residuals);
     const int d = p->Size(block);
     return std::all_of(residuals, residuals + d, [](double v) { return std::isfinite(v); });
+  }
+};
+
+// A Gaussian prior's residual on one free parameter: z_k scale_k / sigma_k.
+struct PriorCost {
+  int k;
+  double weight;
+  bool operator()(double const* const* z, double* residual) const {
+    residual[0] = z[0][k] * weight;
+    return true;
   }
 };
 
@@ -253,13 +347,30 @@ void AnalyseIdentifiability(Eigen::MatrixXd J0, const LeastSquaresSettings& o, L
 void Solve(const Problem& p, const std::vector<int>& free, std::vector<double>& z,
            LeastSquaresFit& fit) {
   ceres::Problem problem;
+  Eigen::MatrixXd probe;
+  double r[6];
+  const bool analytic =
+      !p.blocks.empty() && p.model.ResidualJacobian(p.blocks[0], p.X(free, z.data()), r, probe);
   for (int b : p.blocks) {
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<BlockCost, ceres::CENTRAL>(
-        new BlockCost{&p, &free, b, Eigen::VectorXd()});
-    cost->AddParameterBlock(static_cast<int>(free.size()));
-    cost->SetNumResiduals(p.Size(b));
+    ceres::CostFunction* cost = nullptr;
+    if (analytic) {
+      cost = new AnalyticCost(&p, &free, b);
+    } else {
+      auto* numeric = new ceres::DynamicNumericDiffCostFunction<BlockCost, ceres::CENTRAL>(
+          new BlockCost{&p, &free, b, Eigen::VectorXd()});
+      numeric->AddParameterBlock(static_cast<int>(free.size()));
+      numeric->SetNumResiduals(p.Size(b));
+      cost = numeric;
+    }
     problem.AddResidualBlock(
         cost, p.o.huber_sigmas > 0.0 ? new ceres::HuberLoss(p.o.huber_sigmas) : nullptr, z.data());
+  }
+  for (const int k : PriorRows(p, free)) {
+    auto* cost = new ceres::DynamicNumericDiffCostFunction<PriorCost, ceres::CENTRAL>(
+        new PriorCost{k, p.prior[free[k]]});
+    cost->AddParameterBlock(static_cast<int>(free.size()));
+    cost->SetNumResiduals(1);
+    problem.AddResidualBlock(cost, nullptr, z.data());
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -361,6 +472,7 @@ Eigen::VectorXd StandardErrors(const Problem& p, const std::vector<int>& free,
   const Eigen::VectorXd x = p.X(free, z.data());
   double ssr = 0.0;
   for (int b : p.blocks) ssr += std::min(p.SquaredWhitened(b, x), kOutlierNorm * kOutlierNorm);
+  for (const int k : PriorRows(p, free)) ssr += std::pow(z[k] * p.prior[free[k]], 2);
   const double dof = static_cast<double>(J.rows() - J.cols());
   const double s2 = dof > 0 ? ssr / dof : 0.0;
   const Eigen::MatrixXd cov =
@@ -466,11 +578,23 @@ int RowsOf(const ResidualModel& model, const std::vector<int>& samples) {
 }  // namespace
 
 LeastSquaresFit FitResidualModel(const ResidualModel& model, const LeastSquaresSettings& o) {
+  std::vector<int> all(model.NumSamples());
+  for (int s = 0; s < model.NumSamples(); ++s) all[s] = s;
+  return FitResidualModel(model, o, all);
+}
+
+LeastSquaresFit FitResidualModel(const ResidualModel& model, const LeastSquaresSettings& o,
+                                 const std::vector<int>& samples) {
   if (o.outlier_sigmas < 0.0 || !std::isfinite(o.outlier_sigmas)) {
     throw std::invalid_argument("outlier_sigmas must be >= 0");
   }
-  std::vector<int> kept(model.NumSamples());
-  for (int s = 0; s < model.NumSamples(); ++s) kept[s] = s;
+  for (const int s : samples) {
+    if (s < 0 || s >= model.NumSamples()) {
+      throw std::invalid_argument("sample " + std::to_string(s) + " of " +
+                                  std::to_string(model.NumSamples()));
+    }
+  }
+  std::vector<int> kept = samples;
   LeastSquaresFit fit = FitOnce(model, o, kept);
   fit.residual_sigmas = ResidualSigmas(model, fit);
   if (!(o.outlier_sigmas > 0.0)) return fit;

@@ -31,6 +31,16 @@ class ResidualModel {
   /// 6: a pose residual [t; w] (m, rad); 3: a point's (m).
   virtual int ChannelSize(int channel) const = 0;
   virtual const std::vector<Block>& Blocks() const = 0;
+  /// Block b's residual and its derivative with respect to every parameter (J:
+  /// ChannelSize x NumParameters, per SI unit), when the model has them analytically; false
+  /// (the default): the core takes central differences of Residual.
+  virtual bool ResidualJacobian(int /*block*/, const Eigen::VectorXd& /*x*/, double* /*r*/,
+                                Eigen::MatrixXd& /*J*/) const {
+    return false;
+  }
+  /// A Gaussian prior on parameter k: its standard deviation (SI) about 0 (the model's
+  /// start); 0 (the default): none. A parameter with a prior is always identifiable.
+  virtual double PriorSigma(int /*k*/) const { return 0.0; }
   /// Block b's residual (ChannelSize entries, SI) at the parameters x (NumParameters
   /// values, SI; 0 is the nominal model).
   virtual void Residual(int block, const Eigen::VectorXd& x, double* r) const = 0;
@@ -110,6 +120,10 @@ struct LeastSquaresFit {
 /// negative outlier_sigmas, a channel size other than 3 or 6, or fewer residuals than
 /// parameters.
 LeastSquaresFit FitResidualModel(const ResidualModel& model, const LeastSquaresSettings& settings);
+/// The same on some samples only (the rest held out, e.g. a cross-validation fold);
+/// residual_sigmas still covers every sample.
+LeastSquaresFit FitResidualModel(const ResidualModel& model, const LeastSquaresSettings& settings,
+                                 const std::vector<int>& samples);
 
 /// The whitened residuals' derivative (rows: the blocks' entries in block order) with
 /// respect to every parameter in its solver unit (Scale), at the nominal parameters,

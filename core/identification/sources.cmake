@@ -6,4 +6,7 @@ target_sources(twinbench_core PRIVATE
   identification/pose_design.cpp
   identification/attribution.cpp
   identification/recovery_verdict.cpp
+  identification/tree_model.cpp
+  identification/tree_identification.cpp
+  identification/tree_simulation.cpp
 )

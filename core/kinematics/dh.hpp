@@ -2,6 +2,7 @@
 // Modified Denavit-Hartenberg links (Khalil-Dombre / Craig, Eq. 4.3-4.4).
 
 #include <Eigen/Geometry>
+#include <optional>
 
 namespace twinbench {
 
@@ -19,5 +20,12 @@ Eigen::Isometry3d DhTransform(const DhRow& row, double q);
 /// The joint-independent part Rx(alpha) Tx(a) Rz(theta_offset) Tz(d): the pose of link i's
 /// frame at q = 0 in link i-1's frame. DhTransform(row, q) == DhFixedPart(row) * Rz(q).
 Eigen::Isometry3d DhFixedPart(const DhRow& row);
+
+/// The modified DH row whose fixed part is `origin` (a joint's origin in its parent link,
+/// the joint turning about its z), when there is one: origin's z axis has no x component
+/// in the parent frame (alpha turns about the parent's x) and its translation lies in the
+/// plane of the parent's x and the new z. Within `tolerance` (m, and the rotation
+/// matrices' entries); nullopt otherwise. DhFixedPart(*DhRowOf(T)) == T within it.
+std::optional<DhRow> DhRowOf(const Eigen::Isometry3d& origin, double tolerance = 1e-9);
 
 }  // namespace twinbench

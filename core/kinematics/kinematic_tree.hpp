@@ -94,10 +94,11 @@ class KinematicTree {
                               int extra_link = -1, double extra_mass = 0.0,
                               const Eigen::Vector3d& p_extra = Eigen::Vector3d::Zero()) const;
 
- private:
-  // The joint's motion at position x: rotation about / translation along its axis.
+  /// The joint's motion at position x: rotation about / translation along its axis (the
+  /// identity for a fixed joint). T_parent_child = origin * Motion(x).
   Eigen::Isometry3d Motion(int joint, double x) const;
 
+ private:
   std::vector<TreeLink> links_;
   std::vector<TreeJoint> joints_;
   int root_ = 0;
