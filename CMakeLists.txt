@@ -42,6 +42,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# TinyXML (urdfdom's own XML library): sim/urdf_tree.cpp rewrites a URDF's joint origins.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 
 # Where the models and scenarios live, for the tools' defaults and the tests.
 set(TWINBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

@@ -6,6 +6,8 @@ add_library(twinbench_sim STATIC
   scenario.cpp
   urdf_kinematics.cpp
   urdf_tree.cpp
+  measurement_log.cpp
+  identify_config.cpp
   twin.cpp
   hand_views.cpp
   tracker.cpp
@@ -15,5 +17,5 @@ add_library(twinbench_sim STATIC
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim
   PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS} yaml-cpp
-  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge)
+  PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge PkgConfig::TINYXML)
 twinbench_warnings(twinbench_sim)

@@ -1,10 +1,15 @@
 #include "sim/urdf_tree.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
+
+#include "core/math/pose.hpp"
 
 namespace twinbench {
 namespace {
@@ -82,7 +87,97 @@ TreeJoint JointOf(const urdf::Joint& j, const std::string& name) {
   return out;
 }
 
+std::string Numbers(const Eigen::Vector3d& v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g", v.x() == 0.0 ? 0.0 : v.x(),
+                v.y() == 0.0 ? 0.0 : v.y(), v.z() == 0.0 ? 0.0 : v.z());
+  return buf;
+}
+
+void SetOrigin(TiXmlElement& joint, const Eigen::Isometry3d& T) {
+  TiXmlElement* origin = joint.FirstChildElement("origin");
+  if (origin == nullptr) {
+    joint.InsertEndChild(TiXmlElement("origin"));
+    origin = joint.FirstChildElement("origin");
+  }
+  origin->SetAttribute("xyz", Numbers(T.translation()));
+  origin->SetAttribute("rpy", Numbers(RpyFromRotation(T.linear())));
+}
+
+TiXmlDocument ParseXml(const std::string& xml, const std::string& name) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error()) {
+    throw UrdfError(name + ": line " + std::to_string(doc.ErrorRow()) + ": " + doc.ErrorDesc());
+  }
+  return doc;
+}
+
 }  // namespace
+
+std::string UrdfRobotName(const std::string& xml, const std::string& name) {
+  const TiXmlDocument doc = ParseXml(xml, name);
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  const char* robot_name = robot != nullptr ? robot->Attribute("name") : nullptr;
+  return robot_name != nullptr && *robot_name ? robot_name : "robot";
+}
+
+std::string RewriteUrdf(const std::string& xml, const std::string& name, const KinematicTree& tree,
+                        const std::string& comment) {
+  TiXmlDocument doc = ParseXml(xml, name);
+  TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) throw UrdfError(name + ": no <robot> element");
+  std::set<std::string> joints, links;
+  for (TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const char* joint_name = j->Attribute("name");
+    const std::optional<int> index =
+        joint_name != nullptr ? tree.FindJoint(joint_name) : std::optional<int>();
+    if (!index) {
+      throw UrdfError(name + ": joint '" + (joint_name ? joint_name : "") +
+                      "' is not in the calibrated model");
+    }
+    SetOrigin(*j, tree.joints()[*index].origin);
+    joints.insert(joint_name);
+  }
+  for (TiXmlElement* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    if (const char* link_name = l->Attribute("name")) links.insert(link_name);
+  }
+  for (const TreeLink& l : tree.links()) {
+    if (links.count(l.name)) continue;
+    TiXmlElement link("link");
+    link.SetAttribute("name", l.name);
+    robot->InsertEndChild(link);
+  }
+  for (const TreeJoint& j : tree.joints()) {
+    if (joints.count(j.name)) continue;
+    if (j.type != JointType::kFixed) {
+      throw UrdfError(name + ": the calibrated model adds the moving joint '" + j.name + "'");
+    }
+    TiXmlElement joint("joint");
+    joint.SetAttribute("name", j.name);
+    joint.SetAttribute("type", "fixed");
+    TiXmlElement parent("parent"), child("child");
+    parent.SetAttribute("link", j.parent);
+    child.SetAttribute("link", j.child);
+    joint.InsertEndChild(parent);
+    joint.InsertEndChild(child);
+    SetOrigin(joint, j.origin);
+    robot->InsertEndChild(joint);
+  }
+  if (!comment.empty()) {
+    TiXmlComment c;
+    c.SetValue((" " + comment + " ").c_str());
+    if (robot->FirstChild() != nullptr) {
+      robot->InsertBeforeChild(robot->FirstChild(), c);
+    } else {
+      robot->InsertEndChild(c);
+    }
+  }
+  TiXmlPrinter printer;
+  printer.SetIndent("  ");
+  doc.Accept(&printer);
+  return printer.Str();
+}
 
 KinematicTree ParseUrdfTree(const std::string& xml, const std::string& name) {
   urdf::ModelInterfaceSharedPtr model;

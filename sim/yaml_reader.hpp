@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <filesystem>
+#include <type_traits>
 #include <array>
 #include <limits>
 #include <optional>
@@ -227,5 +229,162 @@ Eigen::Isometry3d ReadPose(const Field& f, const std::string& xyz_key, double me
 /// The whole file, one document; YamlError naming the file (and line and column, if
 /// malformed) otherwise.
 YAML::Node LoadYamlDocument(const std::string& path);
+
+// The YAML side of the field lists next to the settings structs (their VisitFields, see
+// core/math/field_range.hpp): each call looks its key up in the map being read and checks
+// it; every key no call asked for is rejected when the map is done.
+class YamlFields {
+ public:
+  YamlFields(const Field& map, MapReader& reader) : map_(map), m_(reader) {}
+
+  bool Number(const char* key, double& v, const FieldRange& range, double scale = 1.0) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = scale * f->Number(range);
+    return f.has_value();
+  }
+  template <int N>
+  bool Numbers(const char* key, Eigen::Matrix<double, N, 1>& v, const FieldRange& range,
+               double scale = 1.0) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = scale * f->Numbers<N>(range);
+    return f.has_value();
+  }
+  bool Int(const char* key, int& v, int lo, int hi) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = f->Int(lo, hi);
+    return f.has_value();
+  }
+  bool OddInt(const char* key, int& v, int lo, int hi) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    v = f->Int(lo, hi);
+    if (v % 2 == 0) f->Fail("expected an odd integer, got " + f->Describe());
+    return true;
+  }
+  bool Bool(const char* key, bool& v) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = f->Bool();
+    return f.has_value();
+  }
+  template <std::size_t N>
+  bool Bools(const char* key, std::array<bool, N>& v) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::vector<Field> list = f->List();
+    if (list.size() != N) {
+      f->Fail("expected a list of " + std::to_string(N) + " booleans, got " +
+              std::to_string(list.size()));
+    }
+    for (std::size_t i = 0; i < N; ++i) v[i] = list[i].Bool();
+    return true;
+  }
+  /// A two-word boolean: `yes` is true, `no` false.
+  bool Flag(const char* key, bool& v, const char* yes, const char* no) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::string word = f->String();
+    if (word != yes && word != no) {
+      f->Fail(std::string("expected ") + yes + " or " + no + ", got " + f->Describe());
+    }
+    v = word == yes;
+    return true;
+  }
+  template <typename E, typename Values>
+  bool Name(const char* key, E& v, const Values& values, const char* (*name)(E)) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) v = OneOf(*f, values, name);
+    return f.has_value();
+  }
+  /// A non-empty list of names.
+  template <typename E, typename Values>
+  bool Names(const char* key, std::vector<E>& v, const Values& values, const char* (*name)(E),
+             const char* noun) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    v.clear();
+    for (const Field& e : f->List()) v.push_back(OneOf(e, values, name));
+    if (v.empty()) f->Fail(std::string("expected at least one ") + noun + ", got an empty list");
+    return true;
+  }
+  /// [min, max]: min < max (`strict`) or min <= max.
+  bool Interval(const char* key, double& lo, double& hi, const FieldRange& range, double scale,
+                bool strict) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const Eigen::Vector2d r = f->Numbers<2>(range);
+    if (strict ? !(r[0] < r[1]) : r[0] > r[1]) {
+      f->Fail(strict ? "expected [min, max] with min < max"
+                     : "expected [min, max] with min <= max");
+    }
+    lo = scale * r[0];
+    hi = scale * r[1];
+    return true;
+  }
+  /// {<xyz_key>: [3], rpy_deg: [3]} as a pose in metres and radians.
+  bool Pose(const char* key, Eigen::Isometry3d& T, const char* xyz_key, double metre_per_unit,
+            const std::array<FieldRange, 3>& xyz_ranges, const FieldRange& rpy_range, bool required) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) T = ReadPose(*f, xyz_key, metre_per_unit, xyz_ranges, rpy_range, required);
+    return f.has_value();
+  }
+  /// Another scenario, named relative to this one's folder.
+  bool Scenario(const char* key, std::string& path) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (!f) return false;
+    const std::string p = (std::filesystem::path(map_.file()).parent_path() / f->String()).string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(p, ec)) f->Fail("no such scenario: " + p);
+    path = p;
+    return true;
+  }
+  /// A map of its own: a struct with VisitFields, or a callable taking the sub-visitor.
+  template <typename T>
+  bool Map(const char* key, T&& child) {
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) Read(*f, std::forward<T>(child));
+    return f.has_value();
+  }
+  /// The key's node itself, for what the typed readers do not cover (lists of maps).
+  std::optional<Field> Raw(const char* key) { return m_.Optional(key); }
+  const Field& map() const { return map_; }
+  void Check(bool ok, const std::string& problem) const {
+    if (!ok) map_.Fail(problem);
+  }
+  /// A problem of one given key's value.
+  void CheckKey(const char* key, bool ok, const std::string& problem) {
+    if (ok) return;
+    const std::optional<Field> f = m_.Optional(key);
+    if (f) f->Fail(problem + ", got " + f->Describe());
+    map_.Fail(problem);
+  }
+
+  /// Reads the map `f` into `child`, rejecting its unknown keys.
+  template <typename T>
+  static void Read(const Field& f, T&& child) {
+    f.ReadMap([&](MapReader& sub) {
+      YamlFields fields(f, sub);
+      if constexpr (std::is_invocable_v<T&, YamlFields&>) {
+        child(fields);
+      } else {
+        child.VisitFields(fields);
+      }
+    });
+  }
+
+ private:
+  template <typename E, typename Values>
+  static E OneOf(const Field& f, const Values& values, const char* (*name)(E)) {
+    const std::string given = f.String();
+    std::string allowed;
+    for (const E v : values) {
+      if (given == name(v)) return v;
+      allowed += (allowed.empty() ? "" : ", ") + std::string(name(v));
+    }
+    f.Fail("expected one of " + allowed + ", got " + f.Describe());
+  }
+
+  const Field& map_;
+  MapReader& m_;
+};
 
 }  // namespace twinbench

@@ -12,6 +12,7 @@ add_library(twinbench_tools STATIC
   engine/campaign_engine.cpp
   engine/campaign_evaluation.cpp
   engine/recover_engine.cpp
+  engine/identify_engine.cpp
   render_command.cpp
   bench_command.cpp
   outputs.cpp

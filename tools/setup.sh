@@ -12,7 +12,7 @@ packages=(
   build-essential cmake pkg-config git python3
   libeigen3-dev libopencv-dev libpcl-dev libnanoflann-dev
   libmujoco-dev libosmesa6-dev
-  liburdfdom-dev libyaml-cpp-dev
+  liburdfdom-dev libtinyxml-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev libceres-dev
   googletest libgtest-dev
   gnuplot-nox

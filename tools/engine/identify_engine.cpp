@@ -1,0 +1,325 @@
+#include "tools/engine/identify_engine.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/identification/tree_simulation.hpp"
+#include "core/math/pose.hpp"
+#include "sim/urdf_tree.hpp"
+#include "tools/engine/json_reader.hpp"
+
+namespace twinbench {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+nlohmann::json PoseOut(const Eigen::Isometry3d& T) {
+  Eigen::Quaterniond q(T.linear());
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  return {{"xyz_m", {T.translation().x(), T.translation().y(), T.translation().z()}},
+          {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+}
+
+Eigen::Isometry3d PoseIn(const JsonIn& j) {
+  j.OnlyKeys({"xyz_m", "quaternion_xyzw"});
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = j.At("xyz_m").Numbers<3>();
+  if (const std::optional<JsonIn> q = j.Find("quaternion_xyzw")) {
+    const Eigen::Vector4d v = q->Numbers<4>();
+    if (std::abs(v.norm() - 1.0) > 1e-6) q->Fail("expected a unit quaternion");
+    T.linear() = Eigen::Quaterniond(v[3], v[0], v[1], v[2]).normalized().toRotationMatrix();
+  }
+  return T;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UrdfError(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The ladder of the config with joint names resolved; the standard one when it has none.
+std::vector<LadderRung> ResolveLadder(const IdentifyConfig& c, const TreeProblem& problem) {
+  const KinematicTree& tree = *problem.tree;
+  std::vector<LadderRung> out;
+  if (c.ladder.empty()) {
+    // Geometry: dh where the origin is a modified DH row, origins on every other joint.
+    const std::vector<int> dh = GroupJoints(problem, TreeGroup::kDh);
+    std::vector<int> others;
+    for (int j : GroupJoints(problem, TreeGroup::kOrigins)) {
+      if (std::find(dh.begin(), dh.end(), j) == dh.end()) others.push_back(j);
+    }
+    std::vector<GroupSelection> geometry;
+    if (!dh.empty()) geometry.push_back({TreeGroup::kDh, dh});
+    if (!others.empty()) geometry.push_back({TreeGroup::kOrigins, others});
+    out.push_back({"base and frames", {{TreeGroup::kBase, {}}, {TreeGroup::kFrames, {}}}});
+    out.push_back({"+ joint offsets", {{TreeGroup::kJointOffsets, {}}}});
+    out.push_back({"+ geometry", geometry});
+    out.push_back({"+ compliance", {{TreeGroup::kCompliance, {}}}});
+  } else {
+    for (const RungConfig& r : c.ladder) {
+      LadderRung rung;
+      rung.name = r.name;
+      for (const GroupConfig& g : r.add) {
+        GroupSelection sel;
+        sel.group = g.group;
+        for (const std::string& name : g.joints) {
+          const std::optional<int> j = tree.FindJoint(name);
+          if (!j) {
+            throw IdentifyInputError(c.path + ": " + g.key + ".joints: no joint '" + name +
+                                     "' in " + c.urdf_path);
+          }
+          sel.joints.push_back(*j);
+        }
+        rung.add.push_back(std::move(sel));
+      }
+      out.push_back(std::move(rung));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TruthSidecar ReadTruthSidecar(const std::string& path) {
+  const nlohmann::json doc = ParseJsonFile(path);
+  const JsonIn root(doc, path);
+  root.OnlyKeys({"schema", "source", "base", "frames", "parameters", "geometry"});
+  if (root.At("schema").String() != "twinbench.identify_truth/1") {
+    root.At("schema").Fail("expected twinbench.identify_truth/1");
+  }
+  TruthSidecar t;
+  t.path = path;
+  if (const std::optional<JsonIn> s = root.Find("source")) t.source = s->String();
+  t.base = PoseIn(root.At("base"));
+  for (const auto& [name, f] : root.At("frames").Members()) t.frames[name] = PoseIn(f);
+  for (const auto& [name, v] : root.At("parameters").Members()) t.parameters[name] = v.Number();
+  if (const std::optional<JsonIn> g = root.Find("geometry")) {
+    for (const auto& [joint, group] : g->Members()) {
+      const std::string s = group.String();
+      if (s != "dh" && s != "origins") group.Fail("expected dh or origins");
+      t.geometry[joint] = s;
+    }
+  }
+  return t;
+}
+
+void WriteTruthSidecar(const std::string& path, const TruthSidecar& t) {
+  nlohmann::json j;
+  j["schema"] = "twinbench.identify_truth/1";
+  j["source"] = t.source;
+  j["base"] = PoseOut(t.base);
+  j["frames"] = nlohmann::json::object();
+  for (const auto& [name, T] : t.frames) j["frames"][name] = PoseOut(T);
+  j["parameters"] = nlohmann::json::object();
+  for (const auto& [name, v] : t.parameters) j["parameters"][name] = v;
+  j["geometry"] = nlohmann::json::object();
+  for (const auto& [joint, g] : t.geometry) j["geometry"][joint] = g;
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::string& log_path,
+                                  const std::string& truth_path) {
+  IdentifyInputs in;
+  in.config = LoadIdentifyConfig(config_path);
+  const IdentifyConfig& c = in.config;
+  in.urdf_xml = ReadText(c.urdf_path);
+  in.tree = std::make_shared<const KinematicTree>(ParseUrdfTree(in.urdf_xml, c.urdf_path));
+  in.robot_name = UrdfRobotName(in.urdf_xml, c.urdf_path);
+  const KinematicTree& tree = *in.tree;
+  const std::string log = log_path.empty() ? c.log_path : log_path;
+  if (log.empty()) {
+    throw IdentifyInputError(c.path + ": no measurement log: name one (key log) or give --log");
+  }
+  std::vector<LogFrame> frames;
+  in.problem.tree = in.tree.get();
+  for (std::size_t f = 0; f < c.frames.size(); ++f) {
+    const IdentifyFrameConfig& fc = c.frames[f];
+    const std::optional<int> link = tree.FindLink(fc.link);
+    if (!link) {
+      throw IdentifyInputError(c.path + ": frames[" + std::to_string(f) + "].link: no link '" +
+                               fc.link + "' in " + c.urdf_path);
+    }
+    frames.push_back({fc.name, fc.pose});
+    in.problem.frames.push_back({fc.name, *link, fc.pose, fc.offset});
+  }
+  in.log = ReadMeasurementLog(log, tree, frames);
+  in.problem.samples = in.log.samples;
+  if (in.problem.samples.empty()) {
+    throw IdentifyInputError(log + ": no sample in which any measured frame is seen");
+  }
+  in.problem.load.source = c.torques;
+  in.problem.load.gravity = c.gravity;
+  if (!c.payload_link.empty()) {
+    const std::optional<int> l = tree.FindLink(c.payload_link);
+    if (!l) {
+      throw IdentifyInputError(c.path + ": loads.payload.link: no link '" + c.payload_link +
+                               "' in " + c.urdf_path);
+    }
+    in.problem.load.payload_link = *l;
+    in.problem.load.payload_mass = c.payload_mass;
+    in.problem.load.payload_com = c.payload_com;
+  }
+  if (c.base_guess) {
+    in.problem.base = *c.base_guess;
+  } else {
+    try {
+      in.problem.base = EstimateBase(in.problem);
+    } catch (const std::invalid_argument& e) {
+      throw IdentifyInputError(log + ": " + e.what());
+    }
+    in.base_estimated = true;
+  }
+  in.ladder = ResolveLadder(c, in.problem);
+  // Compliance on measured efforts needs them logged for its joints.
+  if (c.torques == TorqueSource::kMeasured) {
+    for (LadderRung& rung : in.ladder) {
+      for (GroupSelection& sel : rung.add) {
+        if (sel.group != TreeGroup::kCompliance) continue;
+        const bool named = !sel.joints.empty();
+        std::vector<int> joints = named ? sel.joints : GroupJoints(in.problem, sel.group);
+        std::vector<int> kept;
+        for (int j : joints) {
+          const std::optional<int> v = tree.VariableOf(j);
+          const bool logged = v && *v < static_cast<int>(in.log.effort_logged.size()) &&
+                              in.log.effort_logged[*v];
+          if (logged) {
+            kept.push_back(j);
+          } else if (named) {
+            throw IdentifyInputError(log + ": no column '" + tree.joints()[j].name +
+                                     ".effort': the compliance of '" + tree.joints()[j].name +
+                                     "' on measured torques needs it (" + c.path + ": loads.torques)");
+          }
+        }
+        if (kept.empty()) {
+          throw IdentifyInputError(log + ": no effort column, but the compliance is to be fitted "
+                                         "on measured torques (" + c.path + ": loads.torques)");
+        }
+        sel.joints = kept;
+      }
+    }
+  }
+  const std::string truth = truth_path.empty() ? c.truth_path : truth_path;
+  if (!truth.empty()) in.truth = ReadTruthSidecar(truth);
+  return in;
+}
+
+namespace {
+
+std::vector<EstimateTruth> TruthOf(const IdentifyInputs& in, const RungResult& rung) {
+  const TruthSidecar& t = *in.truth;
+  const KinematicTree& tree = *in.tree;
+  std::vector<EstimateTruth> out;
+  for (const TreeEstimate& e : rung.parameters) {
+    const TreeParameter& p = e.parameter;
+    EstimateTruth et;
+    if (p.group == TreeGroup::kBase) {
+      et.known = true;
+      et.value = CorrectionOf(in.problem.base.inverse() * t.base)[p.component];
+    } else if (p.group == TreeGroup::kFrames) {
+      const MeasuredFrame& f = in.problem.frames[p.frame];
+      const auto it = t.frames.find(f.name);
+      if (it != t.frames.end()) {
+        et.known = true;
+        et.value = f.pose ? CorrectionOf(f.offset.inverse() * it->second)[p.component]
+                          : (it->second.translation() - f.offset.translation())[p.component];
+      }
+    } else {
+      bool in_its_terms = true;
+      if (p.group == TreeGroup::kDh || p.group == TreeGroup::kOrigins) {
+        const auto g = t.geometry.find(tree.joints()[p.joint].name);
+        const std::string given = g == t.geometry.end() ? "" : g->second;
+        in_its_terms = given == TreeGroupName(p.group);
+      }
+      if (in_its_terms) {
+        const auto it = t.parameters.find(p.name);
+        et.known = true;
+        et.value = it == t.parameters.end() ? 0.0 : it->second;
+      }
+    }
+    et.judged = et.known && e.identifiable && e.coupled_with.empty();
+    out.push_back(et);
+  }
+  return out;
+}
+
+std::vector<std::string> FrameLinks(const IdentifyInputs& in) {
+  std::vector<std::string> out;
+  for (const MeasuredFrame& f : in.problem.frames) {
+    std::string name = f.name;
+    while (in.tree->FindLink(name)) name += "_tracked";
+    out.push_back(name);
+  }
+  return out;
+}
+
+std::string CalibrationComment(const IdentifyInputs& in, const RungResult& rung) {
+  std::ostringstream c;
+  c.precision(6);
+  c << "Calibrated by twinbench identify from " << in.log.path << " (" << in.problem.samples.size()
+    << " samples), rung '" << rung.name
+    << "': joint origins corrected, joint offsets folded into them, the measured frames added as "
+       "fixed links. Tracker frame to "
+    << in.tree->links()[in.tree->root()].name << ": xyz_m " << rung.base.translation().transpose()
+    << ", rpy_deg " << (RpyFromRotation(rung.base.linear()) / kDeg).transpose() << ".";
+  bool any = false;
+  for (const TreeEstimate& e : rung.parameters) {
+    if (e.parameter.group != TreeGroup::kCompliance || !e.identifiable || !(e.value > 0.0)) continue;
+    c << (any ? "; " : " Joint stiffness (URDF cannot hold it): ")
+      << in.tree->joints()[e.parameter.joint].name << " " << 1.0 / e.value << " "
+      << (e.parameter.unit == "rad/Nm" ? "Nm/rad" : "N/m");
+    any = true;
+  }
+  if (any) c << ".";
+  return c.str();
+}
+
+}  // namespace
+
+IdentifyResult RunIdentify(const IdentifyInputs& in, const LadderProgress& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  IdentifyResult out;
+  TreeIdentificationSettings settings = in.config.settings;
+  settings.ladder = in.ladder;
+  settings.priors = in.config.priors;
+  try {
+    out.identification = IdentifyTree(in.problem, settings, progress);
+  } catch (const std::invalid_argument& e) {
+    throw IdentifyInputError(in.log.path + ": " + e.what());
+  }
+  if (in.truth) {
+    for (const RungResult& r : out.identification.rungs) out.truth.push_back(TruthOf(in, r));
+  }
+  const RungResult& last = out.identification.rungs.back();
+  out.frame_links = FrameLinks(in);
+  out.calibrated = std::make_shared<const KinematicTree>(CalibratedTree(in.problem, last, out.frame_links));
+  out.calibrated_urdf =
+      RewriteUrdf(in.urdf_xml, in.config.urdf_path, *out.calibrated, CalibrationComment(in, last));
+  // Read it back: its FK of the frame links with the compliance applied is the fit.
+  const KinematicTree back = ParseUrdfTree(out.calibrated_urdf, "the calibrated URDF");
+  std::vector<TreeParameter> params;
+  for (const TreeEstimate& e : last.parameters) params.push_back(e.parameter);
+  const TreeMeasurementModel model(in.problem, params);
+  const Eigen::VectorXd c = RungCompliance(in.problem, last);
+  for (int s = 0; s < model.NumSamples(); ++s) {
+    const Eigen::VectorXd q = in.problem.samples[s].q + c.cwiseProduct(model.Load(s));
+    for (std::size_t f = 0; f < in.problem.frames.size(); ++f) {
+      const Eigen::Isometry3d fk = last.base * back.LinkPose(back.LinkIndex(out.frame_links[f]), q);
+      const Eigen::Isometry3d pred = model.Predict(s, static_cast<int>(f), last.x);
+      out.urdf_check_t = std::max(out.urdf_check_t, (fk.translation() - pred.translation()).norm());
+      if (in.problem.frames[f].pose) {
+        out.urdf_check_r = std::max(out.urdf_check_r, RotationAngle(fk.linear().transpose() * pred.linear()));
+      }
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace twinbench
