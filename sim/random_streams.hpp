@@ -18,6 +18,7 @@ enum class RandomStream : unsigned {
   kTrackerErrorsCalibration = 0x7a3c2u,  ///< tracker-errors' target calibration
   kDesignCandidate = 0xde51u,            ///< a pose design candidate
   kDesignPayload = 0xde5au,              ///< a design candidate's payload
+  kTrackerLog = 0x7a109u,                ///< tracker-log's configurations, noise and payloads
 };
 
 /// The generator of stream `s` for (seed, index).

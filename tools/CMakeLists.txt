@@ -32,6 +32,8 @@ add_library(twinbench_tools STATIC
   recover_command.cpp
   recover_output.cpp
   recover_report.cpp
+  identify_command.cpp
+  identify_output.cpp
   html.cpp
   cloud_io.cpp
   pcl_peers.cpp

@@ -12,8 +12,12 @@
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "sim/measurement_log.hpp"
+#include "sim/urdf_tree.hpp"
 #include "tools/commands.hpp"
+#include "tools/engine/identify_engine.hpp"
 #include "tools/engine/json_reader.hpp"
+#include "tools/identify_commands.hpp"
 
 namespace twinbench {
 namespace {
@@ -272,6 +276,75 @@ std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, Recov
   return {{d, [&ds] { return RunDepthSweep(ds); }}, {r, [&rc] { return RunRecover(rc); }}};
 }
 
+struct IdentifyArgs {
+  IdentifyOptions identify;
+  TrackerLogOptions tracker_log;
+  std::vector<double> payload_offset_m;
+  SynthLogOptions synth_log;
+};
+
+std::vector<Verb> AddIdentify(CLI::App& app, IdentifyArgs& a) {
+  auto* id = app.add_subcommand(
+      "identify",
+      "Kinematic identification of any robot from its URDF and a measurement log (joint "
+      "positions, tracker markers or targets): a ladder of models, each fitted (Ceres LM) and "
+      "k-fold cross-validated; identify.json, residuals.csv, report.html and the calibrated URDF");
+  id->add_option("config", a.identify.config, "Identify config YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  id->add_option("--log", a.identify.log, "Measurement log CSV (default: the config's log)")
+      ->check(CLI::ExistingFile);
+  id->add_option("--truth", a.identify.truth,
+                 "Truth sidecar JSON of a written log (default: the config's truth)")
+      ->check(CLI::ExistingFile);
+  id->add_option("--out", a.identify.out_dir, "Output folder (default: out/<config>/identify)");
+  TrackerLogOptions& t = a.tracker_log;
+  auto* tl = app.add_subcommand(
+      "tracker-log",
+      "The twin at random configurations measured by its simulated tracker: a measurement log "
+      "(occlusions as empty cells), the injected truth (truth.json) and an identify config");
+  AddScenario(tl, t.scenario);
+  tl->add_option("--samples", t.samples, "Random configurations")->check(CLI::Range(1, 1000000));
+  tl->add_option("--out", t.out_dir, "Output folder (default: out/<scenario>/tracker_log)");
+  tl->add_option("--frames", t.frames, "Tracker frames averaged per configuration")
+      ->check(CLI::Range(1, 1000));
+  tl->add_option("--torso-range-deg", t.torso_range_deg,
+                 "Torso yaw drawn in [-range, range] (deg)")
+      ->check(CLI::Range(0.0, 180.0));
+  tl->add_option("--payload-kg", t.payload_kg,
+                 "Payload per configuration drawn in [0, this] (kg; the torque sensors see it; default 20)")
+      ->check(CLI::Range(0.0, 20.0));
+  tl->add_option("--payload-offset-m", a.payload_offset_m, "Payload position in the TCP frame (m; default 0.2 0.2 0.1)")
+      ->expected(3);
+  SynthLogOptions& s = a.synth_log;
+  auto* sl = app.add_subcommand(
+      "synth-log",
+      "A measurement log of any robot from an identify config: the calibration model at drawn "
+      "errors of every group of its ladder, tracker noise and occlusions; log.csv, truth.json "
+      "and identify.yaml");
+  sl->add_option("config", s.config, "Identify config YAML (its log is not read)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sl->add_option("--samples", s.samples, "Samples")->check(CLI::Range(1, 1000000));
+  sl->add_option("--seed", s.seed, "Seed of the errors, configurations and noise");
+  sl->add_option("--noise-mm", s.noise_mm, "Tracker noise per axis (mm)")->check(kNonNegative);
+  sl->add_option("--noise-deg", s.noise_deg, "Tracker noise per axis (deg)")->check(kNonNegative);
+  sl->add_option("--occlusion", s.occlusion, "Probability that a frame is not seen")
+      ->check(CLI::Range(0.0, 0.95));
+  sl->add_option("--perturbation", s.perturbation, "Scale of the drawn errors")->check(kNonNegative);
+  sl->add_option("--out", s.out_dir, "Output folder (default: out/<config>/synth_log)");
+  return {{id, [&a] { return RunIdentifyVerb(a.identify); }},
+          {tl,
+           [&a] {
+             if (a.payload_offset_m.size() == 3) {
+               a.tracker_log.payload_offset = Eigen::Vector3d(
+                   a.payload_offset_m[0], a.payload_offset_m[1], a.payload_offset_m[2]);
+             }
+             return RunTrackerLog(a.tracker_log);
+           }},
+          {sl, [&a] { return RunSynthLog(a.synth_log); }}};
+}
+
 // The first line of CLI11's message: what was wrong, without the usage it appends.
 std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); }
 
@@ -294,11 +367,13 @@ int RunCommandLine(int argc, char** argv) {
   CampaignArgs campaign;
   DepthSweepOptions sweep;
   RecoverOptions recover;
+  IdentifyArgs identify;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group :
        {AddBench(app, bench, reg_bench), AddEvaluations(app, feature, perception, calib),
         AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
-        std::vector<Verb>{AddCampaign(app, campaign)}, AddSweepAndRecover(app, sweep, recover)}) {
+        std::vector<Verb>{AddCampaign(app, campaign)}, AddSweepAndRecover(app, sweep, recover),
+        AddIdentify(app, identify)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {
@@ -331,6 +406,15 @@ int RunCommandLine(int argc, char** argv) {
     return 2;
   } catch (const RecordError& e) {
     std::fprintf(stderr, "twinbench: unreadable record: %s\n", e.what());
+    return 2;
+  } catch (const UrdfError& e) {
+    std::fprintf(stderr, "twinbench: bad URDF: %s\n", e.what());
+    return 2;
+  } catch (const MeasurementLogError& e) {
+    std::fprintf(stderr, "twinbench: bad measurement log: %s\n", e.what());
+    return 2;
+  } catch (const IdentifyInputError& e) {
+    std::fprintf(stderr, "twinbench: input error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twinbench: error: %s\n", e.what());

@@ -46,10 +46,12 @@ void Plot(const std::string& stem, const PlotSpec& spec) {
     }
     o << '\n';
   };
-  f << "set terminal pngcairo size 1000,600 font \"sans,10\"\nset output " << Quote(stem + ".png")
-    << '\n';
+  const char* text = spec.enhanced ? "" : " noenhanced";
+  f << "set terminal pngcairo size 1000,600 font \"sans,10\"" << text << "\nset output "
+    << Quote(stem + ".png") << '\n';
   body(f);
-  f << "set terminal svg size 1000,600 dynamic\nset output " << Quote(stem + ".svg") << '\n';
+  f << "set terminal svg size 1000,600 dynamic" << text << "\nset output " << Quote(stem + ".svg")
+    << '\n';
   f << "replot\nunset output\n";
   f.close();
   const std::string cmd = "gnuplot " + Quote(gp) + " 2>&1";

@@ -17,6 +17,9 @@ struct PlotSpec {
   std::string title, xlabel, ylabel;
   std::vector<PlotSeries> series;
   std::vector<std::string> extra;  ///< extra gnuplot commands (e.g. "set yrange [0:100]")
+  /// gnuplot's enhanced text (e_{theta} as a subscript); off for titles holding names with
+  /// underscores (joints, frames).
+  bool enhanced = true;
 };
 
 /// Writes <stem>.dat and <stem>.gp and runs gnuplot to make <stem>.png (pngcairo) and

@@ -42,8 +42,9 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
-// The ladder of the config with joint names resolved; the standard one when it has none.
-std::vector<LadderRung> ResolveLadder(const IdentifyConfig& c, const TreeProblem& problem) {
+}  // namespace
+
+std::vector<LadderRung> ResolveIdentifyLadder(const IdentifyConfig& c, const TreeProblem& problem) {
   const KinematicTree& tree = *problem.tree;
   std::vector<LadderRung> out;
   if (c.ladder.empty()) {
@@ -82,8 +83,6 @@ std::vector<LadderRung> ResolveLadder(const IdentifyConfig& c, const TreeProblem
   }
   return out;
 }
-
-}  // namespace
 
 TruthSidecar ReadTruthSidecar(const std::string& path) {
   const nlohmann::json doc = ParseJsonFile(path);
@@ -176,7 +175,7 @@ IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::str
     }
     in.base_estimated = true;
   }
-  in.ladder = ResolveLadder(c, in.problem);
+  in.ladder = ResolveIdentifyLadder(c, in.problem);
   // Compliance on measured efforts needs them logged for its joints.
   if (c.torques == TorqueSource::kMeasured) {
     for (LadderRung& rung : in.ladder) {
@@ -308,13 +307,20 @@ IdentifyResult RunIdentify(const IdentifyInputs& in, const LadderProgress& progr
   const TreeMeasurementModel model(in.problem, params);
   const Eigen::VectorXd c = RungCompliance(in.problem, last);
   for (int s = 0; s < model.NumSamples(); ++s) {
-    const Eigen::VectorXd q = in.problem.samples[s].q + c.cwiseProduct(model.Load(s));
+    // theta = q + c tau on the joints with a compliance (the others may have no load logged).
+    Eigen::VectorXd q = in.problem.samples[s].q;
+    for (int v = 0; v < q.size(); ++v) {
+      if (c[v] != 0.0) q[v] += c[v] * model.Load(s)[v];
+    }
     for (std::size_t f = 0; f < in.problem.frames.size(); ++f) {
       const Eigen::Isometry3d fk = last.base * back.LinkPose(back.LinkIndex(out.frame_links[f]), q);
       const Eigen::Isometry3d pred = model.Predict(s, static_cast<int>(f), last.x);
-      out.urdf_check_t = std::max(out.urdf_check_t, (fk.translation() - pred.translation()).norm());
+      // NaN-propagating maxima: a broken read-back must not pass as 0.
+      const double dt = (fk.translation() - pred.translation()).norm();
+      if (!(dt <= out.urdf_check_t)) out.urdf_check_t = dt;
       if (in.problem.frames[f].pose) {
-        out.urdf_check_r = std::max(out.urdf_check_r, RotationAngle(fk.linear().transpose() * pred.linear()));
+        const double dr = RotationAngle(fk.linear().transpose() * pred.linear());
+        if (!(dr <= out.urdf_check_r)) out.urdf_check_r = dr;
       }
     }
   }

@@ -59,6 +59,13 @@ struct IdentifyInputs {
 IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::string& log_path = "",
                                   const std::string& truth_path = "");
 
+/// The config's ladder with its joint names resolved; without one the standard ladder:
+/// base and frames; + joint offsets; + geometry (dh on the joints whose origin is a modified
+/// DH row, origins on the others); + compliance. Throws IdentifyInputError for a joint the
+/// URDF does not have.
+std::vector<LadderRung> ResolveIdentifyLadder(const IdentifyConfig& config,
+                                              const TreeProblem& problem);
+
 /// The true value of an estimate, when the sidecar gives one in its parameterisation.
 struct EstimateTruth {
   bool known = false;
