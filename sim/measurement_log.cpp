@@ -52,13 +52,14 @@ class Reader {
     if (line > 0) where += ": line " + std::to_string(line);
     if (column >= 0) {
       where += ", column " + std::to_string(column + 1);
-      if (column < static_cast<int>(columns_.size())) where += " (" + columns_[column].name + ")";
+      if (column < static_cast<int>(header_.size())) where += " (" + header_[column] + ")";
     }
     throw MeasurementLogError(where + ": " + problem);
   }
 
   void Header(const std::string& text, int line) {
     const std::vector<std::string> names = SplitCells(text);
+    header_ = names;
     std::map<std::string, int> seen;
     for (std::size_t c = 0; c < names.size(); ++c) {
       const std::string& name = names[c];
@@ -252,6 +253,7 @@ class Reader {
   std::string path_;
   const KinematicTree& tree_;
   const std::vector<LogFrame>& frames_;
+  std::vector<std::string> header_;
   std::vector<Column> columns_;
   bool has_effort_ = false;
 };
@@ -328,7 +330,9 @@ void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
     for (int v = 0; v < V; ++v) out << "," << Cell(sample.q[v]);
     for (int v = 0; v < V; ++v) {
       if (v < static_cast<int>(effort_logged.size()) && effort_logged[v]) {
-        out << "," << Cell(sample.effort[v]);
+        // Not logged in this sample: an empty cell.
+        const bool known = v < sample.effort.size() && std::isfinite(sample.effort[v]);
+        out << "," << (known ? Cell(sample.effort[v]) : std::string());
       }
     }
     for (std::size_t f = 0; f < frames.size(); ++f) {

@@ -20,7 +20,7 @@ constexpr double kDeg = M_PI / 180.0;
 // How a parameter is shown: lengths in mm, angles in deg, compliance as the stiffness
 // K = 1/c (its standard error by the delta method, SE_c / c^2).
 struct Shown {
-  double value = NAN, se = NAN, truth = NAN;
+  double value = NAN, se = NAN, truth = NAN, projected = NAN;
   const char* unit = "";
 };
 
@@ -30,6 +30,7 @@ Shown Show(const TreeEstimate& e, const EstimateTruth* t) {
   Shown s;
   const std::string& u = e.parameter.unit;
   const double truth = t && t->known ? t->value : NAN;
+  const double projected = t && t->projected_known ? t->projected : NAN;
   if (IsCompliance(e.parameter)) {
     s.unit = u == "rad/Nm" ? "Nm/rad" : "N/m";
     if (e.identifiable && e.value > 0.0) {
@@ -37,6 +38,7 @@ Shown Show(const TreeEstimate& e, const EstimateTruth* t) {
       s.se = e.standard_error / (e.value * e.value);
     }
     s.truth = truth > 0.0 ? 1.0 / truth : NAN;
+    s.projected = projected > 0.0 ? 1.0 / projected : NAN;
     return s;
   }
   const double k = u == "m" ? 1e3 : 1.0 / kDeg;
@@ -46,6 +48,7 @@ Shown Show(const TreeEstimate& e, const EstimateTruth* t) {
     s.se = k * e.standard_error;
   }
   s.truth = k * truth;
+  s.projected = k * projected;
   return s;
 }
 
@@ -164,20 +167,25 @@ void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
   const RungResult& last = id.rungs.back();
   const std::vector<EstimateTruth>* truth = r.truth.empty() ? nullptr : &r.truth.back();
   std::printf("\nrung '%s' estimates (lengths mm, angles deg, compliance as stiffness K = 1/c)%s\n",
-              last.name.c_str(), truth ? ", beside the truth" : "");
-  std::printf("  %-26s %-7s %14s %12s%s\n", "parameter", "unit", "estimate", "std err",
-              truth ? "           true        error" : "");
+              last.name.c_str(),
+              truth ? ", beside the injected truth and the truth in the rung's terms (the rung "
+                      "fitted without noise to the true model's predictions; the error is "
+                      "against it)"
+                    : "");
+  std::printf("  %-26s %-7s %13s %11s%s\n", "parameter", "unit", "estimate", "std err",
+              truth ? "          true  rung's terms       error  err/SE" : "");
   for (std::size_t i = 0; i < last.parameters.size(); ++i) {
     const TreeEstimate& e = last.parameters[i];
     const EstimateTruth* t = truth ? &(*truth)[i] : nullptr;
     const Shown s = Show(e, t);
     const int d = DigitsOf(e);
-    std::printf("  %-26s %-7s %14s %12s", e.parameter.name.c_str(), s.unit, Cell(s.value, d).c_str(),
+    std::printf("  %-26s %-7s %13s %11s", e.parameter.name.c_str(), s.unit, Cell(s.value, d).c_str(),
                 Cell(s.se, d).c_str());
     if (t) {
-      std::printf(" %14s %12s%s", Cell(s.truth, d).c_str(),
-                  t->judged ? Cell(std::abs(s.value - s.truth), d).c_str() : "-",
-                  e.identifiable ? (t->judged ? "" : "  (not judged: coupled)") : "  (dropped)");
+      const double err = t->judged ? std::abs(s.value - s.projected) : NAN;
+      std::printf(" %13s %13s %11s %7s%s", Cell(s.truth, d).c_str(), Cell(s.projected, d).c_str(),
+                  Cell(err, d).c_str(), Cell(err / s.se, 1).c_str(),
+                  e.identifiable ? "" : "  (dropped)");
     }
     if (IsCompliance(e.parameter) && e.identifiable && !(e.value > 0.0)) {
       std::printf("  (compliance %.3g +- %.3g %s: not positive, no stiffness)", e.value,
@@ -264,9 +272,11 @@ nlohmann::json IdentifyJson(const IdentifyInputs& in, const IdentifyResult& r) {
         jp["stiffness"] = 1.0 / e.value;
         jp["stiffness_standard_error"] = e.standard_error / (e.value * e.value);
       }
-      if (!r.truth.empty() && r.truth[k][i].known) {
-        jp["truth"] = r.truth[k][i].value;
-        jp["judged"] = r.truth[k][i].judged;
+      if (!r.truth.empty()) {
+        const EstimateTruth& t = r.truth[k][i];
+        if (t.known) jp["truth"] = t.value;
+        if (t.projected_known) jp["truth_in_rung_terms"] = t.projected;
+        jp["judged"] = t.judged;
       }
       jr["parameters"].push_back(jp);
     }
@@ -458,7 +468,10 @@ std::string LadderTable(const IdentifyInputs& in, const IdentifyResult& r) {
 std::string ParameterTable(const RungResult& rung, const std::vector<EstimateTruth>* truth) {
   std::ostringstream h;
   h << "<table><tr><th>parameter</th><th>unit</th><th>estimate</th><th>std err</th>";
-  if (truth) h << "<th>true</th><th>|error|</th><th>|error| / std err</th>";
+  if (truth) {
+    h << "<th>true</th><th>true, in the rung's terms</th><th>|error|</th><th>|error| / std "
+         "err</th>";
+  }
   h << "<th>note</th></tr>\n";
   for (std::size_t i = 0; i < rung.parameters.size(); ++i) {
     const TreeEstimate& e = rung.parameters[i];
@@ -468,16 +481,16 @@ std::string ParameterTable(const RungResult& rung, const std::vector<EstimateTru
     h << "<tr><td>" << Html(e.parameter.name) << "</td><td>" << s.unit << "</td><td>"
       << Num(s.value, d) << "</td><td>" << Num(s.se, d) << "</td>";
     if (t) {
-      const double err = t->judged ? std::abs(s.value - s.truth) : NAN;
-      h << "<td>" << Num(s.truth, d) << "</td><td>" << Num(err, d) << "</td><td>"
-        << Num(s.se > 0.0 ? err / s.se : NAN, 2) << "</td>";
+      const double err = t->judged ? std::abs(s.value - s.projected) : NAN;
+      h << "<td>" << Num(s.truth, d) << "</td><td>" << Num(s.projected, d) << "</td><td>"
+        << Num(err, d) << "</td><td>" << Num(s.se > 0.0 ? err / s.se : NAN, 2) << "</td>";
     }
     std::string note;
     if (!e.identifiable) {
       note = "dropped" + (e.coupled_with.empty() ? std::string(": no effect on the data")
                                                  : ": absorbed by " + Join(e.coupled_with));
     } else if (!e.coupled_with.empty()) {
-      note = "absorbs " + Join(e.coupled_with) + (t ? " (not judged)" : "");
+      note = "absorbs " + Join(e.coupled_with);
     }
     if (IsCompliance(e.parameter) && e.identifiable && !(e.value > 0.0)) {
       char b[160];
@@ -510,8 +523,10 @@ std::string Report(const IdentifyInputs& in, const IdentifyResult& r,
     << ".</p>\n";
   if (in.truth) {
     h << "<p>Truth from <code>" << Html(in.truth->path) << "</code> (" << Html(in.truth->source)
-      << "): each estimate beside it; an estimate is judged when it is identifiable and "
-         "absorbs no dropped parameter.</p>\n";
+      << "): each estimate beside the injected value and the truth in the rung's own terms, "
+         "the rung fitted without noise to what the true model predicts at the log's samples "
+         "(a parameter that absorbs a dropped one, or an error the rung does not model, takes "
+         "its share). The error is against the latter.</p>\n";
   }
   h << "<h2>The ladder</h2>\n" << LadderTable(in, r);
   h << "<figure>" << InlineSvg(plots / "ladder_mm.svg")

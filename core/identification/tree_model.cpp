@@ -231,6 +231,10 @@ std::vector<TreeParameter> TreeParameters(
   std::vector<bool> selected(kGroupInfo.size(), false);
   std::vector<int> geometry_group(tree.joints().size(), -1);  // dh or origins, per joint
   const Eigen::VectorXd rms_load = RmsLoads(LoadsOf(problem), tree.NumVariables());
+  double max_rms_load = 0.0;
+  for (int v = 0; v < rms_load.size(); ++v) {
+    if (std::isfinite(rms_load[v])) max_rms_load = std::max(max_rms_load, rms_load[v]);
+  }
   auto add = [&](TreeParameter p) {
     p.prior_sigma = PriorOf(priors, p.group, p.unit);
     out.push_back(std::move(p));
@@ -284,10 +288,14 @@ std::vector<TreeParameter> TreeParameters(
                prismatic ? kLengthScale : kAngleScale, 0.0});
           break;
         case TreeGroup::kCompliance: {
+          // A load at the level of rounding (a vertical axis's gravity torque, ~1e-15 of the
+          // others) is none: the scale 1 rad/Nm then shows the compliance unseen, where
+          // typical / load would call a change of 1e12 rad/Nm typical.
           const double load = rms_load[*tree.VariableOf(j)];
           const double typical = prismatic ? kLengthScale : kAngleScale;
+          const bool loaded = std::isfinite(load) && load > 1e-9 * std::max(1.0, max_rms_load);
           add({sel.group, j, -1, 0, "compliance." + joint.name, prismatic ? "m/N" : "rad/Nm",
-               std::isfinite(load) && load > 0.0 ? typical / load : 1.0, 0.0});
+               loaded ? typical / load : 1.0, 0.0});
           break;
         }
         case TreeGroup::kDh:

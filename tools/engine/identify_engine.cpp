@@ -211,11 +211,91 @@ IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::str
 
 namespace {
 
-std::vector<EstimateTruth> TruthOf(const IdentifyInputs& in, const RungResult& rung) {
+// The injected truth as a model of the log's robot: the true base and frames, and every
+// joint parameter the sidecar gives (offsets, dh or origins as its geometry says, compliance
+// where it is not zero). nullopt when a measured frame has no truth.
+struct TrueModel {
+  TreeProblem problem;
+  std::vector<TreeParameter> parameters;
+  Eigen::VectorXd x;
+};
+
+std::optional<TrueModel> TrueModelOf(const IdentifyInputs& in) {
+  const TruthSidecar& t = *in.truth;
+  const KinematicTree& tree = *in.tree;
+  TrueModel m;
+  m.problem = in.problem;
+  m.problem.base = t.base;
+  for (MeasuredFrame& f : m.problem.frames) {
+    const auto it = t.frames.find(f.name);
+    if (it == t.frames.end()) return std::nullopt;
+    f.offset = it->second;
+    if (!f.pose) f.offset.linear().setIdentity();
+  }
+  auto given = [&](const std::string& name) { return t.parameters.count(name) > 0; };
+  std::vector<GroupSelection> selections;
+  for (const TreeGroup g : {TreeGroup::kJointOffsets, TreeGroup::kDh, TreeGroup::kOrigins,
+                            TreeGroup::kCompliance}) {
+    GroupSelection sel{g, {}};
+    for (const int j : GroupJoints(m.problem, g)) {
+      const std::string& name = tree.joints()[j].name;
+      if (g == TreeGroup::kDh || g == TreeGroup::kOrigins) {
+        const auto geo = t.geometry.find(name);
+        if (geo == t.geometry.end() || geo->second != TreeGroupName(g)) continue;
+      }
+      if (g == TreeGroup::kCompliance) {
+        const auto c = t.parameters.find("compliance." + name);
+        if (c == t.parameters.end() || c->second == 0.0) continue;
+      }
+      sel.joints.push_back(j);
+    }
+    if (!sel.joints.empty()) selections.push_back(sel);
+  }
+  try {
+    m.parameters = TreeParameters(m.problem, selections, {});
+  } catch (const std::invalid_argument& e) {
+    throw IdentifyInputError(t.path + ": " + e.what());
+  }
+  m.x = Eigen::VectorXd::Zero(m.parameters.size());
+  for (std::size_t k = 0; k < m.parameters.size(); ++k) {
+    if (given(m.parameters[k].name)) m.x[k] = t.parameters.at(m.parameters[k].name);
+  }
+  return m;
+}
+
+// The truth in each rung's own terms: the rung fitted without noise to what the true model
+// predicts at the log's samples (the blocks the log has). A parameter that absorbs a
+// dropped one, or that stands in for an error the rung does not model, takes its share;
+// an estimate is judged against this, and its distance from the raw truth shows the share.
+std::optional<TreeIdentification> ProjectTruth(const IdentifyInputs& in,
+                                               const TreeIdentificationSettings& settings) {
+  const std::optional<TrueModel> m = TrueModelOf(in);
+  if (!m) return std::nullopt;
+  TreeProblem projected = in.problem;
+  const TreeMeasurementModel model(m->problem, m->parameters);
+  for (int s = 0; s < model.NumSamples(); ++s) {
+    for (std::size_t f = 0; f < projected.frames.size(); ++f) {
+      std::optional<Eigen::Isometry3d>& meas = projected.samples[s].measured[f];
+      if (!meas) continue;
+      meas = model.Predict(s, static_cast<int>(f), m->x);
+      if (!projected.frames[f].pose) meas->linear().setIdentity();
+    }
+  }
+  TreeIdentificationSettings exact = settings;
+  exact.folds = 0;
+  exact.huber_sigmas = 0.0;
+  exact.outlier_sigmas = 0.0;
+  exact.estimate_noise = false;
+  return IdentifyTree(projected, exact);
+}
+
+std::vector<EstimateTruth> TruthOf(const IdentifyInputs& in, const RungResult& rung,
+                                   const RungResult* projected) {
   const TruthSidecar& t = *in.truth;
   const KinematicTree& tree = *in.tree;
   std::vector<EstimateTruth> out;
-  for (const TreeEstimate& e : rung.parameters) {
+  for (std::size_t i = 0; i < rung.parameters.size(); ++i) {
+    const TreeEstimate& e = rung.parameters[i];
     const TreeParameter& p = e.parameter;
     EstimateTruth et;
     if (p.group == TreeGroup::kBase) {
@@ -242,11 +322,22 @@ std::vector<EstimateTruth> TruthOf(const IdentifyInputs& in, const RungResult& r
         et.value = it == t.parameters.end() ? 0.0 : it->second;
       }
     }
-    et.judged = et.known && e.identifiable && e.coupled_with.empty();
+    // The same rung on the same samples: the same parameters in the same order.
+    if (projected && i < projected->parameters.size() &&
+        projected->parameters[i].parameter.name == p.name) {
+      const TreeEstimate& pe = projected->parameters[i];
+      et.projected_known = true;
+      et.projected = pe.value;
+      et.judged = e.identifiable && pe.identifiable;
+    }
     out.push_back(et);
   }
   return out;
 }
+
+}  // namespace
+
+namespace {
 
 std::vector<std::string> FrameLinks(const IdentifyInputs& in) {
   std::vector<std::string> out;
@@ -293,7 +384,16 @@ IdentifyResult RunIdentify(const IdentifyInputs& in, const LadderProgress& progr
     throw IdentifyInputError(in.log.path + ": " + e.what());
   }
   if (in.truth) {
-    for (const RungResult& r : out.identification.rungs) out.truth.push_back(TruthOf(in, r));
+    std::optional<TreeIdentification> projected;
+    try {
+      projected = ProjectTruth(in, settings);
+    } catch (const std::invalid_argument& e) {
+      throw IdentifyInputError(in.truth->path + ": " + e.what());
+    }
+    const auto& rungs = out.identification.rungs;
+    for (std::size_t k = 0; k < rungs.size(); ++k) {
+      out.truth.push_back(TruthOf(in, rungs[k], projected ? &projected->rungs[k] : nullptr));
+    }
   }
   const RungResult& last = out.identification.rungs.back();
   out.frame_links = FrameLinks(in);

@@ -66,12 +66,17 @@ IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::str
 std::vector<LadderRung> ResolveIdentifyLadder(const IdentifyConfig& config,
                                               const TreeProblem& problem);
 
-/// The true value of an estimate, when the sidecar gives one in its parameterisation.
+/// The truth of an estimate, when the sidecar gives one in its parameterisation.
 struct EstimateTruth {
   bool known = false;
-  double value = 0.0;  ///< SI
-  /// Known, identifiable and absorbing no unidentifiable parameter: its estimate should be
-  /// its truth within its standard error.
+  double value = 0.0;  ///< SI, the injected value
+  /// The truth in the rung's own terms: the rung fitted without noise to what the true model
+  /// predicts at the log's samples. It differs from `value` by the share of what the
+  /// parameter absorbs (a dropped parameter it stands in for, an error the rung does not
+  /// model). Needs the truth of every measured frame.
+  bool projected_known = false;
+  double projected = 0.0;
+  /// Identifiable in both fits: the estimate should be `projected` within its standard error.
   bool judged = false;
 };
 
