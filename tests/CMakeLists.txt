@@ -34,6 +34,10 @@ twinbench_test(cli_test tools/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(cli_test twinbench)
+twinbench_test(identify_cli_test tools/identify_cli_test.cpp)
+target_compile_definitions(identify_cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
+target_link_libraries(identify_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(identify_cli_test twinbench)
 twinbench_test(camera_test core/perception/camera_test.cpp)
 
 # Each area registers its own suites.
