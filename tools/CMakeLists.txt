@@ -34,6 +34,7 @@ add_library(twinbench_tools STATIC
   recover_report.cpp
   identify_command.cpp
   identify_output.cpp
+  bench_identify_command.cpp
   html.cpp
   cloud_io.cpp
   pcl_peers.cpp

@@ -69,7 +69,8 @@ Verb AddRender(CLI::App& app, RenderOptions& o) {
   return {r, [&o] { return RunRender(o); }};
 }
 
-std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOptions& r) {
+std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOptions& r,
+                           IdentifyBenchOptions& id) {
   auto* b = app.add_subcommand("bench", "Benchmarks that print per-stage times");
   b->require_subcommand(1);
   auto* bf = b->add_subcommand(
@@ -86,7 +87,20 @@ std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOpti
   br->add_option("--repeats", r.repeats, "Timed runs per method (median)")->check(kPositive);
   br->add_option("--threads", r.threads, "Thread counts to run")->check(kPositive);
   br->add_flag("!--no-peers", r.peers, "Skip PCL's stock classes and Open3D");
-  return {{bf, [&f] { return RunBench(f); }}, {br, [&r] { return RunRegistrationBench(r); }}};
+  auto* bi = b->add_subcommand(
+      "identify",
+      "The identify engine on a synth-log of an identify config (the issue's: "
+      "scenarios/identify/panda_markers.yaml, the Panda seen by two markers): time to read, per "
+      "rung to fit and to cross-validate, in all");
+  bi->add_option("config", id.config, "Identify config YAML")
+      ->required()
+      ->check(CLI::ExistingFile);
+  bi->add_option("--samples", id.samples, "Samples of the log")->check(CLI::Range(1, 1000000));
+  bi->add_option("--threads", id.threads, "Folds fitted at once")->check(CLI::Range(1, 256));
+  bi->add_option("--repeats", id.repeats, "Timed runs (median)")->check(CLI::Range(1, 100));
+  return {{bf, [&f] { return RunBench(f); }},
+          {br, [&r] { return RunRegistrationBench(r); }},
+          {bi, [&id] { return RunIdentifyBench(id); }}};
 }
 
 std::vector<Verb> AddEvaluations(CLI::App& app, FeatureEvalOptions& fe, PerceptionEvalOptions& pe,
@@ -358,6 +372,7 @@ int RunCommandLine(int argc, char** argv) {
   RenderOptions render;
   BenchOptions bench;
   RegistrationBenchOptions reg_bench;
+  IdentifyBenchOptions identify_bench;
   FeatureEvalOptions feature;
   PerceptionEvalOptions perception;
   CalibStudyOptions calib;
@@ -370,7 +385,7 @@ int RunCommandLine(int argc, char** argv) {
   IdentifyArgs identify;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group :
-       {AddBench(app, bench, reg_bench), AddEvaluations(app, feature, perception, calib),
+       {AddBench(app, bench, reg_bench, identify_bench), AddEvaluations(app, feature, perception, calib),
         AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
         std::vector<Verb>{AddCampaign(app, campaign)}, AddSweepAndRecover(app, sweep, recover),
         AddIdentify(app, identify)}) {

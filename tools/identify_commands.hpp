@@ -50,4 +50,15 @@ struct SynthLogOptions {
 /// of its ladder (base and frames too): log.csv, truth.json and identify.yaml.
 int RunSynthLog(const SynthLogOptions& options);
 
+struct IdentifyBenchOptions {
+  std::string config;  ///< an identify config (its robot, frames and ladder)
+  int samples = 500;
+  int threads = 2;
+  int repeats = 3;
+  unsigned seed = 1;
+};
+/// The identify engine's time per stage (read, every rung's fit and cross-validation, the
+/// calibrated URDF) on a synth-log of the config.
+int RunIdentifyBench(const IdentifyBenchOptions& options);
+
 }  // namespace twinbench
