@@ -30,8 +30,8 @@ IdentifyFrameConfig ReadFrame(const Field& f) {
     if (t != "pose" && t != "point") type.Fail("expected pose or point, got " + type.Describe());
     frame.pose = t == "pose";
     if (const std::optional<Field> offset = m.Optional("offset")) {
-      frame.offset = ReadPose(*offset, "xyz_mm", kFieldMetrePerMm, {kOffsetMm, kOffsetMm, kOffsetMm},
-                              Closed(-180, 180), false);
+      frame.offset = ReadPose(*offset, "xyz_mm", kFieldMetrePerMm,
+                              {kOffsetMm, kOffsetMm, kOffsetMm}, Closed(-180, 180), false);
       if (!frame.pose && !frame.offset.linear().isIdentity(0.0)) {
         offset->Fail("a point has no orientation: give xyz_mm only");
       }
@@ -44,7 +44,8 @@ TreeGroup GroupName(const Field& f) {
   const std::string name = f.String();
   if (const std::optional<TreeGroup> g = TreeGroupFromName(name)) return *g;
   std::string allowed;
-  for (const TreeGroup g : kTreeGroups) allowed += (allowed.empty() ? "" : ", ") + std::string(TreeGroupName(g));
+  for (const TreeGroup g : kTreeGroups)
+    allowed += (allowed.empty() ? "" : ", ") + std::string(TreeGroupName(g));
   f.Fail("expected a parameter group (" + allowed + "), got " + f.Describe());
 }
 
@@ -59,7 +60,8 @@ GroupConfig ReadGroup(const Field& f, const std::string& key) {
     const Field group = m.Required("group");
     g.group = GroupName(group);
     if (const std::optional<Field> joints = m.Optional("joints")) {
-      if (!IsJointGroup(g.group)) joints->Fail(std::string(TreeGroupName(g.group)) + " takes no joints");
+      if (!IsJointGroup(g.group))
+        joints->Fail(std::string(TreeGroupName(g.group)) + " takes no joints");
       for (const Field& j : joints->List()) g.joints.push_back(j.String());
       if (g.joints.empty()) joints->Fail("expected at least one joint, got an empty list");
     }

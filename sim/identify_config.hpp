@@ -37,10 +37,10 @@ struct RungConfig {
 };
 
 struct IdentifyConfig {
-  std::string path;       ///< the config file
-  std::string urdf_path;  ///< resolved against the config's folder
-  std::string log_path;   ///< "" when the config names none (then --log must)
-  std::string truth_path; ///< optional sidecar with the true parameters ("" none)
+  std::string path;        ///< the config file
+  std::string urdf_path;   ///< resolved against the config's folder
+  std::string log_path;    ///< "" when the config names none (then --log must)
+  std::string truth_path;  ///< optional sidecar with the true parameters ("" none)
   std::vector<IdentifyFrameConfig> frames;
   std::optional<Eigen::Isometry3d> base_guess;  ///< T_tracker_root; nullopt: from the data
   TorqueSource torques = TorqueSource::kGravity;

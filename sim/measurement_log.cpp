@@ -78,8 +78,8 @@ class Reader {
     for (const LogFrame& f : frames_) {
       for (const char* a : kPositionAxes) {
         if (!seen.count(f.name + "." + a)) {
-          Fail(line, -1, "no column '" + f.name + "." + a + "' for the measured frame '" + f.name +
-                             "'");
+          Fail(line, -1,
+               "no column '" + f.name + "." + a + "' for the measured frame '" + f.name + "'");
         }
       }
       for (const char* q : kQuaternion) {
@@ -150,8 +150,7 @@ class Reader {
       if (filled[f] != cells_of[f]) {
         Fail(line, -1,
              "frame '" + frames_[f].name + "' has " + std::to_string(filled[f]) + " of its " +
-                 std::to_string(cells_of[f]) +
-                 " cells: a frame not seen leaves all of them empty");
+                 std::to_string(cells_of[f]) + " cells: a frame not seen leaves all of them empty");
       }
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.translation() = frame[f].head<3>();
@@ -236,8 +235,9 @@ class Reader {
         if (suffix != kQuaternion[a]) continue;
         if (!frames_[f].pose) {
           Fail(line, c,
-               "the frame '" + stem + "' is a point: it has no orientation (make it a pose "
-               "target in the configuration, or drop the column)");
+               "the frame '" + stem +
+                   "' is a point: it has no orientation (make it a pose "
+                   "target in the configuration, or drop the column)");
         }
         return col.kind = Column::kQuaternion, col.axis = a, col;
       }
@@ -246,8 +246,8 @@ class Reader {
     std::string known;
     for (const LogFrame& f : frames_) known += (known.empty() ? "" : ", ") + f.name;
     Fail(line, c,
-         "'" + name + "' names no actuated joint of the URDF and no measured frame (frames: " +
-             known + ")");
+         "'" + name +
+             "' names no actuated joint of the URDF and no measured frame (frames: " + known + ")");
   }
 
   std::string path_;
@@ -303,7 +303,8 @@ MeasurementLog ReadMeasurementLog(const std::string& path, const KinematicTree& 
 }
 
 void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
-                         const std::vector<LogFrame>& frames, const std::vector<TreeSample>& samples,
+                         const std::vector<LogFrame>& frames,
+                         const std::vector<TreeSample>& samples,
                          const std::vector<bool>& effort_logged,
                          const std::vector<std::string>& names, const std::vector<double>& times) {
   std::ostringstream out;
@@ -346,8 +347,7 @@ void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
       if (frames[f].pose) {
         Eigen::Quaterniond q(m->linear());
         if (q.w() < 0) q.coeffs() = -q.coeffs();
-        out << "," << Cell(q.x()) << "," << Cell(q.y()) << "," << Cell(q.z()) << ","
-            << Cell(q.w());
+        out << "," << Cell(q.x()) << "," << Cell(q.y()) << "," << Cell(q.z()) << "," << Cell(q.w());
       }
     }
     out << "\n";

@@ -42,9 +42,9 @@ struct MeasurementLog {
   /// column), measured per frame. Samples in which no frame is seen are left out
   /// (`unseen` counts them).
   std::vector<TreeSample> samples;
-  std::vector<std::string> names;  ///< the sample column, else "line N"
-  std::vector<double> times;       ///< s; NaN without a time column
-  std::vector<int> lines;          ///< each sample's line in the file
+  std::vector<std::string> names;   ///< the sample column, else "line N"
+  std::vector<double> times;        ///< s; NaN without a time column
+  std::vector<int> lines;           ///< each sample's line in the file
   std::vector<bool> effort_logged;  ///< per variable
   int unseen = 0;
 };
@@ -63,7 +63,8 @@ MeasurementLog ReadMeasurementLog(const std::string& path, const KinematicTree& 
 /// empty cells; efforts for the variables with `effort_logged`). `names` and `times` may
 /// be empty. Throws MeasurementLogError when the file cannot be written.
 void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
-                         const std::vector<LogFrame>& frames, const std::vector<TreeSample>& samples,
+                         const std::vector<LogFrame>& frames,
+                         const std::vector<TreeSample>& samples,
                          const std::vector<bool>& effort_logged,
                          const std::vector<std::string>& names = {},
                          const std::vector<double>& times = {});

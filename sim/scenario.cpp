@@ -38,7 +38,6 @@ void ReadModel(const Field& f, Scenario& s) {
   });
 }
 
-
 PoseConfig ReadPoseConfig(const Field& f) {
   PoseConfig pose;
   const Range arm_deg = AbsAtMost(210);

@@ -8,13 +8,13 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <filesystem>
-#include <type_traits>
 #include <array>
+#include <filesystem>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -322,7 +322,8 @@ class YamlFields {
   }
   /// {<xyz_key>: [3], rpy_deg: [3]} as a pose in metres and radians.
   bool Pose(const char* key, Eigen::Isometry3d& T, const char* xyz_key, double metre_per_unit,
-            const std::array<FieldRange, 3>& xyz_ranges, const FieldRange& rpy_range, bool required) {
+            const std::array<FieldRange, 3>& xyz_ranges, const FieldRange& rpy_range,
+            bool required) {
     const std::optional<Field> f = m_.Optional(key);
     if (f) T = ReadPose(*f, xyz_key, metre_per_unit, xyz_ranges, rpy_range, required);
     return f.has_value();

@@ -56,13 +56,13 @@ int RunIdentifyBench(const IdentifyBenchOptions& o) {
     }
     urdf.push_back(total.back() - rung_sum);
     if (r + 1 == o.repeats) {
-      std::printf("\n%d samples, %d frame measurements, %zu frames, %zu rungs, %d-fold "
-                  "cross-validation, %d threads; median of %d runs\n",
-                  result.identification.samples, result.identification.blocks,
-                  in.problem.frames.size(), rungs.size(), in.config.settings.folds, o.threads,
-                  o.repeats);
-      std::printf("  %-30s %10s %8s %8s %8s %10s\n", "stage", "parameters", "used", "fit s",
-                  "CV s", "CV RMS mm");
+      std::printf(
+          "\n%d samples, %d frame measurements, %zu frames, %zu rungs, %d-fold "
+          "cross-validation, %d threads; median of %d runs\n",
+          result.identification.samples, result.identification.blocks, in.problem.frames.size(),
+          rungs.size(), in.config.settings.folds, o.threads, o.repeats);
+      std::printf("  %-30s %10s %8s %8s %8s %10s\n", "stage", "parameters", "used", "fit s", "CV s",
+                  "CV RMS mm");
       std::printf("  %-30s %10s %8s %8.3f\n", "read config, URDF and log", "", "", Median(read));
       for (std::size_t k = 0; k < rungs.size(); ++k) {
         int used = 0;
@@ -72,7 +72,8 @@ int RunIdentifyBench(const IdentifyBenchOptions& o) {
                     rungs[k].parameters.size(), used, Median(fit[k]), Median(cv[k]),
                     rungs[k].cv.rms_t * 1e3);
       }
-      std::printf("  %-30s %10s %8s %8.3f\n", "truth, calibrated URDF, check", "", "", Median(urdf));
+      std::printf("  %-30s %10s %8s %8.3f\n", "truth, calibrated URDF, check", "", "",
+                  Median(urdf));
       std::printf("  %-30s %10s %8s %8.3f   (the issue's budget: 5 s on 2 cores)\n",
                   "identify in all", "", "", Median(total));
     }

@@ -11,8 +11,8 @@
 #include <utility>
 #include <vector>
 
-#include "sim/scenario.hpp"
 #include "sim/measurement_log.hpp"
+#include "sim/scenario.hpp"
 #include "sim/urdf_tree.hpp"
 #include "tools/commands.hpp"
 #include "tools/engine/identify_engine.hpp"
@@ -92,9 +92,7 @@ std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOpti
       "The identify engine on a synth-log of an identify config (the issue's: "
       "scenarios/identify/panda_markers.yaml, the Panda seen by two markers): time to read, per "
       "rung to fit and to cross-validate, in all");
-  bi->add_option("config", id.config, "Identify config YAML")
-      ->required()
-      ->check(CLI::ExistingFile);
+  bi->add_option("config", id.config, "Identify config YAML")->required()->check(CLI::ExistingFile);
   bi->add_option("--samples", id.samples, "Samples of the log")->check(CLI::Range(1, 1000000));
   bi->add_option("--threads", id.threads, "Folds fitted at once")->check(CLI::Range(1, 256));
   bi->add_option("--repeats", id.repeats, "Timed runs (median)")->check(CLI::Range(1, 100));
@@ -322,13 +320,14 @@ std::vector<Verb> AddIdentify(CLI::App& app, IdentifyArgs& a) {
   tl->add_option("--out", t.out_dir, "Output folder (default: out/<scenario>/tracker_log)");
   tl->add_option("--frames", t.frames, "Tracker frames averaged per configuration")
       ->check(CLI::Range(1, 1000));
-  tl->add_option("--torso-range-deg", t.torso_range_deg,
-                 "Torso yaw drawn in [-range, range] (deg)")
+  tl->add_option("--torso-range-deg", t.torso_range_deg, "Torso yaw drawn in [-range, range] (deg)")
       ->check(CLI::Range(0.0, 180.0));
-  tl->add_option("--payload-kg", t.payload_kg,
-                 "Payload per configuration drawn in [0, this] (kg; the torque sensors see it; default 20)")
+  tl->add_option(
+        "--payload-kg", t.payload_kg,
+        "Payload per configuration drawn in [0, this] (kg; the torque sensors see it; default 20)")
       ->check(CLI::Range(0.0, 20.0));
-  tl->add_option("--payload-offset-m", a.payload_offset_m, "Payload position in the TCP frame (m; default 0.2 0.2 0.1)")
+  tl->add_option("--payload-offset-m", a.payload_offset_m,
+                 "Payload position in the TCP frame (m; default 0.2 0.2 0.1)")
       ->expected(3);
   SynthLogOptions& s = a.synth_log;
   auto* sl = app.add_subcommand(
@@ -345,7 +344,8 @@ std::vector<Verb> AddIdentify(CLI::App& app, IdentifyArgs& a) {
   sl->add_option("--noise-deg", s.noise_deg, "Tracker noise per axis (deg)")->check(kNonNegative);
   sl->add_option("--occlusion", s.occlusion, "Probability that a frame is not seen")
       ->check(CLI::Range(0.0, 0.95));
-  sl->add_option("--perturbation", s.perturbation, "Scale of the drawn errors")->check(kNonNegative);
+  sl->add_option("--perturbation", s.perturbation, "Scale of the drawn errors")
+      ->check(kNonNegative);
   sl->add_option("--out", s.out_dir, "Output folder (default: out/<config>/synth_log)");
   return {{id, [&a] { return RunIdentifyVerb(a.identify); }},
           {tl,
@@ -385,10 +385,10 @@ int RunCommandLine(int argc, char** argv) {
   IdentifyArgs identify;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group :
-       {AddBench(app, bench, reg_bench, identify_bench), AddEvaluations(app, feature, perception, calib),
-        AddTracker(app, tcal, terr), std::vector<Verb>{AddBuildModel(app, model)},
-        std::vector<Verb>{AddCampaign(app, campaign)}, AddSweepAndRecover(app, sweep, recover),
-        AddIdentify(app, identify)}) {
+       {AddBench(app, bench, reg_bench, identify_bench),
+        AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
+        std::vector<Verb>{AddBuildModel(app, model)}, std::vector<Verb>{AddCampaign(app, campaign)},
+        AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {

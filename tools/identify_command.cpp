@@ -36,8 +36,8 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
 // A log written through a temporary file, so that the file under its name is whole.
 void WriteLogAtomically(const fs::path& path, const KinematicTree& tree,
                         const std::vector<LogFrame>& frames, const std::vector<TreeSample>& samples,
-                        const std::vector<bool>& effort_logged, const std::vector<std::string>& names,
-                        const std::vector<double>& times) {
+                        const std::vector<bool>& effort_logged,
+                        const std::vector<std::string>& names, const std::vector<double>& times) {
   const fs::path tmp = path.string() + ".tmp";
   WriteMeasurementLog(tmp.string(), tree, frames, samples, effort_logged, names, times);
   fs::rename(tmp, path);
@@ -78,11 +78,12 @@ int RunIdentifyVerb(const IdentifyOptions& o) {
     }
   }();
   const fs::path out = OutputDir(o.out_dir, o.config, "identify");
-  std::printf("twinbench identify %s -> %s\nrobot '%s' (%s): %d joints, %d variables; %zu frames; "
-              "%zu rungs\n",
-              in.config.path.c_str(), out.string().c_str(), in.robot_name.c_str(),
-              in.config.urdf_path.c_str(), static_cast<int>(in.tree->joints().size()),
-              in.tree->NumVariables(), in.problem.frames.size(), in.ladder.size());
+  std::printf(
+      "twinbench identify %s -> %s\nrobot '%s' (%s): %d joints, %d variables; %zu frames; "
+      "%zu rungs\n",
+      in.config.path.c_str(), out.string().c_str(), in.robot_name.c_str(),
+      in.config.urdf_path.c_str(), static_cast<int>(in.tree->joints().size()),
+      in.tree->NumVariables(), in.problem.frames.size(), in.ladder.size());
   const IdentifyResult result = RunIdentify(in, [&](int rung, const std::string& stage) {
     std::fprintf(stderr, "  rung %d/%zu '%s': %s\n", rung + 1, in.ladder.size(),
                  in.ladder[rung].name.c_str(), stage.c_str());
@@ -129,7 +130,8 @@ int RunTrackerLog(const TrackerLogOptions& o) {
   std::vector<bool> effort_logged(n, false);
   for (int v : arm) effort_logged[v] = true;
 
-  std::uniform_real_distribution<double> torso_yaw(-o.torso_range_deg * kDeg, o.torso_range_deg * kDeg);
+  std::uniform_real_distribution<double> torso_yaw(-o.torso_range_deg * kDeg,
+                                                   o.torso_range_deg * kDeg);
   std::uniform_real_distribution<double> head_pan(-30 * kDeg, 30 * kDeg), head_tilt(0, 35 * kDeg);
   std::uniform_real_distribution<double> payload(0.0, o.payload_kg);
   std::vector<TreeSample> samples;
@@ -182,7 +184,8 @@ int RunTrackerLog(const TrackerLogOptions& o) {
   // The truth in the calibration model's terms (tree_model.hpp): the log's joint positions
   // are the motor angles, so that theta = q + offset + tau / K_true.
   TruthSidecar truth;
-  truth.source = "twinbench tracker-log " + scenario.path + " (seed " + std::to_string(scenario.seed) + ")";
+  truth.source =
+      "twinbench tracker-log " + scenario.path + " (seed " + std::to_string(scenario.seed) + ")";
   truth.base = scenario.tracker.T_world_tracker.inverse();
   truth.frames["hand_target"] = scenario.tracker.T_tcp_target;
   truth.frames["head_target"] = scenario.tracker.T_head_target;
@@ -196,7 +199,8 @@ int RunTrackerLog(const TrackerLogOptions& o) {
   }
   const Eigen::Matrix<double, 6, 1> docking = CorrectionOf(e.docking);
   const char* comp[6] = {"tx", "ty", "tz", "rx", "ry", "rz"};
-  for (int k = 0; k < 6; ++k) truth.parameters[std::string("origin.") + comp[k] + ".arm_base_fixed"] = docking[k];
+  for (int k = 0; k < 6; ++k)
+    truth.parameters[std::string("origin.") + comp[k] + ".arm_base_fixed"] = docking[k];
   // The standard ladder's geometry: dh on the joints whose origins are modified DH rows (the
   // arm's, head pan and tilt, torso yaw), origins on the rest.
   TreeProblem frames_only;
@@ -214,11 +218,18 @@ int RunTrackerLog(const TrackerLogOptions& o) {
   WriteTruthAtomically(out / "truth.json", truth);
   std::ostringstream y;
   // The noise of a mean of o.frames frames.
-  const double sigma_mm = std::max(1e-3, scenario.tracker.translation_sigma * 1e3 / std::sqrt(o.frames));
-  const double sigma_deg = std::max(1e-4, scenario.tracker.rotation_sigma / kDeg / std::sqrt(o.frames));
-  y << "# Written by twinbench tracker-log from " << scenario.path << ": the twin's arm, head and\n"
-       "# torso at " << o.samples << " random configurations, its tracker's hand and head targets\n"
-       "# (each the mean of " << o.frames << " frames).\n"
+  const double sigma_mm =
+      std::max(1e-3, scenario.tracker.translation_sigma * 1e3 / std::sqrt(o.frames));
+  const double sigma_deg =
+      std::max(1e-4, scenario.tracker.rotation_sigma / kDeg / std::sqrt(o.frames));
+  y << "# Written by twinbench tracker-log from " << scenario.path
+    << ": the twin's arm, head and\n"
+       "# torso at "
+    << o.samples
+    << " random configurations, its tracker's hand and head targets\n"
+       "# (each the mean of "
+    << o.frames
+    << " frames).\n"
        "# The targets' offsets are guesses rounded to 10 mm and 5 deg, as measured by hand; the\n"
        "# log's arm columns are the motor angles and their efforts the torque sensors'.\n"
     << "urdf: " << fs::absolute(scenario.urdf_path).lexically_normal().string() << "\n"
@@ -261,18 +272,7 @@ int RunSynthLog(const SynthLogOptions& o) {
   std::normal_distribution<double> normal;
   TreeProblem truth;
   truth.tree = &tree;
-  truth.load.source = config.torques;
-  truth.load.gravity = config.gravity;
-  if (!config.payload_link.empty()) {
-    const std::optional<int> l = tree.FindLink(config.payload_link);
-    if (!l) {
-      throw IdentifyInputError(config.path + ": loads.payload.link: no link '" + config.payload_link +
-                               "' in " + config.urdf_path);
-    }
-    truth.load.payload_link = *l;
-    truth.load.payload_mass = config.payload_mass;
-    truth.load.payload_com = config.payload_com;
-  }
+  truth.load = ConfigLoad(config, tree);
   auto draw = [&](double t_sigma, double r_sigma) {
     Eigen::Matrix<double, 6, 1> x;
     for (int k = 0; k < 6; ++k) x[k] = (k < 3 ? t_sigma : r_sigma) * normal(rng);
@@ -283,18 +283,12 @@ int RunSynthLog(const SynthLogOptions& o) {
   sidecar.source = "twinbench synth-log " + config.path + " (seed " + std::to_string(o.seed) + ")";
   sidecar.base = truth.base;
   std::vector<LogFrame> frames;
-  for (std::size_t f = 0; f < config.frames.size(); ++f) {
-    const IdentifyFrameConfig& fc = config.frames[f];
-    const std::optional<int> link = tree.FindLink(fc.link);
-    if (!link) {
-      throw IdentifyInputError(config.path + ": frames[" + std::to_string(f) + "].link: no link '" +
-                               fc.link + "' in " + config.urdf_path);
-    }
-    Eigen::Isometry3d T = fc.offset * draw(o.perturbation * 3e-3, fc.pose ? o.perturbation * kDeg : 0.0);
-    if (!fc.pose) T.linear().setIdentity();
-    truth.frames.push_back({fc.name, *link, fc.pose, T});
-    sidecar.frames[fc.name] = T;
-    frames.push_back({fc.name, fc.pose});
+  for (MeasuredFrame f : ConfigFrames(config, tree)) {
+    f.offset = f.offset * draw(o.perturbation * 3e-3, f.pose ? o.perturbation * kDeg : 0.0);
+    if (!f.pose) f.offset.linear().setIdentity();
+    sidecar.frames[f.name] = f.offset;
+    frames.push_back({f.name, f.pose});
+    truth.frames.push_back(std::move(f));
   }
   // Every joint parameter of the ladder, drawn at typical sizes times --perturbation: offsets
   // 0.1 deg, lengths 0.5 mm, angles 0.05 deg, stiffness log-uniform in [2000, 20000] Nm/rad.
@@ -344,10 +338,11 @@ int RunSynthLog(const SynthLogOptions& o) {
   WriteFileAtomically(out / "identify.yaml",
                       "# Written by twinbench synth-log from " + config.path + " (robot '" + robot +
                           "', seed " + std::to_string(o.seed) + ")\n" + emit.c_str() + "\n");
-  std::printf("twinbench synth-log %s -> %s: %d samples of '%s', %zu perturbed parameters, noise "
-              "%.3g mm / %.3g deg, occlusion %.2f; %.2f s\n",
-              config.path.c_str(), out.string().c_str(), o.samples, robot.c_str(), params.size(),
-              o.noise_mm, o.noise_deg, o.occlusion, Seconds(t0));
+  std::printf(
+      "twinbench synth-log %s -> %s: %d samples of '%s', %zu perturbed parameters, noise "
+      "%.3g mm / %.3g deg, occlusion %.2f; %.2f s\n",
+      config.path.c_str(), out.string().c_str(), o.samples, robot.c_str(), params.size(),
+      o.noise_mm, o.noise_deg, o.occlusion, Seconds(t0));
   return 0;
 }
 

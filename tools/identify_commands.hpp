@@ -42,9 +42,9 @@ struct SynthLogOptions {
   int samples = 300;
   unsigned seed = 1;
   double noise_mm = 0.2, noise_deg = 0.1;
-  double occlusion = 0.1;     ///< probability that a frame is not seen in a sample
-  double perturbation = 1.0;  ///< scales the drawn errors
-  double effort_sigma = 0.05; ///< Nm, noise of the logged efforts (torques: measured)
+  double occlusion = 0.1;      ///< probability that a frame is not seen in a sample
+  double perturbation = 1.0;   ///< scales the drawn errors
+  double effort_sigma = 0.05;  ///< Nm, noise of the logged efforts (torques: measured)
 };
 /// A log of the config's robot from the calibration model at drawn errors of every group
 /// of its ladder (base and frames too): log.csv, truth.json and identify.yaml.

@@ -1,12 +1,13 @@
 #include "tools/identify_output.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "core/math/pose.hpp"
 #include "tools/html.hpp"
@@ -131,10 +132,13 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::string& t
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path.string() + ": could not rename into place: " + ec.message());
+  if (ec)
+    throw std::runtime_error(path.string() + ": could not rename into place: " + ec.message());
 }
 
-std::string CalibratedUrdfName(const IdentifyInputs& in) { return in.robot_name + "_calibrated.urdf"; }
+std::string CalibratedUrdfName(const IdentifyInputs& in) {
+  return in.robot_name + "_calibrated.urdf";
+}
 
 void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
   const TreeIdentification& id = r.identification;
@@ -145,12 +149,12 @@ void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
   for (std::size_t k = 0; k < id.rungs.size(); ++k) {
     const RungResult& rung = id.rungs[k];
     const int dropped = Dropped(rung);
-    std::printf("\nrung %zu '%s': %zu parameters, %zu used, %d dropped; rank %d, condition %.3g; "
-                "%d iterations%s; fit %.2f s, CV %.2f s\n",
-                k + 1, rung.name.c_str(), rung.parameters.size(),
-                rung.parameters.size() - dropped, dropped, rung.rank, rung.condition_number,
-                rung.iterations, rung.converged ? "" : " (NOT converged)", rung.seconds_fit,
-                rung.seconds_cv);
+    std::printf(
+        "\nrung %zu '%s': %zu parameters, %zu used, %d dropped; rank %d, condition %.3g; "
+        "%d iterations%s; fit %.2f s, CV %.2f s\n",
+        k + 1, rung.name.c_str(), rung.parameters.size(), rung.parameters.size() - dropped, dropped,
+        rung.rank, rung.condition_number, rung.iterations, rung.converged ? "" : " (NOT converged)",
+        rung.seconds_fit, rung.seconds_cv);
     std::printf("  fit, all samples:   %s\n", SummaryLine(rung.fit, pose).c_str());
     if (rung.cross_validated) {
       std::printf("  CV, %d-fold held out: %s\n", in.config.settings.folds,
@@ -158,11 +162,13 @@ void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
     }
     for (const TreeEstimate& e : rung.parameters) {
       if (!e.identifiable) {
-        std::printf("  dropped %-24s absorbed by %s\n", e.parameter.name.c_str(),
-                    e.coupled_with.empty() ? "(no effect on the data)" : Join(e.coupled_with).c_str());
+        std::printf(
+            "  dropped %-24s absorbed by %s\n", e.parameter.name.c_str(),
+            e.coupled_with.empty() ? "(no effect on the data)" : Join(e.coupled_with).c_str());
       }
     }
-    if (!rung.outliers.empty()) std::printf("  %zu samples dropped as outliers\n", rung.outliers.size());
+    if (!rung.outliers.empty())
+      std::printf("  %zu samples dropped as outliers\n", rung.outliers.size());
   }
   const RungResult& last = id.rungs.back();
   const std::vector<EstimateTruth>* truth = r.truth.empty() ? nullptr : &r.truth.back();
@@ -179,8 +185,8 @@ void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
     const EstimateTruth* t = truth ? &(*truth)[i] : nullptr;
     const Shown s = Show(e, t);
     const int d = DigitsOf(e);
-    std::printf("  %-26s %-7s %13s %11s", e.parameter.name.c_str(), s.unit, Cell(s.value, d).c_str(),
-                Cell(s.se, d).c_str());
+    std::printf("  %-26s %-7s %13s %11s", e.parameter.name.c_str(), s.unit,
+                Cell(s.value, d).c_str(), Cell(s.se, d).c_str());
     if (t) {
       const double err = t->judged ? std::abs(s.value - s.projected) : NAN;
       std::printf(" %13s %13s %11s %7s%s", Cell(s.truth, d).c_str(), Cell(s.projected, d).c_str(),
@@ -193,8 +199,9 @@ void PrintIdentifyResult(const IdentifyInputs& in, const IdentifyResult& r) {
     }
     std::printf("\n");
   }
-  std::printf("calibrated URDF read back: FK of the frames against the fit within %.2g m, %.2g rad\n",
-              r.urdf_check_t, r.urdf_check_r);
+  std::printf(
+      "calibrated URDF read back: FK of the frames against the fit within %.2g m, %.2g rad\n",
+      r.urdf_check_t, r.urdf_check_r);
   std::printf("identify: %.2f s\n", r.seconds);
 }
 
@@ -387,7 +394,9 @@ PlotSpec HistogramPlot(const IdentifyInputs& in, const IdentifyResult& r, bool r
   const double width = top > 0.0 ? top / bins : 1.0;
   for (std::size_t i = 0; i < shown.size(); ++i) {
     PlotSeries s{"rung " + std::to_string(shown[i] + 1) + " '" + rungs[shown[i]].name + "'",
-                 {}, {}, "steps lw 2"};
+                 {},
+                 {},
+                 "steps lw 2"};
     std::vector<double> count(bins + 1, 0.0);
     for (double v : values[i]) count[std::min(bins, static_cast<int>(v / width))] += 1.0;
     for (int b = 0; b <= bins; ++b) {
@@ -410,7 +419,9 @@ PlotSpec PerSamplePlot(const IdentifyInputs& in, const IdentifyResult& r) {
   const auto& rungs = r.identification.rungs;
   for (std::size_t k : {std::size_t{0}, rungs.size() - 1}) {
     for (std::size_t f = 0; f < in.problem.frames.size(); ++f) {
-      PlotSeries s{in.problem.frames[f].name + ", rung " + std::to_string(k + 1), {}, {},
+      PlotSeries s{in.problem.frames[f].name + ", rung " + std::to_string(k + 1),
+                   {},
+                   {},
                    k == 0 ? "points pt 6 ps 0.5" : "points pt 7 ps 0.5"};
       for (const BlockResidualRecord& b : rungs[k].residuals) {
         if (b.frame != static_cast<int>(f)) continue;
@@ -515,11 +526,11 @@ std::string Report(const IdentifyInputs& in, const IdentifyResult& r,
     << " samples with no frame seen left out), config <code>" << Html(in.config.path)
     << "</code>. Noise " << Num(in.config.settings.sigma_t * 1e3, 3) << " mm, "
     << Num(in.config.settings.sigma_rot / kDeg, 3) << " deg"
-    << (in.config.settings.estimate_noise ? " (a start; estimated per frame)" : " (fixed)")
-    << "; " << in.config.settings.folds << "-fold cross-validation, seed " << in.config.settings.seed
+    << (in.config.settings.estimate_noise ? " (a start; estimated per frame)" : " (fixed)") << "; "
+    << in.config.settings.folds << "-fold cross-validation, seed " << in.config.settings.seed
     << "; compliance loads: "
     << (in.config.torques == TorqueSource::kGravity ? "gravity of the URDF's inertials"
-                                                     : "measured efforts")
+                                                    : "measured efforts")
     << ".</p>\n";
   if (in.truth) {
     h << "<p>Truth from <code>" << Html(in.truth->path) << "</code> (" << Html(in.truth->source)

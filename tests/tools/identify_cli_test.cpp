@@ -51,18 +51,21 @@ const nlohmann::json& Parameter(const nlohmann::json& rung, const std::string& n
 
 TEST(IdentifyCli, TrackerLogWithoutNoiseIsRecoveredExactly) {
   const fs::path out = Fresh("identify_cli_exact");
-  ASSERT_EQ(RunTwinbench("tracker-log " + twinbench::test::SourcePath("scenarios/tracker_log_exact.yaml") +
-                " --samples 120 --out " + out.string()),
+  ASSERT_EQ(RunTwinbench("tracker-log " +
+                         twinbench::test::SourcePath("scenarios/tracker_log_exact.yaml") +
+                         " --samples 120 --out " + out.string()),
             0);
-  for (const char* f : {"log.csv", "truth.json", "identify.yaml"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  for (const char* f : {"log.csv", "truth.json", "identify.yaml"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
   std::string printed;
-  ASSERT_EQ(RunTwinbench("identify " + (out / "identify.yaml").string() + " --out " + (out / "id").string(),
+  ASSERT_EQ(RunTwinbench(
+                "identify " + (out / "identify.yaml").string() + " --out " + (out / "id").string(),
                 &printed),
             0)
       << printed;
-  for (const char* f : {"identify.json", "residuals.csv", "report.html", "plots/ladder_mm.svg",
-                        "plots/histogram_deg.png", "plots/per_sample.svg",
-                        "twinbench_nominal_calibrated.urdf"}) {
+  for (const char* f :
+       {"identify.json", "residuals.csv", "report.html", "plots/ladder_mm.svg",
+        "plots/histogram_deg.png", "plots/per_sample.svg", "twinbench_nominal_calibrated.urdf"}) {
     EXPECT_TRUE(fs::exists(out / "id" / f)) << f;
   }
   const nlohmann::json j = ReadJson(out / "id" / "identify.json");
@@ -83,10 +86,9 @@ TEST(IdentifyCli, TrackerLogWithoutNoiseIsRecoveredExactly) {
   EXPECT_GT(judged, 50);
   // The injected errors themselves (SI): what the twin's arm has that nothing else absorbs.
   const nlohmann::json truth = ReadJson(out / "truth.json")["parameters"];
-  for (const std::string name :
-       {"offset.arm2", "offset.arm3", "offset.arm4", "offset.arm5", "offset.arm6", "dh.a.arm2",
-        "dh.d.arm3", "dh.a.arm5", "dh.d.arm6", "compliance.arm1", "compliance.arm4",
-        "compliance.arm7"}) {
+  for (const std::string name : {"offset.arm2", "offset.arm3", "offset.arm4", "offset.arm5",
+                                 "offset.arm6", "dh.a.arm2", "dh.d.arm3", "dh.a.arm5", "dh.d.arm6",
+                                 "compliance.arm1", "compliance.arm4", "compliance.arm7"}) {
     const double t = truth[name];
     const double scale = name.rfind("compliance", 0) == 0 ? t : 1.0;
     EXPECT_NEAR(Parameter(last, name)["value"].get<double>(), t, 1e-6 * scale) << name;
@@ -94,7 +96,8 @@ TEST(IdentifyCli, TrackerLogWithoutNoiseIsRecoveredExactly) {
   EXPECT_LT(j["calibrated_urdf"]["read_back_max_error_m"].get<double>(), 1e-9);
   EXPECT_NE(printed.find("rung 4 '+ compliance'"), std::string::npos);
   std::ifstream report(out / "id" / "report.html");
-  const std::string html((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  const std::string html((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
   EXPECT_NE(html.find("The ladder"), std::string::npos);
   EXPECT_NE(html.find("<svg"), std::string::npos);
 }
@@ -102,9 +105,11 @@ TEST(IdentifyCli, TrackerLogWithoutNoiseIsRecoveredExactly) {
 TEST(IdentifyCli, TrackerLogWithTheDefaultNoiseMeetsTheFigures) {
   const fs::path out = Fresh("identify_cli_default");
   ASSERT_EQ(RunTwinbench("tracker-log " + twinbench::test::SourcePath("scenarios/default.yaml") +
-                " --samples 300 --out " + out.string()),
+                         " --samples 300 --out " + out.string()),
             0);
-  ASSERT_EQ(RunTwinbench("identify " + (out / "identify.yaml").string() + " --out " + (out / "id").string()), 0);
+  ASSERT_EQ(RunTwinbench("identify " + (out / "identify.yaml").string() + " --out " +
+                         (out / "id").string()),
+            0);
   const nlohmann::json j = ReadJson(out / "id" / "identify.json");
   const nlohmann::json truth = ReadJson(out / "truth.json")["parameters"];
   const nlohmann::json& last = j["rungs"][3];
@@ -126,7 +131,8 @@ TEST(IdentifyCli, TrackerLogWithTheDefaultNoiseMeetsTheFigures) {
   // Each rung explains more, and holds on held-out samples; the last leaves the noise of
   // a mean of 10 tracker frames (0.2 mm / sqrt(10) per axis: RMS length 0.11 mm).
   for (int k = 1; k < 4; ++k) {
-    EXPECT_LT(j["rungs"][k]["cv"]["rms_mm"].get<double>(), j["rungs"][k - 1]["cv"]["rms_mm"].get<double>());
+    EXPECT_LT(j["rungs"][k]["cv"]["rms_mm"].get<double>(),
+              j["rungs"][k - 1]["cv"]["rms_mm"].get<double>());
   }
   EXPECT_NEAR(last["fit"]["rms_mm"].get<double>(), 0.2 * std::sqrt(3.0 / 10.0), 0.02);
   EXPECT_LT(last["cv"]["rms_mm"].get<double>(), 1.1 * last["fit"]["rms_mm"].get<double>());
@@ -136,32 +142,41 @@ TEST(IdentifyCli, BadInputExitsWithTwoAndWritesNothing) {
   const fs::path dir = Fresh("identify_cli_bad");
   fs::create_directories(dir);
   const std::string panda = twinbench::test::SourcePath("models/robots/panda.urdf");
-  std::ofstream(dir / "log.csv") << "joint1,joint2,joint3,joint4,joint5,joint6,joint7,joint8,m.x,m.y,m.z\n"
-                                    "0,0,0,0,0,0,0,0,1,2,3\n";
+  std::ofstream(dir / "log.csv")
+      << "joint1,joint2,joint3,joint4,joint5,joint6,joint7,joint8,m.x,m.y,m.z\n"
+         "0,0,0,0,0,0,0,0,1,2,3\n";
   std::ofstream(dir / "identify.yaml") << "urdf: " << panda
                                        << "\nlog: log.csv\nframes:\n  - {name: m, link: flange, "
                                           "type: point}\n";
   std::string err;
   const fs::path out = dir / "out";
-  EXPECT_EQ(RunTwinbench("identify " + (dir / "identify.yaml").string() + " --out " + out.string(), &err), 2);
+  EXPECT_EQ(
+      RunTwinbench("identify " + (dir / "identify.yaml").string() + " --out " + out.string(), &err),
+      2);
   EXPECT_NE(err.find("bad measurement log: " + (dir / "log.csv").string() +
                      ": line 1, column 8 (joint8): 'joint8' names no actuated joint"),
             std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(out));
   // A config key that is not one.
-  std::ofstream(dir / "typo.yaml") << "urdf: " << panda << "\nframes:\n  - {name: m, link: flange, "
+  std::ofstream(dir / "typo.yaml") << "urdf: " << panda
+                                   << "\nframes:\n  - {name: m, link: flange, "
                                       "type: point}\nfolds: 3\n";
-  EXPECT_EQ(RunTwinbench("identify " + (dir / "typo.yaml").string() + " --out " + out.string(), &err), 2);
+  EXPECT_EQ(
+      RunTwinbench("identify " + (dir / "typo.yaml").string() + " --out " + out.string(), &err), 2);
   EXPECT_NE(err.find("input error: " + (dir / "typo.yaml").string()), std::string::npos) << err;
   EXPECT_NE(err.find("folds"), std::string::npos) << err;
   // A URDF that is not one.
   std::ofstream(dir / "bad.urdf") << "<robot name='x'><link name='a'/>";
-  std::ofstream(dir / "urdf.yaml") << "urdf: bad.urdf\nlog: log.csv\nframes:\n  - {name: m, link: a, "
-                                      "type: point}\n";
-  EXPECT_EQ(RunTwinbench("identify " + (dir / "urdf.yaml").string() + " --out " + out.string(), &err), 2);
+  std::ofstream(dir / "urdf.yaml")
+      << "urdf: bad.urdf\nlog: log.csv\nframes:\n  - {name: m, link: a, "
+         "type: point}\n";
+  EXPECT_EQ(
+      RunTwinbench("identify " + (dir / "urdf.yaml").string() + " --out " + out.string(), &err), 2);
   EXPECT_NE(err.find("bad URDF: " + (dir / "bad.urdf").string()), std::string::npos) << err;
-  EXPECT_EQ(RunTwinbench("synth-log " + (dir / "urdf.yaml").string() + " --out " + out.string(), &err), 2);
+  EXPECT_EQ(
+      RunTwinbench("synth-log " + (dir / "urdf.yaml").string() + " --out " + out.string(), &err),
+      2);
   EXPECT_FALSE(fs::exists(out));
   // A bad count of samples.
   EXPECT_EQ(RunTwinbench("tracker-log " + twinbench::test::SourcePath("scenarios/default.yaml") +

@@ -111,7 +111,8 @@ TEST(MeasurementLog, WrittenAndReadBackExactly) {
   }
   std::vector<bool> efforts(7, false);
   efforts[1] = efforts[3] = true;
-  WriteMeasurementLog((dir / "log.csv").string(), tree, kPandaFrames, samples, efforts, names, times);
+  WriteMeasurementLog((dir / "log.csv").string(), tree, kPandaFrames, samples, efforts, names,
+                      times);
   const MeasurementLog log = ReadMeasurementLog((dir / "log.csv").string(), tree, kPandaFrames);
   ASSERT_EQ(log.samples.size(), samples.size());
   EXPECT_EQ(log.unseen, 0);
@@ -157,7 +158,8 @@ TEST(MeasurementLog, EveryMalformedLogNamesFileLineColumnAndProblem) {
     std::string expected;
   };
   auto set = [&](int row, const std::string& column, const std::string& value) {
-    return [=](std::vector<std::vector<std::string>>& r) { r[row][ColumnOf(r[0], column)] = value; };
+    return
+        [=](std::vector<std::vector<std::string>>& r) { r[row][ColumnOf(r[0], column)] = value; };
   };
   auto drop = [&](const std::string& column) {
     return [=](std::vector<std::vector<std::string>>& r) {
@@ -185,16 +187,18 @@ TEST(MeasurementLog, EveryMalformedLogNamesFileLineColumnAndProblem) {
        "'w' is no field of a measured frame"},
       {"not a number", set(2, "joint2", "abc"),
        "line 3, column " + std::to_string(j2) + " (joint2): 'abc' is not a number"},
-      {"NaN", set(1, "joint2", "nan"), "line 2, column " + std::to_string(j2) +
-                                           " (joint2): 'nan' is not a finite number"},
-      {"trailing garbage", set(1, "elbow_marker.x", "0.5m"), "(elbow_marker.x): '0.5m' is not a number"},
+      {"NaN", set(1, "joint2", "nan"),
+       "line 2, column " + std::to_string(j2) + " (joint2): 'nan' is not a finite number"},
+      {"trailing garbage", set(1, "elbow_marker.x", "0.5m"),
+       "(elbow_marker.x): '0.5m' is not a number"},
       {"empty joint cell", set(3, "joint2", ""),
-       "line 4, column " + std::to_string(j2) + " (joint2): empty: every actuated joint needs a value"},
+       "line 4, column " + std::to_string(j2) +
+           " (joint2): empty: every actuated joint needs a value"},
       {"partly seen frame", set(1, "flange_target.qx", ""),
        "line 2: frame 'flange_target' has 6 of its 7 cells"},
-      {"bad quaternion", set(1, "flange_target.qw", "3"), "line 2: frame 'flange_target': quaternion of norm"},
-      {"row too long",
-       [](std::vector<std::vector<std::string>>& r) { r[2].push_back("1"); },
+      {"bad quaternion", set(1, "flange_target.qw", "3"),
+       "line 2: frame 'flange_target': quaternion of norm"},
+      {"row too long", [](std::vector<std::vector<std::string>>& r) { r[2].push_back("1"); },
        "line 3: " + std::to_string(header.size() + 1) + " cells for " +
            std::to_string(header.size()) + " columns"},
       {"empty file", [](std::vector<std::vector<std::string>>& r) { r.clear(); },
@@ -217,9 +221,9 @@ TEST(MeasurementLog, EveryMalformedLogNamesFileLineColumnAndProblem) {
               std::string::npos);
     const KinematicTree dual = LoadUrdfTree(DualArmUrdf());
     std::ofstream(dir / "mimic.csv") << "torso_pitch3a\n0\n";
-    EXPECT_NE(LogError(dir / "mimic.csv", dual, {}).find(
-                  "(torso_pitch3a): joint 'torso_pitch3a' is a mimic of 'torso_pitch1': its "
-                  "position follows"),
+    EXPECT_NE(LogError(dir / "mimic.csv", dual, {})
+                  .find("(torso_pitch3a): joint 'torso_pitch3a' is a mimic of 'torso_pitch1': its "
+                        "position follows"),
               std::string::npos);
     EXPECT_NE(LogError(dir / "none.csv", tree, kPandaFrames).find("none.csv: cannot open"),
               std::string::npos);
@@ -227,14 +231,16 @@ TEST(MeasurementLog, EveryMalformedLogNamesFileLineColumnAndProblem) {
   // Comments, blank lines and a row in which nothing is seen are fine; that row is counted.
   {
     auto r = rows;
-    for (const char* f : {"flange_target.x", "flange_target.y", "flange_target.z", "flange_target.qx",
-                          "flange_target.qy", "flange_target.qz", "flange_target.qw",
-                          "elbow_marker.x", "elbow_marker.y", "elbow_marker.z"}) {
+    for (const char* f :
+         {"flange_target.x", "flange_target.y", "flange_target.z", "flange_target.qx",
+          "flange_target.qy", "flange_target.qz", "flange_target.qw", "elbow_marker.x",
+          "elbow_marker.y", "elbow_marker.z"}) {
       r[2][ColumnOf(r[0], f)] = "";
     }
     WriteCells(dir / "unseen.csv", r);
     std::ofstream(dir / "unseen.csv", std::ios::app) << "# a comment\n\n";
-    const MeasurementLog log = ReadMeasurementLog((dir / "unseen.csv").string(), tree, kPandaFrames);
+    const MeasurementLog log =
+        ReadMeasurementLog((dir / "unseen.csv").string(), tree, kPandaFrames);
     EXPECT_EQ(log.samples.size(), 2u);
     EXPECT_EQ(log.unseen, 1);
     EXPECT_EQ(log.lines, (std::vector<int>{2, 4}));
@@ -266,16 +272,17 @@ TEST(IdentifyConfig, ReadsEveryKeyAndNamesBadOnes) {
   const fs::path dir = TempDir("identify_config");
   {
     const fs::path p = WriteConfig(
-        dir, std::string(kPandaFramesYaml) +
-                 "base_guess: {xyz_mm: [1500, 200, 300], rpy_deg: [0, 0, 90]}\n"
-                 "noise: {sigma_mm: 0.3, sigma_deg: 0.2, estimate: estimated}\n"
-                 "loads: {torques: gravity, gravity_mps2: [0, 0, -9.8], payload: {link: flange, "
-                 "mass_kg: 2, com_mm: [0, 0, 50]}}\n"
-                 "ladder:\n  - {name: a, add: [base, frames]}\n"
-                 "  - {name: b, add: [joint_offsets, {group: compliance, joints: [joint2, joint4]}]}\n"
-                 "priors: {dh: {length_mm: 1, angle_deg: 0.5}}\n"
-                 "cross_validation: {folds: 4, seed: 7}\n"
-                 "fit: {huber_sigmas: 2, outlier_sigmas: 6, max_iterations: 50, threads: 1}\n");
+        dir,
+        std::string(kPandaFramesYaml) +
+            "base_guess: {xyz_mm: [1500, 200, 300], rpy_deg: [0, 0, 90]}\n"
+            "noise: {sigma_mm: 0.3, sigma_deg: 0.2, estimate: estimated}\n"
+            "loads: {torques: gravity, gravity_mps2: [0, 0, -9.8], payload: {link: flange, "
+            "mass_kg: 2, com_mm: [0, 0, 50]}}\n"
+            "ladder:\n  - {name: a, add: [base, frames]}\n"
+            "  - {name: b, add: [joint_offsets, {group: compliance, joints: [joint2, joint4]}]}\n"
+            "priors: {dh: {length_mm: 1, angle_deg: 0.5}}\n"
+            "cross_validation: {folds: 4, seed: 7}\n"
+            "fit: {huber_sigmas: 2, outlier_sigmas: 6, max_iterations: 50, threads: 1}\n");
     const IdentifyConfig c = LoadIdentifyConfig(p.string());
     EXPECT_EQ(c.urdf_path, PandaUrdf());
     ASSERT_EQ(c.frames.size(), 2u);
@@ -300,8 +307,10 @@ TEST(IdentifyConfig, ReadsEveryKeyAndNamesBadOnes) {
   };
   const std::vector<Case> cases = {
       {std::string(kPandaFramesYaml) + "bogus: 1\n", "bogus"},
-      {"frames:\n  - {name: t, link: flange, type: cube}\n", "frames[0].type: expected pose or point"},
-      {"frames:\n  - {name: 't.x', link: flange, type: point}\n", "frames[0].name: expected a name"},
+      {"frames:\n  - {name: t, link: flange, type: cube}\n",
+       "frames[0].type: expected pose or point"},
+      {"frames:\n  - {name: 't.x', link: flange, type: point}\n",
+       "frames[0].name: expected a name"},
       {"frames:\n  - {name: m, link: flange, type: point, offset: {xyz_mm: [0, 0, 0], rpy_deg: "
        "[0, 10, 0]}}\n",
        "a point has no orientation"},
@@ -309,9 +318,11 @@ TEST(IdentifyConfig, ReadsEveryKeyAndNamesBadOnes) {
       {std::string(kPandaFramesYaml) + "ladder:\n  - {name: a, add: [base, bogus]}\n",
        "ladder[0].add[1]: expected a parameter group (base, frames, joint_offsets, dh, origins, "
        "compliance)"},
-      {std::string(kPandaFramesYaml) + "ladder:\n  - {name: a, add: [base]}\n  - {name: b, add: [base]}\n",
+      {std::string(kPandaFramesYaml) +
+           "ladder:\n  - {name: a, add: [base]}\n  - {name: b, add: [base]}\n",
        "group base is in an earlier rung already"},
-      {std::string(kPandaFramesYaml) + "ladder:\n  - {name: a, add: [{group: base, joints: [j]}]}\n",
+      {std::string(kPandaFramesYaml) +
+           "ladder:\n  - {name: a, add: [{group: base, joints: [j]}]}\n",
        "base takes no joints"},
       {std::string(kPandaFramesYaml) + "cross_validation: {folds: 1}\n",
        "expected 0 (none) or at least 2 folds"},
@@ -354,7 +365,8 @@ std::string InputError(const fs::path& config, const std::string& log = "") {
 
 TEST(IdentifyInputs, WhatDoesNotFitTogetherIsNamed) {
   const fs::path dir = TempDir("identify_inputs");
-  const fs::path good = SynthLog(WriteConfig(dir, kPandaFramesYaml), dir / "synth", 40, 0.2, 0.1, 3);
+  const fs::path good =
+      SynthLog(WriteConfig(dir, kPandaFramesYaml), dir / "synth", 40, 0.2, 0.1, 3);
   const std::string log = (dir / "synth" / "log.csv").string();
   EXPECT_NE(InputError(WriteConfig(dir, kPandaFramesYaml)).find("no measurement log: name one"),
             std::string::npos);
@@ -390,7 +402,8 @@ TEST(IdentifyInputs, WhatDoesNotFitTogetherIsNamed) {
   {
     std::ofstream(dir / "broken.urdf") << "<robot name='x'><link name='a'/><joint name='j' "
                                           "type='revolute'><parent link='a'/></joint></robot>";
-    std::ofstream(dir / "broken.yaml") << "urdf: broken.urdf\n" << kPandaFramesYaml << "log: " << log << "\n";
+    std::ofstream(dir / "broken.yaml") << "urdf: broken.urdf\n"
+                                       << kPandaFramesYaml << "log: " << log << "\n";
     const std::string e = InputError(dir / "broken.yaml");
     EXPECT_NE(e.find("broken.urdf"), std::string::npos) << e;
     std::ifstream in(DualArmUrdf());
@@ -403,7 +416,8 @@ TEST(IdentifyInputs, WhatDoesNotFitTogetherIsNamed) {
     xml.replace(xml.find(from2), from2.size(), "<mimic joint=\"torso_pitch3a\"");
     std::ofstream(dir / "cycle.urdf") << xml;
     std::ofstream(dir / "cycle.yaml") << "urdf: cycle.urdf\nframes:\n  - {name: t, link: "
-                                         "left_flange, type: pose}\nlog: " << log << "\n";
+                                         "left_flange, type: pose}\nlog: "
+                                      << log << "\n";
     const std::string c = InputError(dir / "cycle.yaml");
     EXPECT_NE(c.find("cycle.urdf"), std::string::npos) << c;
     EXPECT_NE(c.find("mimic"), std::string::npos) << c;
@@ -452,7 +466,8 @@ TEST(IdentifyLadder, PandaRecoversTheTruthExactlyWithoutNoiseAndWithinItsErrorsW
   const fs::path dir = TempDir("identify_panda");
   const fs::path config = test::SourcePath("scenarios/identify/panda.yaml");
   {
-    const IdentifyInputs in = LoadIdentifyInputs(SynthLog(config, dir / "exact", 150, 0, 0, 5).string());
+    const IdentifyInputs in =
+        LoadIdentifyInputs(SynthLog(config, dir / "exact", 150, 0, 0, 5).string());
     const IdentifyResult r = RunIdentify(in);
     EXPECT_GT(ExpectTruthRecovered(r, 3, 0.0, 1e-9), 30);
     EXPECT_GT(ExpectInjectedRecovered(r, 3, 1e-9), 20);
@@ -461,7 +476,8 @@ TEST(IdentifyLadder, PandaRecoversTheTruthExactlyWithoutNoiseAndWithinItsErrorsW
     EXPECT_LT(r.urdf_check_t, 1e-9);
     EXPECT_LT(r.urdf_check_r, 1e-9);
   }
-  const IdentifyInputs in = LoadIdentifyInputs(SynthLog(config, dir / "noisy", 300, 0.2, 0.1, 6).string());
+  const IdentifyInputs in =
+      LoadIdentifyInputs(SynthLog(config, dir / "noisy", 300, 0.2, 0.1, 6).string());
   const IdentifyResult r = RunIdentify(in);
   const auto& rungs = r.identification.rungs;
   ASSERT_EQ(rungs.size(), 4u);
@@ -491,7 +507,8 @@ TEST(IdentifyLadder, PandaRecoversTheTruthExactlyWithoutNoiseAndWithinItsErrorsW
 TEST(IdentifyLadder, DualArmTorsoWithItsCoupledPassiveJoint) {
   const fs::path dir = TempDir("identify_dual");
   const fs::path config = test::SourcePath("scenarios/identify/dual_arm_torso.yaml");
-  const IdentifyInputs exact = LoadIdentifyInputs(SynthLog(config, dir / "exact", 150, 0, 0, 8).string());
+  const IdentifyInputs exact =
+      LoadIdentifyInputs(SynthLog(config, dir / "exact", 150, 0, 0, 8).string());
   // The passive joint is no variable of the log: 19 actuated joints.
   EXPECT_EQ(exact.tree->NumVariables(), 19);
   const IdentifyResult r = RunIdentify(exact);

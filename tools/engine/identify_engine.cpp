@@ -84,6 +84,37 @@ std::vector<LadderRung> ResolveIdentifyLadder(const IdentifyConfig& c, const Tre
   return out;
 }
 
+std::vector<MeasuredFrame> ConfigFrames(const IdentifyConfig& c, const KinematicTree& tree) {
+  std::vector<MeasuredFrame> out;
+  for (std::size_t f = 0; f < c.frames.size(); ++f) {
+    const IdentifyFrameConfig& fc = c.frames[f];
+    const std::optional<int> link = tree.FindLink(fc.link);
+    if (!link) {
+      throw IdentifyInputError(c.path + ": frames[" + std::to_string(f) + "].link: no link '" +
+                               fc.link + "' in " + c.urdf_path);
+    }
+    out.push_back({fc.name, *link, fc.pose, fc.offset});
+  }
+  return out;
+}
+
+TreeLoad ConfigLoad(const IdentifyConfig& c, const KinematicTree& tree) {
+  TreeLoad load;
+  load.source = c.torques;
+  load.gravity = c.gravity;
+  if (!c.payload_link.empty()) {
+    const std::optional<int> l = tree.FindLink(c.payload_link);
+    if (!l) {
+      throw IdentifyInputError(c.path + ": loads.payload.link: no link '" + c.payload_link +
+                               "' in " + c.urdf_path);
+    }
+    load.payload_link = *l;
+    load.payload_mass = c.payload_mass;
+    load.payload_com = c.payload_com;
+  }
+  return load;
+}
+
 TruthSidecar ReadTruthSidecar(const std::string& path) {
   const nlohmann::json doc = ParseJsonFile(path);
   const JsonIn root(doc, path);
@@ -136,35 +167,16 @@ IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::str
   if (log.empty()) {
     throw IdentifyInputError(c.path + ": no measurement log: name one (key log) or give --log");
   }
-  std::vector<LogFrame> frames;
   in.problem.tree = in.tree.get();
-  for (std::size_t f = 0; f < c.frames.size(); ++f) {
-    const IdentifyFrameConfig& fc = c.frames[f];
-    const std::optional<int> link = tree.FindLink(fc.link);
-    if (!link) {
-      throw IdentifyInputError(c.path + ": frames[" + std::to_string(f) + "].link: no link '" +
-                               fc.link + "' in " + c.urdf_path);
-    }
-    frames.push_back({fc.name, fc.pose});
-    in.problem.frames.push_back({fc.name, *link, fc.pose, fc.offset});
-  }
+  in.problem.frames = ConfigFrames(c, tree);
+  std::vector<LogFrame> frames;
+  for (const MeasuredFrame& f : in.problem.frames) frames.push_back({f.name, f.pose});
   in.log = ReadMeasurementLog(log, tree, frames);
   in.problem.samples = in.log.samples;
   if (in.problem.samples.empty()) {
     throw IdentifyInputError(log + ": no sample in which any measured frame is seen");
   }
-  in.problem.load.source = c.torques;
-  in.problem.load.gravity = c.gravity;
-  if (!c.payload_link.empty()) {
-    const std::optional<int> l = tree.FindLink(c.payload_link);
-    if (!l) {
-      throw IdentifyInputError(c.path + ": loads.payload.link: no link '" + c.payload_link +
-                               "' in " + c.urdf_path);
-    }
-    in.problem.load.payload_link = *l;
-    in.problem.load.payload_mass = c.payload_mass;
-    in.problem.load.payload_com = c.payload_com;
-  }
+  in.problem.load = ConfigLoad(c, tree);
   if (c.base_guess) {
     in.problem.base = *c.base_guess;
   } else {
@@ -186,19 +198,22 @@ IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::str
         std::vector<int> kept;
         for (int j : joints) {
           const std::optional<int> v = tree.VariableOf(j);
-          const bool logged = v && *v < static_cast<int>(in.log.effort_logged.size()) &&
-                              in.log.effort_logged[*v];
+          const bool logged =
+              v && *v < static_cast<int>(in.log.effort_logged.size()) && in.log.effort_logged[*v];
           if (logged) {
             kept.push_back(j);
           } else if (named) {
             throw IdentifyInputError(log + ": no column '" + tree.joints()[j].name +
                                      ".effort': the compliance of '" + tree.joints()[j].name +
-                                     "' on measured torques needs it (" + c.path + ": loads.torques)");
+                                     "' on measured torques needs it (" + c.path +
+                                     ": loads.torques)");
           }
         }
         if (kept.empty()) {
-          throw IdentifyInputError(log + ": no effort column, but the compliance is to be fitted "
-                                         "on measured torques (" + c.path + ": loads.torques)");
+          throw IdentifyInputError(log +
+                                   ": no effort column, but the compliance is to be fitted "
+                                   "on measured torques (" +
+                                   c.path + ": loads.torques)");
         }
         sel.joints = kept;
       }
@@ -234,8 +249,8 @@ std::optional<TrueModel> TrueModelOf(const IdentifyInputs& in) {
   }
   auto given = [&](const std::string& name) { return t.parameters.count(name) > 0; };
   std::vector<GroupSelection> selections;
-  for (const TreeGroup g : {TreeGroup::kJointOffsets, TreeGroup::kDh, TreeGroup::kOrigins,
-                            TreeGroup::kCompliance}) {
+  for (const TreeGroup g :
+       {TreeGroup::kJointOffsets, TreeGroup::kDh, TreeGroup::kOrigins, TreeGroup::kCompliance}) {
     GroupSelection sel{g, {}};
     for (const int j : GroupJoints(m.problem, g)) {
       const std::string& name = tree.joints()[j].name;
@@ -360,7 +375,8 @@ std::string CalibrationComment(const IdentifyInputs& in, const RungResult& rung)
     << ", rpy_deg " << (RpyFromRotation(rung.base.linear()) / kDeg).transpose() << ".";
   bool any = false;
   for (const TreeEstimate& e : rung.parameters) {
-    if (e.parameter.group != TreeGroup::kCompliance || !e.identifiable || !(e.value > 0.0)) continue;
+    if (e.parameter.group != TreeGroup::kCompliance || !e.identifiable || !(e.value > 0.0))
+      continue;
     c << (any ? "; " : " Joint stiffness (URDF cannot hold it): ")
       << in.tree->joints()[e.parameter.joint].name << " " << 1.0 / e.value << " "
       << (e.parameter.unit == "rad/Nm" ? "Nm/rad" : "N/m");
@@ -397,7 +413,8 @@ IdentifyResult RunIdentify(const IdentifyInputs& in, const LadderProgress& progr
   }
   const RungResult& last = out.identification.rungs.back();
   out.frame_links = FrameLinks(in);
-  out.calibrated = std::make_shared<const KinematicTree>(CalibratedTree(in.problem, last, out.frame_links));
+  out.calibrated =
+      std::make_shared<const KinematicTree>(CalibratedTree(in.problem, last, out.frame_links));
   out.calibrated_urdf =
       RewriteUrdf(in.urdf_xml, in.config.urdf_path, *out.calibrated, CalibrationComment(in, last));
   // Read it back: its FK of the frame links with the compliance applied is the fit.

@@ -59,6 +59,11 @@ struct IdentifyInputs {
 IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::string& log_path = "",
                                   const std::string& truth_path = "");
 
+/// The config's measured frames and joint load on `tree`, links resolved. Throw
+/// IdentifyInputError naming the config's key for a link the URDF does not have.
+std::vector<MeasuredFrame> ConfigFrames(const IdentifyConfig& config, const KinematicTree& tree);
+TreeLoad ConfigLoad(const IdentifyConfig& config, const KinematicTree& tree);
+
 /// The config's ladder with its joint names resolved; without one the standard ladder:
 /// base and frames; + joint offsets; + geometry (dh on the joints whose origin is a modified
 /// DH row, origins on the others); + compliance. Throws IdentifyInputError for a joint the
@@ -82,7 +87,7 @@ struct EstimateTruth {
 
 struct IdentifyResult {
   TreeIdentification identification;
-  std::vector<std::vector<EstimateTruth>> truth;  ///< per rung, per parameter (with a sidecar)
+  std::vector<std::vector<EstimateTruth>> truth;    ///< per rung, per parameter (with a sidecar)
   std::shared_ptr<const KinematicTree> calibrated;  ///< the last rung's
   std::vector<std::string> frame_links;             ///< the measured frames' links in it
   std::string calibrated_urdf;                      ///< its text
