@@ -224,36 +224,56 @@ TargetCalibration CalibrateHeadTarget(Twin& twin, const TrackerSim& tracker,
   return c;
 }
 
+TrackerErrorSample TcpErrorFromTargets(const TrackerTargets& t,
+                                       const Eigen::Isometry3d& T_headtarget_J,
+                                       const Eigen::Isometry3d& T_handtarget_tcp,
+                                       const RobotKinematics& nominal,
+                                       const RobotConfiguration& nominal_estimate,
+                                       const std::optional<Eigen::Isometry3d>& T_J_tcp_true) {
+  TrackerErrorSample s;
+  s.targets = t;
+  s.head_cameras = t.head_cameras;
+  s.hand_cameras = t.hand_cameras;
+  s.T_J_tcp_true = T_J_tcp_true;
+  s.ok = t.ok;
+  if (!s.ok) return s;
+  // Eq. 5.45: TCP_art = (T_art^heT T_heT^J)^-1 (T_art^haT T_haT^tcp).
+  const Eigen::Isometry3d tcp_art =
+      (t.T_art_headtarget * T_headtarget_J).inverse() * (t.T_art_handtarget * T_handtarget_tcp);
+  // Eq. 5.46: TCP_fk = T_J_tcp from the robot's own FK (measured joints, nominal model).
+  const RobotFrames fk = ComputeFrames(nominal, nominal_estimate);
+  const Eigen::Isometry3d tcp_fk = (fk.T_world_head * HeadFrameToJointFrame()).inverse() * fk.T_world_tcp;
+  s.T_J_tcp_tracker = tcp_art;
+  s.tracker_error = ComputePoseError(tcp_art, tcp_fk);
+  if (T_J_tcp_true) {
+    s.has_truth = true;
+    s.true_error = ComputePoseError(*T_J_tcp_true, tcp_fk);
+    s.tracker_vs_truth = ComputePoseError(tcp_art, *T_J_tcp_true);
+  }
+  return s;
+}
+
 TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
                                     const RobotConfiguration& commanded,
                                     const Eigen::Isometry3d& T_headtarget_J,
                                     const Eigen::Isometry3d& T_handtarget_tcp, int frames_per_pose,
                                     std::mt19937& rng, long* frame_counter) {
-  TrackerErrorSample s;
   const HeldPose held = twin.Hold(commanded, rng);
-  Eigen::Isometry3d T_art_headtarget, T_art_handtarget;
+  TrackerTargets t;
   const bool head_ok = MeasureAveraged(tracker, twin.data(), TrackerTarget::kHead, frames_per_pose,
-                                       rng, frame_counter, &T_art_headtarget, &s.head_cameras);
+                                       rng, frame_counter, &t.T_art_headtarget, &t.head_cameras);
   const bool hand_ok = MeasureAveraged(tracker, twin.data(), TrackerTarget::kHand, frames_per_pose,
-                                       rng, frame_counter, &T_art_handtarget, &s.hand_cameras);
-  s.ok = head_ok && hand_ok;
-  if (!s.ok) return s;
-  // Eq. 5.45: TCP_art = (T_art^heT T_heT^J)^-1 (T_art^haT T_haT^tcp).
-  const Eigen::Isometry3d tcp_art =
-      (T_art_headtarget * T_headtarget_J).inverse() * (T_art_handtarget * T_handtarget_tcp);
-  // Eq. 5.46: TCP_fk = T_J_tcp from the robot's own FK (measured joints, nominal model).
-  const Eigen::Isometry3d T_h_J = HeadFrameToJointFrame();
-  const RobotFrames fk = ComputeFrames(twin.nominal(), held.nominal_estimate);
-  const Eigen::Isometry3d tcp_fk = (fk.T_world_head * T_h_J).inverse() * held.T_world_tcp_fk;
+                                       rng, frame_counter, &t.T_art_handtarget, &t.hand_cameras);
+  t.ok = head_ok && hand_ok;
   // The truth: the twin's head body and TCP site.
   const int head = RequireId(twin.model(), mjOBJ_BODY, "head");
   const mjData* d = twin.data();
   const Eigen::Isometry3d T_world_head_true = PoseFromMj(d->xpos + 3 * head, d->xmat + 9 * head);
-  const Eigen::Isometry3d tcp_true = (T_world_head_true * T_h_J).inverse() * held.T_world_tcp_true;
-  s.T_J_tcp_tracker = tcp_art;
-  s.tracker_error = ComputePoseError(tcp_art, tcp_fk);
-  s.true_error = ComputePoseError(tcp_true, tcp_fk);
-  s.tracker_vs_truth = ComputePoseError(tcp_art, tcp_true);
+  const Eigen::Isometry3d tcp_true =
+      (T_world_head_true * HeadFrameToJointFrame()).inverse() * held.T_world_tcp_true;
+  TrackerErrorSample s = TcpErrorFromTargets(t, T_headtarget_J, T_handtarget_tcp, twin.nominal(),
+                                             held.nominal_estimate, tcp_true);
+  s.held = held;
   return s;
 }
 

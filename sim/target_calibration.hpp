@@ -100,15 +100,41 @@ TargetCalibration CalibrateHeadTarget(Twin& twin, const TrackerSim& tracker,
                                       long* frame_counter);
 
 /// One tracker-based error identification (Eq. 5.45-5.46) at a held pose.
+/// The tracker's measurement of both targets at a held pose, each the mean of its frames.
+struct TrackerTargets {
+  bool ok = false;  ///< both targets seen in every frame averaged
+  int head_cameras = 0, hand_cameras = 0;  ///< cameras seeing each target, first frame
+  Eigen::Isometry3d T_art_headtarget = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_art_handtarget = Eigen::Isometry3d::Identity();
+};
+
 struct TrackerErrorSample {
   bool ok = false;          ///< both targets seen in every frame averaged
   PoseError tracker_error;  ///< TCP_art^-1 TCP_fk
-  PoseError true_error;     ///< TCP_true^-1 TCP_fk, the twin's truth
-  /// TCP_art against TCP_true: how far the tracker's TCP is from the truth.
+  /// With the truth (the twin): TCP_true^-1 TCP_fk, and TCP_art against TCP_true (how far
+  /// the tracker's TCP is from the truth).
+  bool has_truth = false;
+  PoseError true_error;
   PoseError tracker_vs_truth;
   Eigen::Isometry3d T_J_tcp_tracker = Eigen::Isometry3d::Identity();  ///< TCP_art (Eq. 5.45)
   int head_cameras = 0, hand_cameras = 0;  ///< cameras seeing each target, first frame
+  /// What it was computed from: the targets, the robot's measurements at the tracker's hold
+  /// (its own sensor noise), the true TCP in the head joint frame (the twin).
+  TrackerTargets targets;
+  HeldPose held;
+  std::optional<Eigen::Isometry3d> T_J_tcp_true;
 };
+
+/// Eq. 5.45-5.46 from measured targets: TCP_art from the targets and the calibration's
+/// estimates T_headtarget_J and T_handtarget_tcp, TCP_fk from the nominal model at the
+/// robot's own estimate of its joints, and against the truth when it is given. The live
+/// tracker (IdentifyTcpError) and a recorded one (a dataset's tracker.json) both come here.
+TrackerErrorSample TcpErrorFromTargets(const TrackerTargets& targets,
+                                       const Eigen::Isometry3d& T_headtarget_J,
+                                       const Eigen::Isometry3d& T_handtarget_tcp,
+                                       const RobotKinematics& nominal,
+                                       const RobotConfiguration& nominal_estimate,
+                                       const std::optional<Eigen::Isometry3d>& T_J_tcp_true);
 
 /// Holds `commanded`, measures both targets (settings.frames_per_pose frames each) and
 /// compares with FK. T_headtarget_J and T_handtarget_tcp are the calibration's estimates.

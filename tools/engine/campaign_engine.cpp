@@ -77,22 +77,76 @@ JointRecord JointsOf(const HeldPose& h, double payload) {
   return q;
 }
 
-// A worker's own twin, renderer (OSMesa context) and tracker.
-struct Worker {
-  HandViewRenderer renderer;
-  std::optional<TrackerSim> tracker;
-  explicit Worker(const Scenario& s) : renderer(s, /*camera_noise=*/true) {}
+// A worker's own twin, renderer (OSMesa context) and tracker: the live campaign's source.
+class TwinSource : public PoseSource {
+ public:
+  explicit TwinSource(const CampaignContext& c)
+      : c_(c), renderer_(c.settings.scenario, /*camera_noise=*/true),
+        nominal_(renderer_.twin().nominal()) {
+    if (c.tracker) tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
+  }
+  const RobotKinematics& Nominal() const override { return nominal_; }
+  PoseAcquisition Acquire(int pose, int* misses) override;
+
+ private:
+  const CampaignContext& c_;
+  HandViewRenderer renderer_;
+  const RobotKinematics nominal_;
+  std::optional<TrackerSim> tracker_;
 };
 
-// The tracker's measurement at the held pose (Sec. 5.3), on its own stream.
-TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose& held, int pose) {
-  const Scenario& scenario = c.settings.scenario;
-  std::mt19937 rng =
-      StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(pose));
-  long frame = 1000L * pose;
-  const TrackerErrorSample t =
-      IdentifyTcpError(w.renderer.twin(), *w.tracker, held.commanded, c.tracker->T_headtarget_J,
-                       c.tracker->T_handtarget_tcp, 10, rng, &frame);
+// Campaign pose `i`: drawn (or designed), held with its payload, rendered frame by frame,
+// measured by the tracker (Sec. 5.3, on its own stream).
+PoseAcquisition TwinSource::Acquire(int i, int* misses) {
+  const Scenario& scenario = c_.settings.scenario;
+  const VerificationConfig& vc = scenario.verification;
+  const auto designed = c_.designed.find(i);
+  const bool is_designed = designed != c_.designed.end();
+  // Every pose draws from its own stream, so resumed and fresh runs agree.
+  std::mt19937 pose_rng =
+      StreamRng(scenario.seed, RandomStream::kCampaignPose, static_cast<unsigned>(i));
+  PoseAcquisition a;
+  a.pose = i;
+  a.payload = is_designed ? designed->second.payload : RandomPayload(scenario, i);
+  if (vc.payload.any()) renderer_.twin().SetPayload(a.payload, vc.payload_offset);
+  // A designed pose is the candidate's, reached by the same IK stream as in the design.
+  const unsigned ik_stream = is_designed ? designed->second.stream : static_cast<unsigned>(i);
+  const RobotKinematics& nominal = renderer_.twin().nominal();
+  PoseConfig pose;
+  std::optional<HandView> first;
+  for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !first; ++attempt) {
+    pose = is_designed ? designed->second.pose
+                       : RandomPose(scenario, nominal, FieldOfViewOf(renderer_.camera()), pose_rng);
+    try {
+      first = renderer_.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, 0));
+    } catch (const std::runtime_error&) {
+      ++*misses;
+    }
+  }
+  if (!first) {
+    throw std::runtime_error("campaign: pose " + std::to_string(i) +
+                             (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
+  }
+  // Further frames of the same hold: the camera noise differs, nothing else.
+  a.frames = {*first};
+  for (int f = 1; f < vc.frames_per_pose; ++f) {
+    a.frames.push_back(renderer_.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, f)));
+  }
+  a.T_sensor_tcp_commanded = *pose.T_sensor_tcp;
+  if (is_designed) a.design_candidate = designed->second.candidate;
+  if (c_.tracker) {
+    std::mt19937 rng =
+        StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(i));
+    long frame = 1000L * i;
+    a.tracker = IdentifyTcpError(renderer_.twin(), *tracker_, first->held.commanded,
+                                 c_.tracker->T_headtarget_J, c_.tracker->T_handtarget_tcp, 10, rng,
+                                 &frame);
+  }
+  return a;
+}
+
+// The tracker's record of a pose from its measurement.
+TrackerRecord TrackerRecordOf(const TrackerErrorSample& t, const RobotKinematics& nominal) {
   TrackerRecord r;
   r.seen = t.ok;
   r.head_cameras = t.head_cameras;
@@ -104,58 +158,56 @@ TrackerRecord MeasureTracker(const CampaignContext& c, Worker& w, const HeldPose
     m.true_error_head_frame = ErrorRecord::Of(t.true_error);
     // The tracker's TCP in the sensor frame of the nominal model: it cannot see the
     // camera's extrinsic error.
-    m.T_sensor_tcp = w.renderer.twin().nominal().T_head_sensor.inverse() * HeadFrameToJointFrame() *
-                     t.T_J_tcp_tracker;
+    m.T_sensor_tcp = nominal.T_head_sensor.inverse() * HeadFrameToJointFrame() * t.T_J_tcp_tracker;
     r.measurement = m;
   }
   return r;
 }
 
-// Campaign pose `i` on worker `w`: drawn (or designed), held with its payload, rendered
-// frame by frame, measured.
-PoseRecord ProcessCampaignPose(const CampaignContext& c, Worker& w,
-                               const RegistrationPipelineSettings& reg, int i, int* misses) {
-  const Scenario& scenario = c.settings.scenario;
-  const VerificationConfig& vc = scenario.verification;
-  const auto designed = c.designed.find(i);
-  const bool is_designed = designed != c.designed.end();
-  // Every pose draws from its own stream, so resumed and fresh runs agree.
-  std::mt19937 pose_rng =
-      StreamRng(scenario.seed, RandomStream::kCampaignPose, static_cast<unsigned>(i));
-  const double payload = is_designed ? designed->second.payload : RandomPayload(scenario, i);
-  if (vc.payload.any()) w.renderer.twin().SetPayload(payload, vc.payload_offset);
-  // A designed pose is the candidate's, reached by the same IK stream as in the design.
-  const unsigned ik_stream = is_designed ? designed->second.stream : static_cast<unsigned>(i);
-  const RobotKinematics& nominal = w.renderer.twin().nominal();
-  PoseConfig pose;
-  std::optional<HandView> first;
-  for (int attempt = 0; attempt < (is_designed ? 1 : 20) && !first; ++attempt) {
-    pose = is_designed
-               ? designed->second.pose
-               : RandomPose(scenario, nominal, FieldOfViewOf(w.renderer.camera()), pose_rng);
+// The worker pool: `poses` shared out to `threads` workers, each with its own source made
+// one at a time (model loading and GL set-up); `done` is called one call at a time.
+PoseRunStats RunPool(const std::vector<int>& poses, int threads, const PoseSourceFactory& make,
+                     const std::function<void(PoseSource&, int pose, int* misses)>& job,
+                     std::mutex& mu) {
+  PoseRunStats stats;
+  stats.threads = CampaignThreads(threads, poses.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::exception_ptr failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto work = [&] {
     try {
-      first = w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, 0));
-    } catch (const std::runtime_error&) {
-      ++*misses;
+      std::unique_ptr<PoseSource> source;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        source = make();
+      }
+      for (std::size_t k = next++; k < poses.size() && !stop; k = next++) {
+        int misses = 0;
+        job(*source, poses[k], &misses);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      stop = true;
     }
-  }
-  if (!first) {
-    throw std::runtime_error(
-        "campaign: pose " + std::to_string(i) +
-        (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
-  }
-  // Further frames of the same hold: the camera noise differs, nothing else.
-  std::vector<HandView> frames = {*first};
-  for (int f = 1; f < vc.frames_per_pose; ++f) {
-    frames.push_back(w.renderer.RenderPose(pose, ik_stream, CampaignNoiseSeed(i, f)));
-  }
-  PoseRecord r = MeasurePose(frames, scenario.perception, vc.methods, *c.target, reg);
-  r.pose = i;
-  r.T_sensor_tcp_commanded = *pose.T_sensor_tcp;
-  r.joints = JointsOf(first->held, payload);
-  if (is_designed) r.design_candidate = designed->second.candidate;
-  if (c.tracker) r.tracker = MeasureTracker(c, w, first->held, i);
-  return r;
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < stats.threads; ++k) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  stats.wall_s = MsSince(t0) * 1e-3;
+  return stats;
+}
+
+// Every registration runs on one thread and OpenCV's 3-way SGBM cuts the image into
+// getNumThreads() stripes, fixed here, so the results do not depend on the thread count.
+RegistrationPipelineSettings SingleThreaded(const RegistrationPipelineSettings& r) {
+  cv::setNumThreads(2);
+  RegistrationPipelineSettings reg = r;
+  reg.fine.num_threads = reg.sift.num_threads = 1;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
+  return reg;
 }
 
 }  // namespace
@@ -242,52 +294,74 @@ int CampaignThreads(int requested, std::size_t poses) {
   return std::min(requested > 0 ? requested : hw, static_cast<int>(poses));
 }
 
+PoseRecord MeasureAcquisition(const PoseAcquisition& a, const RobotKinematics& nominal,
+                              const CampaignSettings& settings,
+                              const FineRegistrationTarget& target,
+                              const RegistrationPipelineSettings& registration) {
+  const Scenario& scenario = settings.scenario;
+  PoseRecord r = MeasurePose(a.frames, scenario.perception, scenario.verification.methods, target,
+                             registration);
+  r.pose = a.pose;
+  r.T_sensor_tcp_commanded = a.T_sensor_tcp_commanded;
+  r.joints = JointsOf(a.frames.front().held, a.payload);
+  r.design_candidate = a.design_candidate;
+  if (a.tracker) r.tracker = TrackerRecordOf(*a.tracker, nominal);
+  return r;
+}
+
+PoseSourceFactory TwinSources(const CampaignContext& context) {
+  return [&context] { return std::make_unique<TwinSource>(context); };
+}
+
 PoseRunStats RunCampaignPoses(
     const CampaignContext& c, const std::vector<int>& poses, int threads,
     const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done) {
-  const Scenario& scenario = c.settings.scenario;
-  // Every registration runs on one thread and OpenCV's 3-way SGBM cuts the image into
-  // getNumThreads() stripes, fixed here, so the results do not depend on the thread count.
-  cv::setNumThreads(2);
-  RegistrationPipelineSettings reg = scenario.registration;
-  reg.fine.num_threads = reg.sift.num_threads = 1;
-  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
-  PoseRunStats stats;
-  stats.threads = CampaignThreads(threads, poses.size());
-  std::mutex mu;  // guards stats, the callback and the failure
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::exception_ptr failure;
+  return RunCampaignPoses(c, TwinSources(c), poses, threads, on_pose_done);
+}
+
+PoseRunStats RunCampaignPoses(
+    const CampaignContext& c, const PoseSourceFactory& sources, const std::vector<int>& poses,
+    int threads, const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done) {
+  const RegistrationPipelineSettings reg = SingleThreaded(c.settings.scenario.registration);
+  std::mutex mu;  // guards the counts and the callback
+  int processed = 0, unreachable = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  auto work = [&] {
-    try {
-      std::unique_ptr<Worker> w;
-      {
-        std::lock_guard<std::mutex> lock(mu);  // model loading and GL set-up one at a time
-        w = std::make_unique<Worker>(scenario);
-        if (c.tracker) w->tracker.emplace(w->renderer.twin().model(), scenario.tracker);
-      }
-      for (std::size_t k = next++; k < poses.size() && !stop; k = next++) {
-        int misses = 0;
-        const PoseRecord r = ProcessCampaignPose(c, *w, reg, poses[k], &misses);
+  PoseRunStats stats = RunPool(
+      poses, threads, sources,
+      [&](PoseSource& source, int pose, int* misses) {
+        const PoseAcquisition a = source.Acquire(pose, misses);
+        const PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
         std::lock_guard<std::mutex> lock(mu);
-        stats.unreachable_draws += misses;
-        ++stats.processed;
-        const PoseProgress p{stats.processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3,
-                             misses};
+        unreachable += *misses;
+        ++processed;
+        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3, *misses};
         if (on_pose_done) on_pose_done(r, p);
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!failure) failure = std::current_exception();
-      stop = true;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int k = 0; k < stats.threads; ++k) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-  stats.wall_s = MsSince(t0) * 1e-3;
+      },
+      mu);
+  stats.processed = processed;
+  stats.unreachable_draws = unreachable;
+  return stats;
+}
+
+PoseRunStats AcquireCampaignPoses(
+    const CampaignContext& c, const std::vector<int>& poses, int threads,
+    const std::function<void(const PoseAcquisition&, const PoseProgress&)>& on_acquired) {
+  std::mutex mu;
+  int processed = 0, unreachable = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  PoseRunStats stats = RunPool(
+      poses, threads, TwinSources(c),
+      [&](PoseSource& source, int pose, int* misses) {
+        const PoseAcquisition a = source.Acquire(pose, misses);
+        std::lock_guard<std::mutex> lock(mu);
+        unreachable += *misses;
+        ++processed;
+        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3, *misses};
+        if (on_acquired) on_acquired(a, p);
+      },
+      mu);
+  stats.processed = processed;
+  stats.unreachable_draws = unreachable;
   return stats;
 }
 

@@ -58,6 +58,41 @@ PointCloud LoadRegistrationTarget(const CampaignSettings& settings,
 CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
                                 bool calibrate_tracker);
 
+/// One pose as acquired, before any processing: its stereo frames (each with the camera,
+/// and the robot's joint data and, on the twin, the truth, in `held`), what was commanded,
+/// the payload, the tracker's measurement. The live campaign renders it on the twin; a
+/// replay reads it from a recorded dataset (tools/engine/dataset.hpp); both are measured
+/// by MeasureAcquisition.
+struct PoseAcquisition {
+  int pose = 0;
+  std::optional<int> design_candidate;
+  Eigen::Isometry3d T_sensor_tcp_commanded = Eigen::Isometry3d::Identity();
+  double payload = 0.0;
+  std::vector<HandView> frames;
+  std::optional<TrackerErrorSample> tracker;  ///< when the campaign uses the tracker
+};
+
+/// Where a worker's acquisitions come from: the twin (rendered, with its own renderer and
+/// tracker) or a dataset. Nominal(): the robot's nominal kinematics.
+class PoseSource {
+ public:
+  virtual ~PoseSource() = default;
+  virtual PoseAcquisition Acquire(int pose, int* unreachable_draws) = 0;
+  virtual const RobotKinematics& Nominal() const = 0;
+};
+/// Makes one source per worker (called one at a time).
+using PoseSourceFactory = std::function<std::unique_ptr<PoseSource>()>;
+
+/// The live campaign's sources: each worker its own twin, renderer and tracker.
+PoseSourceFactory TwinSources(const CampaignContext& context);
+
+/// An acquisition through the pipeline (MeasurePose) into its record, with the joints, the
+/// commanded pose and the tracker's record.
+PoseRecord MeasureAcquisition(const PoseAcquisition& acquisition, const RobotKinematics& nominal,
+                              const CampaignSettings& settings,
+                              const FineRegistrationTarget& target,
+                              const RegistrationPipelineSettings& registration);
+
 /// Progress of a pose run, given with each finished pose.
 struct PoseProgress {
   int done = 0, total = 0;
@@ -84,6 +119,17 @@ int CampaignThreads(int requested, std::size_t poses);
 PoseRunStats RunCampaignPoses(
     const CampaignContext& context, const std::vector<int>& poses, int threads,
     const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done);
+
+/// The same on acquisitions from any source (a replayed dataset).
+PoseRunStats RunCampaignPoses(
+    const CampaignContext& context, const PoseSourceFactory& sources, const std::vector<int>& poses,
+    int threads, const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done);
+
+/// The live campaign's acquisitions of the given poses without their processing (what
+/// `twinbench record` writes): the same draws, noise and tracker measurements.
+PoseRunStats AcquireCampaignPoses(
+    const CampaignContext& context, const std::vector<int>& poses, int threads,
+    const std::function<void(const PoseAcquisition&, const PoseProgress&)>& on_acquired);
 
 /// One pose's frames (the same held pose, camera noise drawn anew per frame) through the
 /// pipeline: each frame's hand cloud, every method from H_fk to the target, the frames'
