@@ -242,7 +242,8 @@ TrackerErrorSample TcpErrorFromTargets(const TrackerTargets& t,
       (t.T_art_headtarget * T_headtarget_J).inverse() * (t.T_art_handtarget * T_handtarget_tcp);
   // Eq. 5.46: TCP_fk = T_J_tcp from the robot's own FK (measured joints, nominal model).
   const RobotFrames fk = ComputeFrames(nominal, nominal_estimate);
-  const Eigen::Isometry3d tcp_fk = (fk.T_world_head * HeadFrameToJointFrame()).inverse() * fk.T_world_tcp;
+  const Eigen::Isometry3d tcp_fk =
+      (fk.T_world_head * HeadFrameToJointFrame()).inverse() * fk.T_world_tcp;
   s.T_J_tcp_tracker = tcp_art;
   s.tracker_error = ComputePoseError(tcp_art, tcp_fk);
   if (T_J_tcp_true) {

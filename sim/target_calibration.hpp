@@ -102,7 +102,7 @@ TargetCalibration CalibrateHeadTarget(Twin& twin, const TrackerSim& tracker,
 /// One tracker-based error identification (Eq. 5.45-5.46) at a held pose.
 /// The tracker's measurement of both targets at a held pose, each the mean of its frames.
 struct TrackerTargets {
-  bool ok = false;  ///< both targets seen in every frame averaged
+  bool ok = false;                         ///< both targets seen in every frame averaged
   int head_cameras = 0, hand_cameras = 0;  ///< cameras seeing each target, first frame
   Eigen::Isometry3d T_art_headtarget = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_art_handtarget = Eigen::Isometry3d::Identity();

@@ -13,6 +13,7 @@ add_library(twinbench_tools STATIC
   engine/campaign_evaluation.cpp
   engine/recover_engine.cpp
   engine/identify_engine.cpp
+  engine/dataset.cpp
   render_command.cpp
   bench_command.cpp
   outputs.cpp

@@ -9,6 +9,7 @@
 #include "tools/campaign_report.hpp"
 #include "tools/commands.hpp"
 #include "tools/engine/campaign_engine.hpp"
+#include "tools/engine/dataset.hpp"
 #include "tools/engine/pose_log.hpp"
 #include "tools/engine/schema.hpp"
 
@@ -52,13 +53,21 @@ std::vector<int> PosesToDo(int poses, const std::map<int, PoseRecord>& done) {
 }  // namespace
 
 CampaignRun RunCampaignJob(const CampaignOptions& o) {
+  // A replay: the recorded samples are the campaign's poses, read before anything is written.
+  std::optional<DatasetInfo> dataset;
+  CampaignOverrides overrides = o.overrides;
+  if (!o.dataset_dir.empty()) {
+    dataset = ReadDatasetInfo(o.dataset_dir);
+    overrides.poses = dataset->poses.back() + 1;
+  }
   CampaignSettings settings =
-      ResolveCampaignSettings(o.scenario, o.overrides, o.out_dir, o.model_dir);
+      ResolveCampaignSettings(o.scenario, overrides, o.out_dir, o.model_dir);
   const VerificationConfig& vc = settings.verification();
   const std::filesystem::path out = settings.out_dir;
   std::filesystem::create_directories(out);
-  std::printf("twinbench campaign %s -> %s (%d poses, methods", settings.scenario.path.c_str(),
-              out.string().c_str(), vc.poses);
+  std::printf("twinbench campaign %s -> %s (%d poses%s, methods", settings.scenario.path.c_str(),
+              out.string().c_str(), dataset ? static_cast<int>(dataset->poses.size()) : vc.poses,
+              dataset ? (" replayed from " + dataset->dir.string()).c_str() : "");
   for (RegistrationMethod m : vc.methods) std::printf(" %s", MethodName(m));
   std::printf(")\n");
   const PointCloud target = LoadRegistrationTarget(settings, [&] {
@@ -75,19 +84,36 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   }
   std::map<int, PoseRecord> done = o.resume ? ReadPoseLog(log.file()) : std::map<int, PoseRecord>{};
   if (o.resume) std::printf("resume: %zu poses already done\n", done.size());
-  const std::vector<int> todo = PosesToDo(vc.poses, done);
+  std::vector<int> todo = PosesToDo(vc.poses, done);
+  if (dataset) {
+    todo.clear();
+    for (int i : dataset->poses) {
+      if (!done.count(i)) todo.push_back(i);
+    }
+  }
 
-  const CampaignContext context = PrepareCampaign(settings, target, !todo.empty());
+  CampaignContext context = PrepareCampaign(settings, target, !todo.empty() && !dataset);
+  if (dataset && vc.tracker && dataset->tracker_calibration) {
+    // The recording's tracker calibration (the live campaign calibrates its own).
+    Calibrations cal;
+    cal.T_headtarget_J = dataset->tracker_calibration->first;
+    cal.T_handtarget_tcp = dataset->tracker_calibration->second;
+    cal.log.push_back("tracker targets: the calibration recorded in " +
+                      (dataset->dir / "dataset.yaml").string());
+    context.tracker = std::move(cal);
+  }
   PrintPreparation(context, o.verbose);
   const int threads = CampaignThreads(o.threads, todo.size());
   std::printf("%zu pose%s to process on %d thread%s\n", todo.size(), todo.size() == 1 ? "" : "s",
               threads, threads == 1 ? "" : "s");
+  const auto on_pose = [&](const PoseRecord& r, const PoseProgress& p) {
+    log.Append(r);
+    done.emplace(r.pose, r);
+    PrintPoseProgress(r, p, vc.methods.front());
+  };
   const PoseRunStats stats =
-      RunCampaignPoses(context, todo, o.threads, [&](const PoseRecord& r, const PoseProgress& p) {
-        log.Append(r);
-        done.emplace(r.pose, r);
-        PrintPoseProgress(r, p, vc.methods.front());
-      });
+      dataset ? RunCampaignPoses(context, DatasetSources(*dataset), todo, o.threads, on_pose)
+              : RunCampaignPoses(context, todo, o.threads, on_pose);
 
   CampaignRun run{settings, {}, {}};
   for (auto& [i, r] : done) run.records.push_back(std::move(r));
@@ -103,6 +129,61 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   WriteCampaignReport(out, run.result, run.records, settings.scenario);
   PrintCampaignResult(run.result, vc.methods, stats, out);
   return run;
+}
+
+int RunRecord(const RecordOptions& o) {
+  CampaignOverrides overrides;
+  overrides.poses = o.poses;
+  const CampaignSettings settings =
+      ResolveCampaignSettings(o.scenario, overrides, o.out_dir, o.model_dir);
+  const VerificationConfig& vc = settings.verification();
+  const std::filesystem::path out = o.out_dir.empty() ? settings.out_dir.parent_path() / "dataset"
+                                                      : std::filesystem::path(o.out_dir);
+  std::printf("twinbench record %s -> %s (%d poses, %d frames each)\n",
+              settings.scenario.path.c_str(), out.string().c_str(), vc.poses, vc.frames_per_pose);
+  const PointCloud target = LoadRegistrationTarget(settings, [&] {
+    std::printf("no hand model at %s: building it first\n", settings.model_dir.string().c_str());
+  });
+  const CampaignContext context = PrepareCampaign(settings, target, true);
+  PrintPreparation(context, false);
+  DatasetInfo info;
+  info.dir = out;
+  info.source = "twinbench record " + settings.scenario.path + " (seed " +
+                std::to_string(settings.scenario.seed) + ")";
+  info.scenario = std::filesystem::absolute(settings.scenario.path).lexically_normal().string();
+  {
+    // The twin's rig: rectified pinhole cameras, the right one along the left's x.
+    const Twin twin = MakeTwin(settings.scenario);
+    const CameraIntrinsics k = StereoIntrinsicsOf(twin.model());
+    info.left.intrinsics = info.right.intrinsics = k;
+    info.T_left_right.translation() = Eigen::Vector3d(twin.true_kinematics().baseline, 0, 0);
+  }
+  info.urdf = std::filesystem::absolute(settings.scenario.urdf_path).lexically_normal().string();
+  info.stiffness_nominal = settings.scenario.stiffness.k_nominal;
+  info.hand_model =
+      std::filesystem::absolute(settings.model_dir / (vc.target == RegistrationTarget::kDesign
+                                                          ? "design_tcp.pcd"
+                                                          : "model_tcp.pcd"))
+          .lexically_normal()
+          .string();
+  info.frames_per_sample = vc.frames_per_pose;
+  if (context.tracker) {
+    info.tracker_calibration.emplace(context.tracker->T_headtarget_J,
+                                     context.tracker->T_handtarget_tcp);
+  }
+  std::filesystem::remove_all(out / "samples");
+  WriteDatasetInfo(info);
+  std::vector<int> poses;
+  for (int i = 0; i < vc.poses; ++i) poses.push_back(i);
+  const PoseRunStats stats = AcquireCampaignPoses(
+      context, poses, o.threads, [&](const PoseAcquisition& a, const PoseProgress& p) {
+        WriteDatasetSample(info, a, /*truth=*/true);
+        std::printf("  pose %3d recorded (%d/%d, %.1f s)\n", a.pose, p.done, p.total, p.elapsed_s);
+        std::fflush(stdout);
+      });
+  std::printf("recorded %d poses in %.1f s on %d threads: %s\n", stats.processed, stats.wall_s,
+              stats.threads, out.string().c_str());
+  return 0;
 }
 
 int RunCampaign(const CampaignOptions& o) {

@@ -15,6 +15,7 @@
 #include "sim/scenario.hpp"
 #include "sim/urdf_tree.hpp"
 #include "tools/commands.hpp"
+#include "tools/engine/dataset.hpp"
 #include "tools/engine/identify_engine.hpp"
 #include "tools/engine/json_reader.hpp"
 #include "tools/identify_commands.hpp"
@@ -249,6 +250,10 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
                  "Poses processed in parallel, each with its own twin and renderer (default: "
                  "the machine's cores); the results do not depend on it")
       ->check(kPositive);
+  cp->add_option("--dataset", o.dataset_dir,
+                 "Replay a recorded dataset (twinbench record, or a robot's) instead of rendering "
+                 "the twin: its samples are the poses")
+      ->check(CLI::ExistingDirectory);
   cp->add_flag("--resume", o.resume, "Keep the poses already in poses.jsonl");
   cp->add_flag("--verify", o.verify, "Exit with 3 when the verdict fails");
   cp->add_flag("--verbose", o.verbose, "Print every tracker target calibration");
@@ -257,6 +262,21 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
   cp->add_option("--tolerance-deg", a.tolerance_deg, "Verdict: bound tolerance (deg)")
       ->check(kPositive);
   return {cp, [&a] { return RunCampaign(a.Resolved()); }};
+}
+
+Verb AddRecord(CLI::App& app, RecordOptions& o) {
+  auto* r = app.add_subcommand(
+      "record",
+      "The campaign's acquisition on the twin written as a dataset (the same poses, seeds, noise "
+      "and tracker measurements as campaign draws, with the truth), for campaign --dataset");
+  AddScenario(r, o.scenario);
+  r->add_option("--out", o.out_dir, "Dataset folder (default: out/<scenario>/dataset)");
+  r->add_option("--poses", o.poses, "Poses (default: the scenario's verification)")
+      ->check(kPositive);
+  r->add_option("--model", o.model_dir, "build-model output folder with model_tcp.pcd");
+  r->add_option("--threads", o.threads, "Poses rendered in parallel (default: the cores)")
+      ->check(kPositive);
+  return {r, [&o] { return RunRecord(o); }};
 }
 
 std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, RecoverOptions& rc) {
@@ -280,6 +300,9 @@ std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, Recov
       ->check(CLI::ExistingDirectory);
   r->add_option("--threads", rc.threads, "Threads of the campaign it runs")->check(kPositive);
   r->add_flag("--fresh", rc.fresh, "Run the scenario's campaign anew instead of resuming it");
+  r->add_option("--dataset", rc.dataset_dir,
+                "Replay a recorded dataset as the campaign it identifies from")
+      ->check(CLI::ExistingDirectory);
   r->add_flag("--verbose", rc.verbose, "Print every tracker target calibration");
   r->add_flag("--verify", rc.verify,
               "Exit with 3 when the verdict fails: a judged parameter outside the scenario's "
@@ -383,12 +406,13 @@ int RunCommandLine(int argc, char** argv) {
   DepthSweepOptions sweep;
   RecoverOptions recover;
   IdentifyArgs identify;
+  RecordOptions record;
   std::vector<Verb> verbs = {AddRender(app, render)};
-  for (auto& group :
-       {AddBench(app, bench, reg_bench, identify_bench),
-        AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
-        std::vector<Verb>{AddBuildModel(app, model)}, std::vector<Verb>{AddCampaign(app, campaign)},
-        AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify)}) {
+  for (auto& group : {AddBench(app, bench, reg_bench, identify_bench),
+                      AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
+                      std::vector<Verb>{AddBuildModel(app, model)},
+                      std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
+                      AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {
@@ -427,6 +451,9 @@ int RunCommandLine(int argc, char** argv) {
     return 2;
   } catch (const MeasurementLogError& e) {
     std::fprintf(stderr, "twinbench: bad measurement log: %s\n", e.what());
+    return 2;
+  } catch (const DatasetError& e) {
+    std::fprintf(stderr, "twinbench: bad dataset: %s\n", e.what());
     return 2;
   } catch (const IdentifyInputError& e) {
     std::fprintf(stderr, "twinbench: input error: %s\n", e.what());

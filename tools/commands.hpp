@@ -123,6 +123,8 @@ struct CampaignOptions {
   std::string rerun_hint = "rerun without --resume";
   bool verify = false;   ///< exit code 3 when the verdict fails
   bool verbose = false;  ///< print every tracker calibration, not one line per target
+  /// Replay a recorded dataset (tools/engine/dataset.hpp) instead of rendering the twin.
+  std::string dataset_dir;
   CampaignOverrides overrides;
 };
 
@@ -139,6 +141,17 @@ CampaignRun RunCampaignJob(const CampaignOptions& options);
 /// The verification campaign (Ch. 6-7) with the truth beside every figure.
 int RunCampaign(const CampaignOptions& options);
 
+struct RecordOptions {
+  std::string scenario;
+  std::string out_dir;    ///< empty = out/<scenario>/dataset
+  std::string model_dir;  ///< as CampaignOptions::model_dir
+  int poses = 0;          ///< 0 = the scenario's verification.poses
+  int threads = 0;
+};
+/// The campaign's acquisition on the twin written as a dataset: the same poses, seeds,
+/// noise and tracker measurements as `campaign` draws, with the truth.
+int RunRecord(const RecordOptions& options);
+
 struct DepthSweepOptions {
   std::string scenario;
   std::string out_dir;    ///< empty = out/<scenario>/depth_sweep
@@ -154,6 +167,7 @@ struct RecoverOptions {
   std::string campaign_dir;  ///< a finished campaign to read; empty = run (resume) the scenario's
   int threads = 0;           ///< for the campaign it runs
   bool fresh = false;        ///< run the campaign anew instead of resuming it
+  std::string dataset_dir;   ///< replay this dataset as the campaign it runs
   bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
   bool verbose = false;      ///< for the campaign it runs
 };

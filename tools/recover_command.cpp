@@ -31,7 +31,9 @@ void ReadCampaign(const std::filesystem::path& dir, std::vector<PoseRecord>* rec
 
 int RunRecover(const RecoverOptions& o) {
   const Scenario scenario = LoadScenario(o.scenario);
-  const std::filesystem::path campaign_dir = OutputDir(o.campaign_dir, o.scenario, "campaign");
+  // A replayed dataset's campaign goes beside the live one's, never into it.
+  const std::filesystem::path campaign_dir =
+      OutputDir(o.campaign_dir, o.scenario, o.dataset_dir.empty() ? "campaign" : "campaign_replay");
   const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "recover");
   std::filesystem::create_directories(out);
   std::printf("twinbench recover %s -> %s\n", scenario.path.c_str(), out.string().c_str());
@@ -46,6 +48,7 @@ int RunRecover(const RecoverOptions& o) {
     c.resume = !o.fresh;
     c.verbose = o.verbose;
     c.rerun_hint = "rerun recover with --fresh";
+    c.dataset_dir = o.dataset_dir;
     CampaignRun run = RunCampaignJob(c);
     records = std::move(run.records);
     campaign = std::move(run.result);

@@ -81,7 +81,8 @@ JointRecord JointsOf(const HeldPose& h, double payload) {
 class TwinSource : public PoseSource {
  public:
   explicit TwinSource(const CampaignContext& c)
-      : c_(c), renderer_(c.settings.scenario, /*camera_noise=*/true),
+      : c_(c),
+        renderer_(c.settings.scenario, /*camera_noise=*/true),
         nominal_(renderer_.twin().nominal()) {
     if (c.tracker) tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
   }
@@ -124,8 +125,9 @@ PoseAcquisition TwinSource::Acquire(int i, int* misses) {
     }
   }
   if (!first) {
-    throw std::runtime_error("campaign: pose " + std::to_string(i) +
-                             (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
+    throw std::runtime_error(
+        "campaign: pose " + std::to_string(i) +
+        (is_designed ? " (designed) unreachable" : " unreachable in 20 draws"));
   }
   // Further frames of the same hold: the camera noise differs, nothing else.
   a.frames = {*first};
@@ -138,9 +140,9 @@ PoseAcquisition TwinSource::Acquire(int i, int* misses) {
     std::mt19937 rng =
         StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(i));
     long frame = 1000L * i;
-    a.tracker = IdentifyTcpError(renderer_.twin(), *tracker_, first->held.commanded,
-                                 c_.tracker->T_headtarget_J, c_.tracker->T_handtarget_tcp, 10, rng,
-                                 &frame);
+    a.tracker =
+        IdentifyTcpError(renderer_.twin(), *tracker_, first->held.commanded,
+                         c_.tracker->T_headtarget_J, c_.tracker->T_handtarget_tcp, 10, rng, &frame);
   }
   return a;
 }
@@ -334,7 +336,8 @@ PoseRunStats RunCampaignPoses(
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;
-        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3, *misses};
+        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3,
+                             *misses};
         if (on_pose_done) on_pose_done(r, p);
       },
       mu);
@@ -356,7 +359,8 @@ PoseRunStats AcquireCampaignPoses(
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;
-        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3, *misses};
+        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3,
+                             *misses};
         if (on_acquired) on_acquired(a, p);
       },
       mu);
