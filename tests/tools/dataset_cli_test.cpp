@@ -1,0 +1,129 @@
+// Record and replay as a user runs them: the twin's campaign recorded as a dataset and
+// replayed gives the live campaign's pose records, bit for bit but for times; a bad dataset
+// exits with 2.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "test_paths.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+int RunTwinbench(const std::string& args, std::string* output = nullptr) {
+  const std::string file = ::testing::TempDir() + "/dataset_cli_output.txt";
+  const std::string cmd = std::string(TWINBENCH_EXE) + " " + args + " > " + file + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream in(file);
+    output->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A record without its times (keys ending in _ms, and ms).
+nlohmann::json WithoutTimes(const nlohmann::json& j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      if (k == "ms" || (k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0)) continue;
+      out[k] = WithoutTimes(it.value());
+    }
+    return out;
+  }
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& e : j) out.push_back(WithoutTimes(e));
+    return out;
+  }
+  return j;
+}
+
+std::map<int, nlohmann::json> Poses(const fs::path& jsonl) {
+  std::map<int, nlohmann::json> out;
+  std::ifstream in(jsonl);
+  std::string line;
+  while (std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    out[j["pose"].get<int>()] = WithoutTimes(j);
+  }
+  return out;
+}
+
+TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli";
+  fs::remove_all(tmp);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/default.yaml");
+  const std::string model = (tmp / "model").string();
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
+  // 8 poses: the tracker sees two of them (poses 6 and 7).
+  const std::string common = scenario + " --poses 8 --model " + model;
+  ASSERT_EQ(RunTwinbench("campaign " + common + " --out " + (tmp / "live").string()), 0);
+  ASSERT_EQ(RunTwinbench("record " + common + " --out " + (tmp / "dataset").string()), 0);
+  for (const char* f : {"dataset.yaml", "samples/pose_00000/left.png",
+                        "samples/pose_00000/right.png", "samples/pose_00000/joints.json",
+                        "samples/pose_00000/truth.json", "samples/pose_00007/tracker.json"}) {
+    EXPECT_TRUE(fs::exists(tmp / "dataset" / f)) << f;
+  }
+  std::string printed;
+  ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                             (tmp / "dataset").string() + " --out " + (tmp / "replay").string(),
+                         &printed),
+            0)
+      << printed;
+  const auto live = Poses(tmp / "live" / "poses.jsonl");
+  const auto replay = Poses(tmp / "replay" / "poses.jsonl");
+  ASSERT_EQ(live.size(), 8u);
+  ASSERT_EQ(replay.size(), 8u);
+  int seen = 0;
+  for (const auto& [pose, record] : live) {
+    ASSERT_TRUE(replay.count(pose)) << pose;
+    EXPECT_EQ(record, replay.at(pose)) << "pose " << pose;
+    seen += record["tracker"]["seen"].get<bool>();
+  }
+  EXPECT_GE(seen, 1);  // the tracker's replay is compared too
+  // The evaluation is the same (the run's times and the calibration's log aside).
+  std::ifstream ls(tmp / "live" / "summary.json"), rs(tmp / "replay" / "summary.json");
+  nlohmann::json l = nlohmann::json::parse(ls), r = nlohmann::json::parse(rs);
+  for (auto* j : {&l, &r}) {
+    j->erase("run");
+    j->erase("wall_s");
+    (*j)["tracker"].erase("calibration");
+  }
+  EXPECT_EQ(WithoutTimes(l), WithoutTimes(r));
+  // recover replays the dataset too (its campaign in out/<scenario>/campaign_replay of the
+  // working folder).
+  const std::string cmd = "cd " + tmp.string() + " && " + std::string(TWINBENCH_EXE) + " recover " +
+                          scenario + " --dataset " + (tmp / "dataset").string() + " --out " +
+                          (tmp / "recover").string() + " > recover.txt 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  EXPECT_TRUE(fs::exists(tmp / "recover" / "recover.json"));
+  EXPECT_EQ(Poses(tmp / "out" / "default" / "campaign_replay" / "poses.jsonl").size(), 8u);
+}
+
+TEST(DatasetCli, ABadDatasetExitsWithTwo) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli_bad";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp / "samples");
+  std::ofstream(tmp / "dataset.yaml") << "format: twinbench.dataset/1\nimage_size: [780, 580]\n";
+  std::string err;
+  EXPECT_EQ(RunTwinbench("campaign " + twinbench::test::SourcePath("scenarios/default.yaml") +
+                             " --dataset " + tmp.string() + " --out " + (tmp / "out").string(),
+                         &err),
+            2);
+  EXPECT_NE(err.find("bad dataset: " + (tmp / "dataset.yaml").string() +
+                     ": cameras: missing required key"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+}
+
+}  // namespace
