@@ -24,7 +24,7 @@ include(identification/sources.cmake)
 target_include_directories(twinbench_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_core
   PUBLIC Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc opencv_calib3d ${PCL_LIBRARIES} nanoflann::nanoflann OpenMP::OpenMP_CXX
+  PRIVATE opencv_imgproc opencv_calib3d opencv_features2d ${PCL_LIBRARIES} nanoflann::nanoflann OpenMP::OpenMP_CXX
           NLopt::nlopt_cxx Ceres::ceres)
 target_include_directories(twinbench_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(twinbench_core PRIVATE ${PCL_DEFINITIONS})

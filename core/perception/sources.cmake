@@ -5,4 +5,5 @@ target_sources(twinbench_core PRIVATE
   perception/filters.cpp
   perception/hand_segmentation.cpp
   perception/hand_cloud.cpp
+  perception/rectification.cpp
 )
