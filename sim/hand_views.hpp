@@ -19,6 +19,10 @@ struct HandView {
   StereoFrame frame;       ///< left / right RGB, depth, labels
   cv::Mat hand_mask;       ///< CV_8UC1, 255 where the left label is the hand (palm or finger)
   HeldPose held;           ///< joint data, true and FK poses
+  /// A rectified real pair (a replayed dataset): `camera`, `baseline` and the images are the
+  /// rectified pair's, whose left frame is the sensor frame turned by this
+  /// (p_rect = R_rect_sensor p_sensor). The twin's cameras are rectified already: identity.
+  Eigen::Matrix3d R_rect_sensor = Eigen::Matrix3d::Identity();
 };
 
 /// CV_8UC1 mask of the pixels whose label is a hand body ("hand" or "finger_*").

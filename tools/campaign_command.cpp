@@ -92,6 +92,19 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     }
   }
 
+  if (dataset) {
+    // Real cameras: undistorted and rectified before matching; how well, on the first sample.
+    if (const std::optional<StereoRectification> rect = DatasetRectification(*dataset)) {
+      const RectificationCheck check = CheckDatasetRectification(*dataset, *rect);
+      std::printf(
+          "cameras rectified (distortion %s / %s): rectified f %.2f px, baseline %.5f m; "
+          "row offsets of %d ORB matches on pose %d: median %.2f px, p95 %.2f px (as "
+          "recorded: median %.2f px, p95 %.2f px)\n",
+          dataset->left.distortion_model.c_str(), dataset->right.distortion_model.c_str(),
+          rect->camera.fx, rect->baseline, check.after.matches, check.pose, check.after.median_dy,
+          check.after.p95_dy, check.before.median_dy, check.before.p95_dy);
+    }
+  }
   CampaignContext context = PrepareCampaign(settings, target, !todo.empty() && !dataset);
   if (dataset && vc.tracker && dataset->tracker_calibration) {
     // The recording's tracker calibration (the live campaign calibrates its own).
@@ -175,8 +188,44 @@ int RunRecord(const RecordOptions& o) {
   WriteDatasetInfo(info);
   std::vector<int> poses;
   for (int i = 0; i < vc.poses; ++i) poses.push_back(i);
+  // Real cameras, simulated: the twin's ideal images as a distorted pair whose right camera
+  // is turned, declared in dataset.yaml (replayed, they are rectified back).
+  if (!o.distortion.empty() && o.distortion.size() != 5 && o.distortion.size() != 8) {
+    throw std::invalid_argument("record: --distortion takes 5 or 8 coefficients");
+  }
+  Eigen::Vector3d rot = Eigen::Vector3d::Zero();
+  if (o.right_rotation_deg.size() == 3) {
+    rot =
+        Eigen::Vector3d(o.right_rotation_deg[0], o.right_rotation_deg[1], o.right_rotation_deg[2]);
+  }
+  const bool distort = !o.distortion.empty() || !rot.isZero(0.0);
+  const CalibratedCamera raw{info.left.intrinsics, o.distortion};
+  const Eigen::Matrix3d R_right =
+      (Eigen::AngleAxisd(rot.x() * M_PI / 180, Eigen::Vector3d::UnitX()) *
+       Eigen::AngleAxisd(rot.y() * M_PI / 180, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(rot.z() * M_PI / 180, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
+  if (distort) {
+    info.rectified = false;
+    for (DatasetCamera* c : {&info.left, &info.right}) {
+      c->distortion = o.distortion;
+      c->distortion_model = o.distortion.empty()       ? "none"
+                            : o.distortion.size() == 5 ? "plumb_bob"
+                                                       : "rational";
+    }
+    info.T_left_right.linear() = R_right;
+    WriteDatasetInfo(info);
+  }
   const PoseRunStats stats = AcquireCampaignPoses(
-      context, poses, o.threads, [&](const PoseAcquisition& a, const PoseProgress& p) {
+      context, poses, o.threads, [&](const PoseAcquisition& acquired, const PoseProgress& p) {
+        PoseAcquisition a = acquired;
+        if (distort) {
+          for (HandView& v : a.frames) {
+            v.frame.left_rgb =
+                DistortImage(v.frame.left_rgb, v.camera, raw, Eigen::Matrix3d::Identity());
+            v.frame.right_rgb = DistortImage(v.frame.right_rgb, v.camera, raw, R_right);
+          }
+        }
         WriteDatasetSample(info, a, /*truth=*/true);
         std::printf("  pose %3d recorded (%d/%d, %.1f s)\n", a.pose, p.done, p.total, p.elapsed_s);
         std::fflush(stdout);

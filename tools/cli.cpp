@@ -276,6 +276,13 @@ Verb AddRecord(CLI::App& app, RecordOptions& o) {
   r->add_option("--model", o.model_dir, "build-model output folder with model_tcp.pcd");
   r->add_option("--threads", o.threads, "Poses rendered in parallel (default: the cores)")
       ->check(kPositive);
+  r->add_option("--distortion", o.distortion,
+                "Simulate real cameras: both cameras' distortion, 5 (plumb-bob k1 k2 p1 p2 k3) or "
+                "8 (rational) coefficients")
+      ->expected(5, 8);
+  r->add_option("--right-rotation-deg", o.right_rotation_deg,
+                "Simulate real cameras: the right camera turned by rx ry rz (deg)")
+      ->expected(3);
   return {r, [&o] { return RunRecord(o); }};
 }
 

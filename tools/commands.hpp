@@ -147,6 +147,11 @@ struct RecordOptions {
   std::string model_dir;  ///< as CampaignOptions::model_dir
   int poses = 0;          ///< 0 = the scenario's verification.poses
   int threads = 0;
+  /// Real cameras, simulated: both cameras' distortion (5 plumb-bob or 8 rational
+  /// coefficients) and the right camera turned by rx, ry, rz (deg, applied x then y then
+  /// z); the dataset declares them and is not rectified.
+  std::vector<double> distortion;
+  std::vector<double> right_rotation_deg;  ///< empty or 3
 };
 /// The campaign's acquisition on the twin written as a dataset: the same poses, seeds,
 /// noise and tracker measurements as `campaign` draws, with the truth.

@@ -99,6 +99,34 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     (*j)["tracker"].erase("calibration");
   }
   EXPECT_EQ(WithoutTimes(l), WithoutTimes(r));
+  // Real cameras: the same poses recorded through distorted lenses with the right camera
+  // turned, declared in dataset.yaml; the replay rectifies them and registers as well as
+  // the undistorted twin (mean registration error within 10 %).
+  ASSERT_EQ(
+      RunTwinbench("record " + common + " --out " + (tmp / "distorted").string() +
+                   " --distortion -0.12 0.08 4e-4 -3e-4 -0.01 --right-rotation-deg 0.3 -0.4 0.25"),
+      0);
+  ASSERT_EQ(
+      RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                       (tmp / "distorted").string() + " --out " + (tmp / "rectified").string(),
+                   &printed),
+      0)
+      << printed;
+  EXPECT_NE(printed.find("cameras rectified (distortion plumb_bob / plumb_bob)"),
+            std::string::npos);
+  auto mean_error = [](const std::map<int, nlohmann::json>& poses, const char* key) {
+    double sum = 0.0;
+    for (const auto& [pose, rec] : poses)
+      sum += rec["methods"]["fk-icp"]["registration_error"][key].get<double>();
+    return sum / poses.size();
+  };
+  const auto rectified = Poses(tmp / "rectified" / "poses.jsonl");
+  ASSERT_EQ(rectified.size(), 8u);
+  for (const char* key : {"e_t_mm", "e_theta_deg"}) {
+    RecordProperty(std::string("undistorted_") + key, std::to_string(mean_error(replay, key)));
+    RecordProperty(std::string("rectified_") + key, std::to_string(mean_error(rectified, key)));
+    EXPECT_LT(mean_error(rectified, key), 1.1 * mean_error(replay, key)) << key;
+  }
   // recover replays the dataset too (its campaign in out/<scenario>/campaign_replay of the
   // working folder).
   const std::string cmd = "cd " + tmp.string() + " && " + std::string(TWINBENCH_EXE) + " recover " +

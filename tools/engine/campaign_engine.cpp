@@ -274,8 +274,18 @@ PoseRecord MeasurePose(const std::vector<HandView>& frames, const HandCloudSetti
   std::vector<HandCloudResult> hands;
   PoseRecord r;
   for (const HandView& f : frames) {
-    hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
-                                     f.held.T_sensor_tcp_fk, perception));
+    if (f.R_rect_sensor.isIdentity(0.0)) {
+      hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
+                                       f.held.T_sensor_tcp_fk, perception));
+    } else {
+      // A rectified real pair: the chain runs in the rectified frame, its hand cloud goes
+      // back into the sensor frame, where FK and the registration live.
+      Eigen::Isometry3d T_rect_sensor = Eigen::Isometry3d::Identity();
+      T_rect_sensor.linear() = f.R_rect_sensor;
+      hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
+                                       T_rect_sensor * f.held.T_sensor_tcp_fk, perception));
+      hands.back().cloud = Transformed(hands.back().cloud, T_rect_sensor.inverse());
+    }
     r.perception_ms += hands.back().stereo_ms + hands.back().filters_ms;
   }
   r.true_error = ErrorRecord::Of(v.held.tcp_error_sensor);

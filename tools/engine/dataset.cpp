@@ -461,8 +461,36 @@ RobotKinematics DatasetNominal(const DatasetInfo& info) {
   }
 }
 
+std::optional<StereoRectification> DatasetRectification(const DatasetInfo& info) {
+  if (info.rectified && info.left.distortion.empty() && info.right.distortion.empty()) {
+    return std::nullopt;
+  }
+  try {
+    return MakeStereoRectification({info.left.intrinsics, info.left.distortion},
+                                   {info.right.intrinsics, info.right.distortion},
+                                   info.T_left_right);
+  } catch (const std::invalid_argument& e) {
+    throw DatasetError((info.dir / "dataset.yaml").string() + ": cameras: " + e.what());
+  }
+}
+
+RectificationCheck CheckDatasetRectification(const DatasetInfo& info,
+                                             const StereoRectification& rectification) {
+  RectificationCheck c;
+  c.pose = info.poses.front();
+  const fs::path dir = SampleDir(info, c.pose);
+  const std::string where = info.dir.string() + ": sample " + SampleName(c.pose);
+  const cv::Mat left = ReadImage(dir / FrameName("left", 0), info, where);
+  const cv::Mat right = ReadImage(dir / FrameName("right", 0), info, where);
+  c.before = MeasureRectification(left, right);
+  cv::Mat l, r;
+  Rectify(rectification, left, right, &l, &r);
+  c.after = MeasureRectification(l, r);
+  return c;
+}
+
 PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const RobotKinematics& nominal,
-                                  bool* has_truth) {
+                                  bool* has_truth, const StereoRectification* rectification) {
   const fs::path dir = SampleDir(info, pose);
   const std::string where = info.dir.string() + ": sample " + SampleName(pose);
   PoseAcquisition a;
@@ -513,9 +541,22 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
     view.camera = info.left.intrinsics;
     view.baseline = info.T_left_right.translation().x();
     view.held = h;
+    if (rectification) {
+      view.camera = rectification->camera;
+      view.baseline = rectification->baseline;
+      view.R_rect_sensor = rectification->R_rect_sensor;
+    }
     for (int f = 0; f < frames; ++f) {
-      view.frame.left_rgb = ReadImage(dir / FrameName("left", f), info, where);
-      view.frame.right_rgb = ReadImage(dir / FrameName("right", f), info, where);
+      const cv::Mat left = ReadImage(dir / FrameName("left", f), info, where);
+      const cv::Mat right = ReadImage(dir / FrameName("right", f), info, where);
+      if (rectification) {
+        view.frame.left_rgb = cv::Mat();
+        view.frame.right_rgb = cv::Mat();
+        Rectify(*rectification, left, right, &view.frame.left_rgb, &view.frame.right_rgb);
+      } else {
+        view.frame.left_rgb = left;
+        view.frame.right_rgb = right;
+      }
       a.frames.push_back(view);
     }
     // The tracker.
@@ -557,15 +598,18 @@ namespace {
 
 class DatasetSource : public PoseSource {
  public:
-  explicit DatasetSource(const DatasetInfo& info) : info_(info), nominal_(DatasetNominal(info)) {}
+  explicit DatasetSource(const DatasetInfo& info)
+      : info_(info), nominal_(DatasetNominal(info)), rectification_(DatasetRectification(info)) {}
   PoseAcquisition Acquire(int pose, int* /*unreachable_draws*/) override {
-    return ReadDatasetSample(info_, pose, nominal_);
+    return ReadDatasetSample(info_, pose, nominal_, nullptr,
+                             rectification_ ? &*rectification_ : nullptr);
   }
   const RobotKinematics& Nominal() const override { return nominal_; }
 
  private:
   const DatasetInfo& info_;
   const RobotKinematics nominal_;
+  const std::optional<StereoRectification> rectification_;
 };
 
 }  // namespace

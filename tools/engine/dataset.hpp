@@ -16,6 +16,7 @@
 
 #include "core/kinematics/robot_kinematics.hpp"
 #include "core/perception/camera.hpp"
+#include "core/perception/rectification.hpp"
 #include "tools/engine/campaign_engine.hpp"
 
 namespace twinbench {
@@ -74,12 +75,27 @@ std::filesystem::path SampleDir(const DatasetInfo& info, int pose);
 /// temporary name and a rename.
 void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& acquisition, bool truth);
 
+/// The rectification of the dataset's cameras; nullopt when they are rectified already and
+/// undistorted (the twin's). Throws DatasetError for cameras that cannot be rectified.
+std::optional<StereoRectification> DatasetRectification(const DatasetInfo& info);
+
 /// Reads pose `pose`'s sample as an acquisition: the images (8- or 16-bit, grey or colour,
-/// as 8-bit RGB), the joints, the robot's FK at its own estimate of them (`nominal`, the
-/// dataset's stiffness), the tracker's measurement, the truth when the sample has it
-/// (`has_truth` tells). Throws DatasetError naming the sample and the file.
+/// as 8-bit RGB; undistorted and rectified by `rectification` when given), the joints, the
+/// robot's FK at its own estimate of them (`nominal`, the dataset's stiffness), the
+/// tracker's measurement, the truth when the sample has it (`has_truth` tells). Throws
+/// DatasetError naming the sample and the file.
 PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const RobotKinematics& nominal,
-                                  bool* has_truth = nullptr);
+                                  bool* has_truth = nullptr,
+                                  const StereoRectification* rectification = nullptr);
+
+/// The rectification's check on the first sample's first frame: its rows' offsets before
+/// (the images as recorded) and after rectifying.
+struct RectificationCheck {
+  int pose = 0;
+  RectificationError before, after;
+};
+RectificationCheck CheckDatasetRectification(const DatasetInfo& info,
+                                             const StereoRectification& rectification);
 
 /// The nominal kinematics of the dataset's robot (its URDF). Throws DatasetError.
 RobotKinematics DatasetNominal(const DatasetInfo& info);
