@@ -36,6 +36,7 @@ add_library(twinbench_tools STATIC
   identify_command.cpp
   identify_output.cpp
   bench_identify_command.cpp
+  bench_replay_command.cpp
   html.cpp
   cloud_io.cpp
   pcl_peers.cpp

@@ -71,7 +71,7 @@ Verb AddRender(CLI::App& app, RenderOptions& o) {
 }
 
 std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOptions& r,
-                           IdentifyBenchOptions& id) {
+                           IdentifyBenchOptions& id, ReplayBenchOptions& rp) {
   auto* b = app.add_subcommand("bench", "Benchmarks that print per-stage times");
   b->require_subcommand(1);
   auto* bf = b->add_subcommand(
@@ -97,9 +97,20 @@ std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOpti
   bi->add_option("--samples", id.samples, "Samples of the log")->check(CLI::Range(1, 1000000));
   bi->add_option("--threads", id.threads, "Folds fitted at once")->check(CLI::Range(1, 256));
   bi->add_option("--repeats", id.repeats, "Timed runs (median)")->check(CLI::Range(1, 100));
+  auto* bp = b->add_subcommand(
+      "replay",
+      "The campaign live (rendering the twin), recorded as a dataset and replayed (no "
+      "rendering) on the same poses: wall time, poses per second, perception and registration "
+      "time per pose; the replayed records compared with the live ones");
+  AddScenario(bp, rp.scenario);
+  bp->add_option("--poses", rp.poses, "Poses")->check(kPositive);
+  bp->add_option("--model", rp.model_dir, "build-model output folder with model_tcp.pcd");
+  bp->add_option("--threads", rp.threads, "Poses in parallel (default: the cores)")
+      ->check(kPositive);
   return {{bf, [&f] { return RunBench(f); }},
           {br, [&r] { return RunRegistrationBench(r); }},
-          {bi, [&id] { return RunIdentifyBench(id); }}};
+          {bi, [&id] { return RunIdentifyBench(id); }},
+          {bp, [&rp] { return RunReplayBench(rp); }}};
 }
 
 std::vector<Verb> AddEvaluations(CLI::App& app, FeatureEvalOptions& fe, PerceptionEvalOptions& pe,
@@ -403,6 +414,7 @@ int RunCommandLine(int argc, char** argv) {
   BenchOptions bench;
   RegistrationBenchOptions reg_bench;
   IdentifyBenchOptions identify_bench;
+  ReplayBenchOptions replay_bench;
   FeatureEvalOptions feature;
   PerceptionEvalOptions perception;
   CalibStudyOptions calib;
@@ -415,7 +427,7 @@ int RunCommandLine(int argc, char** argv) {
   IdentifyArgs identify;
   RecordOptions record;
   std::vector<Verb> verbs = {AddRender(app, render)};
-  for (auto& group : {AddBench(app, bench, reg_bench, identify_bench),
+  for (auto& group : {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
                       AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
                       std::vector<Verb>{AddBuildModel(app, model)},
                       std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},

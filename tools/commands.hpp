@@ -157,6 +157,16 @@ struct RecordOptions {
 /// noise and tracker measurements as `campaign` draws, with the truth.
 int RunRecord(const RecordOptions& options);
 
+struct ReplayBenchOptions {
+  std::string scenario;
+  std::string model_dir;
+  int poses = 12;
+  int threads = 0;
+};
+/// Live campaign, recording and replay of the same poses: wall time, poses per second,
+/// perception and registration time per pose; exit 1 when a replayed record differs.
+int RunReplayBench(const ReplayBenchOptions& options);
+
 struct DepthSweepOptions {
   std::string scenario;
   std::string out_dir;    ///< empty = out/<scenario>/depth_sweep
