@@ -58,6 +58,17 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   CampaignOverrides overrides = o.overrides;
   if (!o.dataset_dir.empty()) {
     dataset = ReadDatasetInfo(o.dataset_dir);
+    // Every sample checked before anything is written. Every check of the campaign's
+    // evaluation needs the truth yet: a sample without it is refused rather than evaluated
+    // against NaN.
+    const int with_truth = CheckDatasetSamples(*dataset, DatasetNominal(*dataset));
+    if (with_truth < static_cast<int>(dataset->poses.size())) {
+      throw DatasetError(dataset->dir.string() + ": " +
+                         std::to_string(dataset->poses.size() - with_truth) + " of " +
+                         std::to_string(dataset->poses.size()) +
+                         " samples have no truth.json; replaying a dataset without the truth (a "
+                         "real robot's) is not supported yet");
+    }
     overrides.poses = dataset->poses.back() + 1;
   }
   CampaignSettings settings =

@@ -99,6 +99,21 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     (*j)["tracker"].erase("calibration");
   }
   EXPECT_EQ(WithoutTimes(l), WithoutTimes(r));
+  // A broken copy stops before anything is written: an image missing in the 6th sample, or
+  // a sample without the truth (the evaluation needs it yet).
+  for (const char* file : {"samples/pose_00005/right.png", "samples/pose_00003/truth.json"}) {
+    const fs::path broken = tmp / "broken";
+    fs::remove_all(broken);
+    fs::copy(tmp / "dataset", broken, fs::copy_options::recursive);
+    fs::remove(broken / file);
+    EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                               broken.string() + " --out " + (tmp / "broken_out").string(),
+                           &printed),
+              2)
+        << file;
+    EXPECT_NE(printed.find("bad dataset: " + broken.string()), std::string::npos) << printed;
+    EXPECT_FALSE(fs::exists(tmp / "broken_out")) << file;
+  }
   // Real cameras: the same poses recorded through distorted lenses with the right camera
   // turned, declared in dataset.yaml; the replay rectifies them and registers as well as
   // the undistorted twin (mean registration error within 10 %).

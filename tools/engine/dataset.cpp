@@ -489,8 +489,34 @@ RectificationCheck CheckDatasetRectification(const DatasetInfo& info,
   return c;
 }
 
+namespace {
+
+PoseAcquisition ReadSample(const DatasetInfo& info, int pose, const RobotKinematics& nominal,
+                           bool* has_truth, const StereoRectification* rectification,
+                           bool read_images);
+
+}  // namespace
+
 PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const RobotKinematics& nominal,
                                   bool* has_truth, const StereoRectification* rectification) {
+  return ReadSample(info, pose, nominal, has_truth, rectification, true);
+}
+
+int CheckDatasetSamples(const DatasetInfo& info, const RobotKinematics& nominal) {
+  int with_truth = 0;
+  for (int pose : info.poses) {
+    bool truth = false;
+    ReadSample(info, pose, nominal, &truth, nullptr, false);
+    with_truth += truth;
+  }
+  return with_truth;
+}
+
+namespace {
+
+PoseAcquisition ReadSample(const DatasetInfo& info, int pose, const RobotKinematics& nominal,
+                           bool* has_truth, const StereoRectification* rectification,
+                           bool read_images) {
   const fs::path dir = SampleDir(info, pose);
   const std::string where = info.dir.string() + ": sample " + SampleName(pose);
   PoseAcquisition a;
@@ -546,7 +572,14 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
       view.baseline = rectification->baseline;
       view.R_rect_sensor = rectification->R_rect_sensor;
     }
-    for (int f = 0; f < frames; ++f) {
+    for (int f = 0; f < frames && !read_images; ++f) {
+      for (const char* side : {"left", "right"}) {
+        if (!fs::exists(dir / FrameName(side, f))) {
+          throw DatasetError(where + ": " + FrameName(side, f) + ": missing");
+        }
+      }
+    }
+    for (int f = 0; f < frames && read_images; ++f) {
       const cv::Mat left = ReadImage(dir / FrameName("left", f), info, where);
       const cv::Mat right = ReadImage(dir / FrameName("right", f), info, where);
       if (rectification) {
@@ -593,6 +626,8 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
   }
   return a;
 }
+
+}  // namespace
 
 namespace {
 

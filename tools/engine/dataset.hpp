@@ -88,6 +88,11 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
                                   bool* has_truth = nullptr,
                                   const StereoRectification* rectification = nullptr);
 
+/// Every sample's files checked before a replay writes anything: the JSON files read and
+/// checked, the images there (their pixels are read, and checked, as the replay goes).
+/// Returns how many samples have the truth. Throws DatasetError as ReadDatasetSample.
+int CheckDatasetSamples(const DatasetInfo& info, const RobotKinematics& nominal);
+
 /// The rectification's check on the first sample's first frame: its rows' offsets before
 /// (the images as recorded) and after rectifying.
 struct RectificationCheck {
