@@ -73,6 +73,8 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   }
   CampaignSettings settings =
       ResolveCampaignSettings(o.scenario, overrides, o.out_dir, o.model_dir);
+  if (dataset)
+    settings.dataset = std::filesystem::absolute(dataset->dir).lexically_normal().string();
   const VerificationConfig& vc = settings.verification();
   const std::filesystem::path out = settings.out_dir;
   std::filesystem::create_directories(out);

@@ -99,6 +99,13 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     (*j)["tracker"].erase("calibration");
   }
   EXPECT_EQ(WithoutTimes(l), WithoutTimes(r));
+  // A live campaign does not resume a replay's poses (nor a replay a live one's).
+  EXPECT_EQ(
+      RunTwinbench("campaign " + common + " --resume --out " + (tmp / "replay").string(), &printed),
+      1);
+  EXPECT_NE(printed.find("its poses were made with another dataset than this run's"),
+            std::string::npos)
+      << printed;
   // A broken copy stops before anything is written: an image missing in the 6th sample, or
   // a sample without the truth (the evaluation needs it yet).
   for (const char* file : {"samples/pose_00005/right.png", "samples/pose_00003/truth.json"}) {

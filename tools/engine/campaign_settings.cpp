@@ -33,19 +33,27 @@ nlohmann::json CampaignFingerprint(const CampaignSettings& s) {
   const VerificationConfig& vc = s.verification();
   std::vector<std::string> methods;
   for (RegistrationMethod m : vc.methods) methods.push_back(MethodName(m));
-  return {{"schema_version", kSchemaVersion},
-          // A pose design chooses the poses for the identification block's parameters.
-          {"scenario", ResolvedScenarioYaml(s.scenario.path,
-                                            /*without_identification=*/vc.design_candidates == 0)},
-          {"methods", methods},
-          {"target", RegistrationTargetName(vc.target)},
-          {"model", std::filesystem::absolute(s.model_dir).string()}};
+  nlohmann::json j = {
+      {"schema_version", kSchemaVersion},
+      // A pose design chooses the poses for the identification block's parameters.
+      {"scenario", ResolvedScenarioYaml(s.scenario.path,
+                                        /*without_identification=*/vc.design_candidates == 0)},
+      {"methods", methods},
+      {"target", RegistrationTargetName(vc.target)},
+      {"model", std::filesystem::absolute(s.model_dir).string()}};
+  // A replay's poses are its dataset's, not the twin's.
+  if (!s.dataset.empty()) j["dataset"] = s.dataset;
+  return j;
 }
 
 std::optional<std::string> FingerprintMismatch(const nlohmann::json& before,
                                                const nlohmann::json& now) {
   for (const auto& [key, value] : now.items()) {
     if (!before.is_object() || before.value(key, nlohmann::json()) != value) return key;
+  }
+  // A key only the earlier run had (a replayed dataset) differs too.
+  for (const auto& [key, value] : before.items()) {
+    if (!now.contains(key)) return key;
   }
   return std::nullopt;
 }

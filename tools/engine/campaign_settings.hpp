@@ -33,6 +33,8 @@ struct CampaignSettings {
   std::filesystem::path model_dir;
   bool model_dir_given = false;  ///< a given folder without a model is an error, not built
   std::string model_scenario;    ///< the scenario the model is built from when missing
+  /// A replayed dataset's folder (absolute); empty: the twin renders the poses.
+  std::string dataset;
 
   const VerificationConfig& verification() const { return scenario.verification; }
 };
