@@ -47,6 +47,40 @@ TEST(PoseLog, ARecordReadBackIsTheOneWritten) {
   }
 }
 
+// A record without the truth (a real robot's replay) writes none of the truth's keys and
+// reads back as one without; a truth key in it is an error.
+TEST(PoseLog, ARecordWithoutTheTruthHasNoneOfItsKeys) {
+  PoseRecord r;
+  for (const PoseRecord& g : test::GoldenRecords("default")) {
+    if (g.tracker && g.tracker->measurement) r = g;
+  }
+  ASSERT_TRUE(r.tracker && r.tracker->measurement);
+  r.truth = false;
+  const nlohmann::json j = ToJson(r);
+  const std::string text = j.dump();
+  for (const char* key : {"T_sensor_tcp_true", "true_error", "true_link_deg", "registration_error",
+                          "vs_truth", "true_error_head_frame"}) {
+    EXPECT_EQ(text.find(std::string("\"") + key + "\""), std::string::npos) << key;
+  }
+  const PoseRecord back = PoseRecordFromJson(j, "no truth");
+  EXPECT_FALSE(back.truth);
+  EXPECT_EQ(ToJson(back).dump(), text);
+  EXPECT_EQ(back.methods.front().registered->error.e_t_mm,
+            r.methods.front().registered->error.e_t_mm);
+  nlohmann::json bad = j;
+  bad["joints"]["true_link_deg"] = {0, 0, 0, 0, 0, 0, 0};
+  try {
+    PoseRecordFromJson(bad, "bad");
+    ADD_FAILURE() << "no error";
+  } catch (const RecordError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("joints.true_link_deg: a truth in a record without the truth"),
+        std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(PoseRecordFromJson(ToJson(test::GoldenRecords("default").front()), "truth").truth);
+}
+
 // Four records written, the file cut at bytes across its lines (a crash during a write),
 // reopened for a resume: the complete lines read back, the torn one is cut off, the missing
 // poses appended again give the file as it was.

@@ -314,6 +314,7 @@ PoseRecord MeasureAcquisition(const PoseAcquisition& a, const RobotKinematics& n
   PoseRecord r = MeasurePose(a.frames, scenario.perception, scenario.verification.methods, target,
                              registration);
   r.pose = a.pose;
+  r.truth = a.truth;
   r.T_sensor_tcp_commanded = a.T_sensor_tcp_commanded;
   r.joints = JointsOf(a.frames.front().held, a.payload);
   r.design_candidate = a.design_candidate;

@@ -70,6 +70,8 @@ struct PoseAcquisition {
   double payload = 0.0;
   std::vector<HandView> frames;
   std::optional<TrackerErrorSample> tracker;  ///< when the campaign uses the tracker
+  /// The frames' `held` has the truth (the twin, or a recording with truth.json).
+  bool truth = true;
 };
 
 /// Where a worker's acquisitions come from: the twin (rendered, with its own renderer and

@@ -545,6 +545,7 @@ PoseAcquisition ReadSample(const DatasetInfo& info, int pose, const RobotKinemat
     const fs::path tf = dir / "truth.json";
     const bool truth = fs::exists(tf);
     if (has_truth) *has_truth = truth;
+    a.truth = truth;
     std::optional<Eigen::Isometry3d> T_J_tcp_true;
     if (truth) {
       const nlohmann::json td = ReadJsonFile(tf, where);

@@ -78,6 +78,11 @@ struct TrackerRecord {
 
 struct PoseRecord {
   int pose = 0;  ///< the campaign's pose index
+  /// The twin's truth is in the record: T_sensor_tcp_true, true_error, the joints' true link
+  /// angles, each method's registration_error, the tracker's vs_truth and
+  /// true_error_head_frame. A replayed recording without truth.json (a real robot's) has
+  /// none, and its JSON none of those keys.
+  bool truth = true;
   /// The design's candidate the pose is (verification.pose_design); none: a random pose.
   std::optional<int> design_candidate;
   Eigen::Isometry3d T_sensor_tcp_commanded = Eigen::Isometry3d::Identity();

@@ -33,17 +33,18 @@ ErrorRecord ErrorFrom(const JsonIn& j) {
   return e;
 }
 
-nlohmann::json JointsJson(const JointRecord& q) {
-  return {{"torso_deg", q.torso_deg},
-          {"head_deg", Values(q.head_deg)},
-          {"commanded_deg", Values(q.commanded_deg)},
-          {"motor_deg", Values(q.motor_deg)},
-          {"torque_nm", Values(q.torque_nm)},
-          {"true_link_deg", Values(q.true_link_deg)},
-          {"payload_kg", q.payload_kg}};
+nlohmann::json JointsJson(const JointRecord& q, bool truth) {
+  nlohmann::json j = {{"torso_deg", q.torso_deg},
+                      {"head_deg", Values(q.head_deg)},
+                      {"commanded_deg", Values(q.commanded_deg)},
+                      {"motor_deg", Values(q.motor_deg)},
+                      {"torque_nm", Values(q.torque_nm)},
+                      {"payload_kg", q.payload_kg}};
+  if (truth) j["true_link_deg"] = Values(q.true_link_deg);
+  return j;
 }
 
-JointRecord JointsFrom(const JsonIn& j) {
+JointRecord JointsFrom(const JsonIn& j, bool truth) {
   j.OnlyKeys({"torso_deg", "head_deg", "commanded_deg", "motor_deg", "torque_nm", "true_link_deg",
               "payload_kg"});
   JointRecord q;
@@ -52,12 +53,16 @@ JointRecord JointsFrom(const JsonIn& j) {
   q.commanded_deg = j.At("commanded_deg").Numbers<kArmDof>();
   q.motor_deg = j.At("motor_deg").Numbers<kArmDof>();
   q.torque_nm = j.At("torque_nm").Numbers<kArmDof>();
-  q.true_link_deg = j.At("true_link_deg").Numbers<kArmDof>();
+  if (truth) {
+    q.true_link_deg = j.At("true_link_deg").Numbers<kArmDof>();
+  } else if (const auto t = j.Find("true_link_deg")) {
+    t->Fail("a truth in a record without the truth (no T_sensor_tcp_true)");
+  }
   q.payload_kg = j.At("payload_kg").Number();
   return q;
 }
 
-nlohmann::json MethodJson(const MethodRecord& m) {
+nlohmann::json MethodJson(const MethodRecord& m, bool truth) {
   nlohmann::json r = {{"ms", m.ms},
                       {"converged", m.converged},
                       {"fitness", m.fitness},
@@ -66,12 +71,12 @@ nlohmann::json MethodJson(const MethodRecord& m) {
   if (m.registered) {
     r["T_sensor_tcp"] = schema::Pose(m.registered->T_sensor_tcp);
     r["error"] = ErrorJson(m.registered->error);
-    r["registration_error"] = ErrorJson(m.registered->registration_error);
+    if (truth) r["registration_error"] = ErrorJson(m.registered->registration_error);
   }
   return r;
 }
 
-MethodRecord MethodFrom(const std::string& name, const JsonIn& j) {
+MethodRecord MethodFrom(const std::string& name, const JsonIn& j, bool truth) {
   j.OnlyKeys({"ms", "converged", "fitness", "iterations", "frames_registered", "T_sensor_tcp",
               "error", "registration_error"});
   MethodRecord m;
@@ -87,7 +92,11 @@ MethodRecord MethodFrom(const std::string& name, const JsonIn& j) {
     RegisteredTcp reg;
     reg.T_sensor_tcp = schema::Pose(*T);
     reg.error = ErrorFrom(j.At("error"));
-    reg.registration_error = ErrorFrom(j.At("registration_error"));
+    if (truth) {
+      reg.registration_error = ErrorFrom(j.At("registration_error"));
+    } else if (const auto e = j.Find("registration_error")) {
+      e->Fail("a truth in a record without the truth (no T_sensor_tcp_true)");
+    }
     m.registered = reg;
   } else if (j.Find("error") || j.Find("registration_error")) {
     j.Fail("error tuples without a T_sensor_tcp");
@@ -95,19 +104,21 @@ MethodRecord MethodFrom(const std::string& name, const JsonIn& j) {
   return m;
 }
 
-nlohmann::json TrackerJson(const TrackerRecord& t) {
+nlohmann::json TrackerJson(const TrackerRecord& t, bool truth) {
   nlohmann::json j = {
       {"seen", t.seen}, {"head_cameras", t.head_cameras}, {"hand_cameras", t.hand_cameras}};
   if (t.measurement) {
     j["error"] = ErrorJson(t.measurement->error);
-    j["vs_truth"] = ErrorJson(t.measurement->vs_truth);
-    j["true_error_head_frame"] = ErrorJson(t.measurement->true_error_head_frame);
+    if (truth) {
+      j["vs_truth"] = ErrorJson(t.measurement->vs_truth);
+      j["true_error_head_frame"] = ErrorJson(t.measurement->true_error_head_frame);
+    }
     j["T_sensor_tcp"] = schema::Pose(t.measurement->T_sensor_tcp);
   }
   return j;
 }
 
-TrackerRecord TrackerFrom(const JsonIn& j) {
+TrackerRecord TrackerFrom(const JsonIn& j, bool truth) {
   j.OnlyKeys({"seen", "head_cameras", "hand_cameras", "error", "vs_truth", "true_error_head_frame",
               "T_sensor_tcp"});
   TrackerRecord t;
@@ -117,8 +128,12 @@ TrackerRecord TrackerFrom(const JsonIn& j) {
   if (t.seen) {
     TrackerTcpRecord m;
     m.error = ErrorFrom(j.At("error"));
-    m.vs_truth = ErrorFrom(j.At("vs_truth"));
-    m.true_error_head_frame = ErrorFrom(j.At("true_error_head_frame"));
+    if (truth) {
+      m.vs_truth = ErrorFrom(j.At("vs_truth"));
+      m.true_error_head_frame = ErrorFrom(j.At("true_error_head_frame"));
+    } else if (j.Find("vs_truth") || j.Find("true_error_head_frame")) {
+      j.Fail("a truth in a record without the truth (no T_sensor_tcp_true)");
+    }
     m.T_sensor_tcp = schema::Pose(j.At("T_sensor_tcp"));
     t.measurement = m;
   }
@@ -175,14 +190,18 @@ nlohmann::json ToJson(const PoseRecord& r) {
   if (r.design_candidate) j["design_candidate"] = *r.design_candidate;
   j["T_sensor_tcp_commanded"] = schema::Pose(r.T_sensor_tcp_commanded);
   j["T_sensor_tcp_fk"] = schema::Pose(r.T_sensor_tcp_fk);
-  j["T_sensor_tcp_true"] = schema::Pose(r.T_sensor_tcp_true);
-  j["true_error"] = ErrorJson(r.true_error);
+  if (r.truth) {
+    j["T_sensor_tcp_true"] = schema::Pose(r.T_sensor_tcp_true);
+    j["true_error"] = ErrorJson(r.true_error);
+  }
   j["hand_points"] = r.hand_points;
   j["frames"] = r.frames;
   j["methods"] = nlohmann::json::object();
-  for (const MethodRecord& m : r.methods) j["methods"][MethodName(m.method)] = MethodJson(m);
-  j["joints"] = JointsJson(r.joints);
-  if (r.tracker) j["tracker"] = TrackerJson(*r.tracker);
+  for (const MethodRecord& m : r.methods) {
+    j["methods"][MethodName(m.method)] = MethodJson(m, r.truth);
+  }
+  j["joints"] = JointsJson(r.joints, r.truth);
+  if (r.tracker) j["tracker"] = TrackerJson(*r.tracker, r.truth);
   j["perception_ms"] = r.perception_ms;
   j["pose_ms"] = r.pose_ms;
   return j;
@@ -200,13 +219,21 @@ PoseRecord PoseRecordFromJson(const nlohmann::json& json, const std::string& whe
   if (const auto d = j.Find("design_candidate")) r.design_candidate = d->Int();
   r.T_sensor_tcp_commanded = schema::Pose(j.At("T_sensor_tcp_commanded"));
   r.T_sensor_tcp_fk = schema::Pose(j.At("T_sensor_tcp_fk"));
-  r.T_sensor_tcp_true = schema::Pose(j.At("T_sensor_tcp_true"));
-  r.true_error = ErrorFrom(j.At("true_error"));
+  // The truth, when the record has it (a real robot's replay has none).
+  r.truth = j.Find("T_sensor_tcp_true").has_value();
+  if (r.truth) {
+    r.T_sensor_tcp_true = schema::Pose(j.At("T_sensor_tcp_true"));
+    r.true_error = ErrorFrom(j.At("true_error"));
+  } else if (const auto t = j.Find("true_error")) {
+    t->Fail("a true error without T_sensor_tcp_true");
+  }
   r.hand_points = j.At("hand_points").Int();
   r.frames = j.At("frames").Int();
-  for (const auto& [name, m] : j.At("methods").Members()) r.methods.push_back(MethodFrom(name, m));
-  r.joints = JointsFrom(j.At("joints"));
-  if (const auto t = j.Find("tracker")) r.tracker = TrackerFrom(*t);
+  for (const auto& [name, m] : j.At("methods").Members()) {
+    r.methods.push_back(MethodFrom(name, m, r.truth));
+  }
+  r.joints = JointsFrom(j.At("joints"), r.truth);
+  if (const auto t = j.Find("tracker")) r.tracker = TrackerFrom(*t, r.truth);
   r.perception_ms = j.At("perception_ms").Number();
   r.pose_ms = j.At("pose_ms").Number();
   return r;
