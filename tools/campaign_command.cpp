@@ -58,16 +58,12 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   CampaignOverrides overrides = o.overrides;
   if (!o.dataset_dir.empty()) {
     dataset = ReadDatasetInfo(o.dataset_dir);
-    // Every sample checked before anything is written. Every check of the campaign's
-    // evaluation needs the truth yet: a sample without it is refused rather than evaluated
-    // against NaN.
+    // Every sample checked before anything is written; without the truth (a real robot's
+    // recording: no truth.json, or not in every sample) the evaluation judges what it can.
     const int with_truth = CheckDatasetSamples(*dataset, DatasetNominal(*dataset));
     if (with_truth < static_cast<int>(dataset->poses.size())) {
-      throw DatasetError(dataset->dir.string() + ": " +
-                         std::to_string(dataset->poses.size() - with_truth) + " of " +
-                         std::to_string(dataset->poses.size()) +
-                         " samples have no truth.json; replaying a dataset without the truth (a "
-                         "real robot's) is not supported yet");
+      std::printf("%s: %d of %zu samples have the truth: the campaign is evaluated without it\n",
+                  dataset->dir.string().c_str(), with_truth, dataset->poses.size());
     }
     overrides.poses = dataset->poses.back() + 1;
   }

@@ -26,18 +26,27 @@ void PrintDesign(const PoseDesignReport& d) {
               d.criterion_designed);
 }
 
-void PrintMethod(const MethodResult& m, const ErrorBounds& truth, const VerdictTolerances& tol) {
+void PrintMethod(const MethodResult& m, const ErrorBounds& truth_bounds, bool truth,
+                 const VerdictTolerances& tol) {
   const MethodVerdict& v = m.verdict;
+  // Without the truth its columns are not known.
+  const ErrorBounds none{0, NAN, NAN, NAN, NAN, NAN, NAN};
+  const ErrorBounds& tb = truth ? truth_bounds : none;
   std::printf("  %-7s %7.1f%% %9.3f %9.3f %9.3f %9.3f %10.3f %11.3f %10.0f %9s\n",
-              MethodName(m.method), v.success_percent, v.bounds.max_e_t * 1e3, truth.max_e_t * 1e3,
-              v.bounds.max_e_theta / kDeg, truth.max_e_theta / kDeg,
-              v.median_abs_e_t_difference * 1e3, v.registration_error_max_t * 1e3, m.mean_ms,
-              v.pass ? "pass" : "FAIL");
-  std::printf(
-      "          rejected %d (threshold %.3g m^2): %zu of them right; kept but off by > %.1f mm: "
-      "%zu\n",
-      v.rejected, v.fitness_threshold, v.rejected_but_right_poses.size(), tol.bound_t * 1e3,
-      v.kept_but_wrong_poses.size());
+              MethodName(m.method), v.success_percent, v.bounds.max_e_t * 1e3, tb.max_e_t * 1e3,
+              v.bounds.max_e_theta / kDeg, tb.max_e_theta / kDeg,
+              truth ? v.median_abs_e_t_difference * 1e3 : NAN,
+              truth ? v.registration_error_max_t * 1e3 : NAN, m.mean_ms, v.pass ? "pass" : "FAIL");
+  if (truth) {
+    std::printf(
+        "          rejected %d (threshold %.3g m^2): %zu of them right; kept but off by > %.1f "
+        "mm: %zu\n",
+        v.rejected, v.fitness_threshold, v.rejected_but_right_poses.size(), tol.bound_t * 1e3,
+        v.kept_but_wrong_poses.size());
+  } else {
+    std::printf("          rejected %d (threshold %.3g m^2)\n", v.rejected, v.fitness_threshold);
+  }
+  for (const std::string& n : v.not_judged) std::printf("          not judged: %s\n", n.c_str());
   if (m.model) {
     std::printf(
         "          model-based bounds (error model fitted to the kept poses, rank %d of %d): "
@@ -76,9 +85,14 @@ void PrintPreparation(const CampaignContext& c, bool verbose) {
               reg.fine.max_correspondence_distance);
   if (c.tracker) {
     if (verbose) PrintCalibrationLog(*c.tracker);
-    std::printf("tracker targets calibrated in %.1f s:\n", c.tracker_seconds);
-    for (const std::string& line : CalibrationSummary(*c.tracker)) {
-      std::printf("  %s\n", line.c_str());
+    if (c.tracker->hand.empty() && c.tracker->head.empty()) {
+      // Not calibrated in this run: a replay's recorded calibration.
+      for (const std::string& line : c.tracker->log) std::printf("%s\n", line.c_str());
+    } else {
+      std::printf("tracker targets calibrated in %.1f s:\n", c.tracker_seconds);
+      for (const std::string& line : CalibrationSummary(*c.tracker)) {
+        std::printf("  %s\n", line.c_str());
+      }
     }
   }
   if (c.tracker_failure) {
@@ -93,9 +107,10 @@ void PrintPoseProgress(const PoseRecord& r, const PoseProgress& p, RegistrationM
   const MethodRecord* m = r.Method(first);
   const double est_mm = m && m->registered ? m->registered->error.e_t_mm : NAN;
   const double rate = p.done / p.elapsed_s;
-  std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm (true %.2f), %.2f poses/s, ETA %.0f s\n", p.done,
-              p.total, r.pose, MethodName(first), est_mm, r.true_error.e_t_mm, rate,
-              (p.total - p.done) / rate);
+  char truth[48] = "";
+  if (r.truth) std::snprintf(truth, sizeof truth, " (true %.2f)", r.true_error.e_t_mm);
+  std::printf("  [%d/%d] pose %d: %s |e_t| %.2f mm%s, %.2f poses/s, ETA %.0f s\n", p.done, p.total,
+              r.pose, MethodName(first), est_mm, truth, rate, (p.total - p.done) / rate);
   std::fflush(stdout);
 }
 
@@ -104,29 +119,46 @@ void PrintCampaignResult(const CampaignResult& r, const std::vector<Registration
   std::printf("\n%d poses (%d processed now in %.1f s, %.2f s per pose; %d unreachable draws)\n",
               r.poses, stats.processed, stats.wall_s,
               stats.processed ? stats.wall_s / stats.processed : 0.0, stats.unreachable_draws);
-  std::printf("true bounds: max |e_t| %.3f mm, max e_theta %.3f deg\n", r.true_bounds.max_e_t * 1e3,
-              r.true_bounds.max_e_theta / kDeg);
+  if (r.truth) {
+    std::printf("true bounds: max |e_t| %.3f mm, max e_theta %.3f deg\n",
+                r.true_bounds.max_e_t * 1e3, r.true_bounds.max_e_theta / kDeg);
+  } else {
+    std::printf(
+        "no truth (the recording has no truth.json): the true bounds, what the rejection "
+        "got wrong and the registration's own error are not known; the bounds are judged "
+        "against the tracker's where it saw the poses\n");
+  }
   std::printf("\n  %-7s %8s %9s %9s %9s %9s %9s %10s %10s %9s\n", "method", "success", "max e_t",
               "true", "max e_th", "true", "med |de_t|", "reg err max", "mean ms", "verdict");
-  for (RegistrationMethod m : order) PrintMethod(*r.Method(m), r.true_bounds, r.tolerances);
+  for (RegistrationMethod m : order) {
+    PrintMethod(*r.Method(m), r.true_bounds, r.truth, r.tolerances);
+  }
   if (r.tracker) {
     const TrackerSummary& t = *r.tracker;
-    std::printf(
-        "\ntracker (Eq. 5.45-5.46, head joint frame): %d of %d poses seen; max |e_t| %.3f mm "
-        "(true %.3f on the same poses), max e_theta %.3f deg (true %.3f); tracker TCP vs the "
-        "true TCP max %.3f mm / %.3f deg\n",
-        t.seen, r.poses, t.bounds.max_e_t * 1e3, t.true_bounds.max_e_t * 1e3,
-        t.bounds.max_e_theta / kDeg, t.true_bounds.max_e_theta / kDeg, t.vs_truth_max_mm,
-        t.vs_truth_max_deg);
+    if (r.truth) {
+      std::printf(
+          "\ntracker (Eq. 5.45-5.46, head joint frame): %d of %d poses seen; max |e_t| %.3f mm "
+          "(true %.3f on the same poses), max e_theta %.3f deg (true %.3f); tracker TCP vs the "
+          "true TCP max %.3f mm / %.3f deg\n",
+          t.seen, r.poses, t.bounds.max_e_t * 1e3, t.true_bounds.max_e_t * 1e3,
+          t.bounds.max_e_theta / kDeg, t.true_bounds.max_e_theta / kDeg, t.vs_truth_max_mm,
+          t.vs_truth_max_deg);
+    } else {
+      std::printf(
+          "\ntracker (Eq. 5.45-5.46, head joint frame): %d of %d poses seen; max |e_t| "
+          "%.3f mm, max e_theta %.3f deg\n",
+          t.seen, r.poses, t.bounds.max_e_t * 1e3, t.bounds.max_e_theta / kDeg);
+    }
     if (t.calibration_failure) {
       std::printf("tracker not used: %s\n", t.calibration_failure->c_str());
     }
   }
   std::printf(
-      "\nverdict: %s (bounds within %.1f mm / %.2f deg of the true ones, success >= %.0f "
+      "\nverdict: %s (bounds within %.1f mm / %.2f deg of the %s ones, success >= %.0f "
       "%%); results in %s (report.html)\n",
       r.pass ? "pass" : "FAIL", r.tolerances.bound_t * 1e3, r.tolerances.bound_theta / kDeg,
-      r.tolerances.min_success_percent, out.string().c_str());
+      r.truth ? "true" : "tracker's (widened by its own error)", r.tolerances.min_success_percent,
+      out.string().c_str());
 }
 
 void WriteErrorsCsv(const std::filesystem::path& file, const CampaignResult& result,

@@ -37,20 +37,24 @@ void TruthSeries(const std::vector<PoseRecord>& records, bool rotation, PlotSpec
   PlotSeries tracker{"tracker (Eq. 5.45)", {}, {}, "points pt 9 ps 1.3 lc rgb '#888888'"};
   PlotSeries tracker_truth{"true, head frame", {}, {}, "points pt 8 ps 1.3 lc rgb '#444444'"};
   for (const PoseRecord& r : records) {
-    truth.x.push_back(r.pose);
-    truth.y.push_back(Quantity(r.true_error, rotation));
+    if (r.truth) {
+      truth.x.push_back(r.pose);
+      truth.y.push_back(Quantity(r.true_error, rotation));
+    }
     if (r.tracker && r.tracker->measurement) {
       tracker.x.push_back(r.pose);
       tracker.y.push_back(Quantity(r.tracker->measurement->error, rotation));
-      tracker_truth.x.push_back(r.pose);
-      tracker_truth.y.push_back(Quantity(r.tracker->measurement->true_error_head_frame, rotation));
+      if (r.truth) {
+        tracker_truth.x.push_back(r.pose);
+        tracker_truth.y.push_back(
+            Quantity(r.tracker->measurement->true_error_head_frame, rotation));
+      }
     }
   }
-  p.series.push_back(truth);
-  if (!tracker.x.empty()) {
-    p.series.push_back(tracker);
-    p.series.push_back(tracker_truth);
-  }
+  // Without the truth (a real robot's recording) its series are left out.
+  if (!truth.x.empty()) p.series.push_back(truth);
+  if (!tracker.x.empty()) p.series.push_back(tracker);
+  if (!tracker_truth.x.empty()) p.series.push_back(tracker_truth);
 }
 
 // Per pose: one quantity of every method (kept and rejected apart), the truth and the
@@ -190,6 +194,24 @@ void Verdict(std::ostringstream& h, const CampaignResult& r) {
     h << "</li>\n";
   }
   h << "</ul>\n";
+  if (!r.truth) {
+    // A real robot's recording: say plainly what could not be checked, and why.
+    h << "<h2>Checks against the truth: absent</h2>\n<p>The recording has no "
+         "<code>truth.json</code> (a real robot's): the true bounds, what the rejection got "
+         "wrong, the registration's own error and the tracker's error against the truth are "
+         "not known, and their columns below are empty. The verdict judges what can be "
+         "judged: the success rate, and the bounds against the tracker's on the poses it saw, "
+         "within the tolerance widened by the tracker's own error ("
+      << Num(tol.tracker_t * 1e3, 2) << " mm / " << Num(tol.tracker_theta / kDeg, 2)
+      << " deg).</p>\n<ul>\n";
+    for (const MethodResult& m : r.methods) {
+      for (const std::string& n : m.verdict.not_judged) {
+        h << "<li><b>" << Html(MethodName(m.method)) << "</b>: not judged: " << Html(n)
+          << "</li>\n";
+      }
+    }
+    h << "</ul>\n";
+  }
 }
 
 // Tables 6.3-6.8, and what the rejection got wrong.
@@ -212,13 +234,16 @@ void Tables(std::ostringstream& h, const CampaignResult& r) {
                       ", model-based (error model fitted to the kept poses, at every pose)",
                   m.model->bounds, "<td colspan=4></td>");
   }
-  h << StatsRow("true (twin)", r.true_bounds, "<td colspan=4></td>");
+  if (r.truth) h << StatsRow("true (twin)", r.true_bounds, "<td colspan=4></td>");
   if (r.tracker) {
     h << StatsRow("tracker (" + std::to_string(r.tracker->seen) + " poses seen)", r.tracker->bounds,
                   "<td colspan=4></td>");
-    h << StatsRow("true, head frame, same poses", r.tracker->true_bounds, "<td colspan=4></td>");
+    if (r.truth) {
+      h << StatsRow("true, head frame, same poses", r.tracker->true_bounds, "<td colspan=4></td>");
+    }
   }
   h << "</table>\n";
+  if (!r.truth) return;  // what the rejection got wrong needs the truth
   h << "<h2>What the rejection got wrong</h2>\n<p>Right means the registered TCP lies within "
     << Num(r.tolerances.bound_t * 1e3, 2)
     << " mm of the true TCP.</p>\n<table><tr><th>method</th><th>fitness threshold "
@@ -297,17 +322,21 @@ void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult&
     std::string stem, caption;
     PlotSpec spec;
   };
-  const std::vector<Figure> figures = {
+  std::vector<Figure> figures = {
       {"e_t", "Translational error |e_t| per pose (like Fig. 6.16, 6.20-6.29).",
        ErrorPlot(result, records, false, "translational error |e_t| per pose", "|e_t| (mm)")},
       {"e_theta", "Rotational error e_theta per pose.",
        ErrorPlot(result, records, true, "rotational error e_{theta} per pose", "e_{theta} (deg)")},
       {"fitness", "Fitness scores; dashed: each method's rejection threshold.",
        FitnessPlot(result, records)},
-      {"registration_error",
-       "The registration's own error (registered vs true TCP); dashed: the verdict's tolerance.",
-       RegistrationErrorPlot(result, records)},
   };
+  // The registration's own error needs the truth.
+  if (result.truth) {
+    figures.push_back(
+        {"registration_error",
+         "The registration's own error (registered vs true TCP); dashed: the verdict's tolerance.",
+         RegistrationErrorPlot(result, records)});
+  }
   for (const auto& f : figures) Plot((plots / f.stem).string(), f.spec);
 
   std::ostringstream h;

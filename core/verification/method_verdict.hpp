@@ -49,6 +49,11 @@ struct VerdictTolerances {
   double bound_theta = 0.2 * M_PI / 180.0;  ///< rad
   double min_success_percent = 90.0;
   BoundEstimator estimator = BoundEstimator::kModel;
+  /// The tracker's own error, added to the bound tolerances when its bounds stand in for the
+  /// true ones (no truth). The twin's tracker TCP came within 1.07 mm / 0.29 deg of the truth
+  /// over the default campaign's poses.
+  double tracker_t = 1.1e-3;                  ///< m
+  double tracker_theta = 0.3 * M_PI / 180.0;  ///< rad
 };
 
 /// The model-based bounds, when the kept poses were enough to fit the error model.
@@ -77,6 +82,20 @@ struct MethodVerdict {
   // The verdict.
   bool pass = false;
   std::vector<std::string> reasons;  ///< why it fails; empty when it passes
+  /// Judged with the truth; without it (a real robot's recording) the rejection's mistakes,
+  /// the registration's own error and the estimated-vs-true difference are not known (left
+  /// 0), and `not_judged` says which checks the verdict could not make and why.
+  bool truth = true;
+  std::vector<std::string> not_judged;
+};
+
+/// What the judged bounds are compared with: the twin's true bounds, or without the truth
+/// another measurement of them (the tracker's on the poses it saw), each tolerance widened
+/// by that measurement's own error.
+struct BoundsReference {
+  ErrorBounds bounds;
+  std::string name = "true";  ///< in the reasons: "... off the <name> ..."
+  double extra_t = 0.0, extra_theta = 0.0;
 };
 
 /// `rejection` is RejectPoses of the same poses; a pose is right when its registered TCP
@@ -85,5 +104,19 @@ struct MethodVerdict {
 MethodVerdict JudgeMethod(const std::vector<MethodPose>& poses, const PoseRejection& rejection,
                           const ErrorBounds& true_bounds, const ModelBoundsInput& model,
                           const VerdictTolerances& tolerances);
+
+/// `judged` against `reference` within the tolerances (widened by the reference's error):
+/// its reasons added to `v`, `v.pass` updated.
+void JudgeBounds(const ErrorBounds& judged, const BoundsReference& reference,
+                 const std::string& which, const VerdictTolerances& tolerances, MethodVerdict& v);
+
+/// The same without the truth: the rejection, the success rate and the bounds as above;
+/// the bounds judged against `reference` when there is one (else not judged, and said so);
+/// the mistakes and the registration's error not known.
+MethodVerdict JudgeMethodWithoutTruth(const std::vector<MethodPose>& poses,
+                                      const PoseRejection& rejection,
+                                      const std::optional<BoundsReference>& reference,
+                                      const ModelBoundsInput& model,
+                                      const VerdictTolerances& tolerances);
 
 }  // namespace twinbench

@@ -107,8 +107,8 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
             std::string::npos)
       << printed;
   // A broken copy stops before anything is written: an image missing in the 6th sample, or
-  // a sample without the truth (the evaluation needs it yet).
-  for (const char* file : {"samples/pose_00005/right.png", "samples/pose_00003/truth.json"}) {
+  // the joints of the 4th.
+  for (const char* file : {"samples/pose_00005/right.png", "samples/pose_00003/joints.json"}) {
     const fs::path broken = tmp / "broken";
     fs::remove_all(broken);
     fs::copy(tmp / "dataset", broken, fs::copy_options::recursive);
@@ -120,6 +120,41 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
         << file;
     EXPECT_NE(printed.find("bad dataset: " + broken.string()), std::string::npos) << printed;
     EXPECT_FALSE(fs::exists(tmp / "broken_out")) << file;
+  }
+  // Without the truth (a real robot's recording): the same measurements, nothing of the
+  // truth in the records, the verdict on what can be judged, and the report says so.
+  {
+    const fs::path blind = tmp / "blind";
+    fs::remove_all(blind);
+    fs::copy(tmp / "dataset", blind, fs::copy_options::recursive);
+    for (const auto& e : fs::directory_iterator(blind / "samples"))
+      fs::remove(e.path() / "truth.json");
+    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                               blind.string() + " --out " + (tmp / "blind_out").string(),
+                           &printed),
+              0)
+        << printed;
+    EXPECT_NE(printed.find("no truth (the recording has no truth.json)"), std::string::npos);
+    const auto blind_poses = Poses(tmp / "blind_out" / "poses.jsonl");
+    ASSERT_EQ(blind_poses.size(), 8u);
+    for (const auto& [pose, rec] : blind_poses) {
+      EXPECT_FALSE(rec.contains("T_sensor_tcp_true")) << pose;
+      EXPECT_FALSE(rec["joints"].contains("true_link_deg")) << pose;
+      // The measurement does not depend on the truth.
+      EXPECT_EQ(rec["methods"]["fk-icp"]["error"], replay.at(pose)["methods"]["fk-icp"]["error"]);
+      EXPECT_EQ(rec["T_sensor_tcp_fk"], replay.at(pose)["T_sensor_tcp_fk"]);
+    }
+    std::ifstream bs(tmp / "blind_out" / "summary.json");
+    const nlohmann::json b = nlohmann::json::parse(bs);
+    EXPECT_EQ(b["truth"], false);
+    EXPECT_FALSE(b.contains("true_bounds"));
+    EXPECT_EQ(b["methods"]["fk-icp"]["bounds"], r["methods"]["fk-icp"]["bounds"]);
+    EXPECT_FALSE(b["methods"]["fk-icp"].contains("kept_but_wrong"));
+    EXPECT_FALSE(b["methods"]["fk-icp"]["not_judged"].empty());
+    std::ifstream report(tmp / "blind_out" / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(report)),
+                           std::istreambuf_iterator<char>());
+    EXPECT_NE(html.find("Checks against the truth: absent"), std::string::npos);
   }
   // Real cameras: the same poses recorded through distorted lenses with the right camera
   // turned, declared in dataset.yaml; the replay rectifies them and registers as well as

@@ -156,8 +156,10 @@ TrackerRecord TrackerRecordOf(const TrackerErrorSample& t, const RobotKinematics
   if (t.ok) {
     TrackerTcpRecord m;
     m.error = ErrorRecord::Of(t.tracker_error);
-    m.vs_truth = ErrorRecord::Of(t.tracker_vs_truth);
-    m.true_error_head_frame = ErrorRecord::Of(t.true_error);
+    if (t.has_truth) {
+      m.vs_truth = ErrorRecord::Of(t.tracker_vs_truth);
+      m.true_error_head_frame = ErrorRecord::Of(t.true_error);
+    }
     // The tracker's TCP in the sensor frame of the nominal model: it cannot see the
     // camera's extrinsic error.
     m.T_sensor_tcp = nominal.T_head_sensor.inverse() * HeadFrameToJointFrame() * t.T_J_tcp_tracker;

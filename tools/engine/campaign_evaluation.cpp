@@ -1,6 +1,8 @@
 // The campaign's evaluation (tools/engine/campaign_engine.hpp): per method the rejection,
 // the identified error model's bounds and the verdict (core/verification), the tracker's.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/identification/kinematic_identification.hpp"
 #include "sim/urdf_kinematics.hpp"
@@ -86,7 +88,7 @@ ModelBoundsInput MethodModelBounds(RegistrationMethod method,
 }
 
 MethodResult EvaluateMethod(RegistrationMethod method, const std::vector<PoseRecord>& records,
-                            const ErrorBounds& true_bounds, const Scenario& scenario,
+                            const std::optional<ErrorBounds>& true_bounds, const Scenario& scenario,
                             const RobotKinematics& nominal) {
   const VerificationConfig& vc = scenario.verification;
   MethodResult out;
@@ -97,25 +99,61 @@ MethodResult EvaluateMethod(RegistrationMethod method, const std::vector<PoseRec
   const PoseRejection rejection = RejectPoses(poses, {}, vc.min_points_fraction);
   const ModelBoundsInput model =
       MethodModelBounds(method, records, rejection.kept, scenario, nominal, &out.model);
-  out.verdict = JudgeMethod(poses, rejection, true_bounds, model, vc.verdict);
+  if (true_bounds) {
+    out.verdict = JudgeMethod(poses, rejection, *true_bounds, model, vc.verdict);
+    return out;
+  }
+  // Without the truth the tracker's bounds stand in for the true ones where it saw the
+  // poses: Eq. 7.1 of this method and of the tracker on the poses both have, within the
+  // tolerance widened by the tracker's own error.
+  out.verdict = JudgeMethodWithoutTruth(poses, rejection, std::nullopt, model, vc.verdict);
+  std::vector<PoseError> mine, tracker;
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    const PoseRecord& r = records[k];
+    if (!rejection.kept[k] || !r.tracker || !r.tracker->measurement) continue;
+    mine.push_back(poses[k].estimated);
+    tracker.push_back(r.tracker->measurement->error.ToPoseError());
+  }
+  if (!mine.empty()) {
+    BoundsReference ref;
+    ref.bounds = BoundsOf(tracker);
+    ref.name = "tracker's";
+    ref.extra_t = vc.verdict.tracker_t;
+    ref.extra_theta = vc.verdict.tracker_theta;
+    JudgeBounds(BoundsOf(mine), ref,
+                "Eq. 7.1 on the " + std::to_string(mine.size()) + " poses the tracker saw:",
+                vc.verdict, out.verdict);
+    auto& nj = out.verdict.not_judged;
+    nj.erase(std::remove_if(nj.begin(), nj.end(),
+                            [](const std::string& s) { return s.rfind("the bounds:", 0) == 0; }),
+             nj.end());
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "the bounds against the truth: judged against the tracker's instead, on the "
+                  "%zu kept poses it saw",
+                  mine.size());
+    nj.push_back(line);
+  }
   return out;
 }
 
-// The tracker's error tuples over the poses it saw, beside the true ones (head joint frame).
-TrackerSummary TrackerSummaryOf(const std::vector<PoseRecord>& records) {
+// The tracker's error tuples over the poses it saw, beside the true ones (head joint frame)
+// when there is the truth.
+TrackerSummary TrackerSummaryOf(const std::vector<PoseRecord>& records, bool truth) {
   std::vector<PoseError> est, tru;
   TrackerSummary t;
   for (const PoseRecord& r : records) {
     if (!r.tracker || !r.tracker->measurement) continue;
     const TrackerTcpRecord& m = *r.tracker->measurement;
     est.push_back(m.error.ToPoseError());
+    if (!truth) continue;
     tru.push_back(m.true_error_head_frame.ToPoseError());
     t.vs_truth_max_mm = std::max(t.vs_truth_max_mm, m.vs_truth.e_t_mm);
     t.vs_truth_max_deg = std::max(t.vs_truth_max_deg, m.vs_truth.e_theta_deg);
   }
   t.seen = static_cast<int>(est.size());
   t.bounds = BoundsOf(est);
-  t.true_bounds = BoundsOf(tru);
+  if (truth) t.true_bounds = BoundsOf(tru);
   return t;
 }
 
@@ -132,13 +170,20 @@ CampaignResult EvaluateCampaign(const std::vector<PoseRecord>& records,
   r.poses = static_cast<int>(records.size());
   r.target = vc.target;
   r.tolerances = vc.verdict;
-  std::vector<PoseError> truth;
-  for (const PoseRecord& rec : records) truth.push_back(rec.true_error.ToPoseError());
-  r.true_bounds = BoundsOf(truth);
-  if (vc.tracker) r.tracker = TrackerSummaryOf(records);
+  // The truth is there when every record has it (the twin's campaign or recording).
+  r.truth =
+      std::all_of(records.begin(), records.end(), [](const PoseRecord& p) { return p.truth; });
+  std::optional<ErrorBounds> true_bounds;
+  if (r.truth) {
+    std::vector<PoseError> truth;
+    for (const PoseRecord& rec : records) truth.push_back(rec.true_error.ToPoseError());
+    r.true_bounds = BoundsOf(truth);
+    true_bounds = r.true_bounds;
+  }
+  if (vc.tracker) r.tracker = TrackerSummaryOf(records, r.truth);
   r.pass = true;
   for (RegistrationMethod m : vc.methods) {
-    r.methods.push_back(EvaluateMethod(m, records, r.true_bounds, scenario, nominal));
+    r.methods.push_back(EvaluateMethod(m, records, true_bounds, scenario, nominal));
     r.pass = r.pass && r.methods.back().verdict.pass;
   }
   return r;

@@ -84,6 +84,10 @@ struct CampaignRunInfo {
 
 struct CampaignResult {
   std::string scenario;  ///< the scenario file
+  /// Every record had the truth. Without it (a real robot's recording) true_bounds, the
+  /// tracker's true bounds and vs_truth are not known, and each method's verdict says what
+  /// it could not judge (MethodVerdict::not_judged).
+  bool truth = true;
   int poses = 0;
   RegistrationTarget target = RegistrationTarget::kModel;
   CampaignRunInfo run;

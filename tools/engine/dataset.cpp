@@ -559,9 +559,11 @@ PoseAcquisition ReadSample(const DatasetInfo& info, int pose, const RobotKinemat
       h.tcp_error_sensor = ComputePoseError(h.T_sensor_tcp_true, h.T_sensor_tcp_fk);
       if (const auto tt = t.Find("tracker_T_J_tcp_true")) T_J_tcp_true = PoseIn(*tt);
     } else {
+      // Not known: NaN throughout, never written (PoseRecord::truth).
+      h.truth = h.commanded;
       h.truth.arm.setConstant(NAN);
       h.T_sensor_tcp_true.matrix().setConstant(NAN);
-      h.tcp_error_sensor.e_t = h.tcp_error_sensor.e_theta = NAN;
+      h.tcp_error_sensor = ComputePoseError(h.T_sensor_tcp_true, h.T_sensor_tcp_fk);
     }
     // The frames.
     HandView view;

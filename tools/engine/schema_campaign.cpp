@@ -48,26 +48,36 @@ ModelBoundsResult ModelBoundsFrom(const JsonIn& j) {
 
 nlohmann::json MethodJson(const MethodResult& m) {
   const MethodVerdict& v = m.verdict;
-  return {{"success_percent", v.success_percent},
-          {"bounds", schema::Bounds(v.bounds)},
-          {"model_bounds", m.model ? ModelBoundsJson(*m.model) : nlohmann::json()},
-          {"bound_estimator", BoundEstimatorName(m.estimator)},
-          {"median_abs_e_t_difference_mm", v.median_abs_e_t_difference * 1e3},
-          {"registration_error_max_mm", v.registration_error_max_t * 1e3},
-          {"registration_error_max_deg", v.registration_error_max_theta / kDeg},
-          {"fitness_threshold", v.fitness_threshold},
-          {"fitness_center", v.fitness_center},
-          {"mean_fitness", v.mean_fitness},
-          {"rejected", v.rejected},
-          {"rejected_poses", v.rejected_poses},
-          {"rejected_sparse_poses", v.rejected_sparse_poses},
-          {"rejected_but_right", static_cast<int>(v.rejected_but_right_poses.size())},
-          {"rejected_but_right_poses", v.rejected_but_right_poses},
-          {"kept_but_wrong", static_cast<int>(v.kept_but_wrong_poses.size())},
-          {"kept_but_wrong_poses", v.kept_but_wrong_poses},
-          {"mean_ms", m.mean_ms},
-          {"pass", v.pass},
-          {"reasons", v.reasons}};
+  nlohmann::json j = {{"success_percent", v.success_percent},
+                      {"bounds", schema::Bounds(v.bounds)},
+                      {"model_bounds", m.model ? ModelBoundsJson(*m.model) : nlohmann::json()},
+                      {"bound_estimator", BoundEstimatorName(m.estimator)},
+                      {"median_abs_e_t_difference_mm", v.median_abs_e_t_difference * 1e3},
+                      {"registration_error_max_mm", v.registration_error_max_t * 1e3},
+                      {"registration_error_max_deg", v.registration_error_max_theta / kDeg},
+                      {"fitness_threshold", v.fitness_threshold},
+                      {"fitness_center", v.fitness_center},
+                      {"mean_fitness", v.mean_fitness},
+                      {"rejected", v.rejected},
+                      {"rejected_poses", v.rejected_poses},
+                      {"rejected_sparse_poses", v.rejected_sparse_poses},
+                      {"rejected_but_right", static_cast<int>(v.rejected_but_right_poses.size())},
+                      {"rejected_but_right_poses", v.rejected_but_right_poses},
+                      {"kept_but_wrong", static_cast<int>(v.kept_but_wrong_poses.size())},
+                      {"kept_but_wrong_poses", v.kept_but_wrong_poses},
+                      {"mean_ms", m.mean_ms},
+                      {"pass", v.pass},
+                      {"reasons", v.reasons}};
+  if (!v.truth) {
+    // Without the truth: what needs it is not there, and what could not be judged is said.
+    for (const char* key : {"median_abs_e_t_difference_mm", "registration_error_max_mm",
+                            "registration_error_max_deg", "rejected_but_right",
+                            "rejected_but_right_poses", "kept_but_wrong", "kept_but_wrong_poses"}) {
+      j.erase(key);
+    }
+  }
+  if (!v.not_judged.empty()) j["not_judged"] = v.not_judged;
+  return j;
 }
 
 MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
@@ -90,7 +100,8 @@ MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
               "kept_but_wrong_poses",
               "mean_ms",
               "pass",
-              "reasons"});
+              "reasons",
+              "not_judged"});
   MethodResult m;
   const std::optional<RegistrationMethod> method = ParseMethod(name);
   if (!method) j.Fail("not a registration method (fk-icp, sift, fpfh, shot, cshot)");
@@ -101,33 +112,41 @@ MethodResult MethodFrom(const std::string& name, const JsonIn& j) {
   if (const auto b = j.FindNonNull("model_bounds")) m.model = ModelBoundsFrom(*b);
   m.estimator = schema::Named(j.At("bound_estimator"),
                               {BoundEstimator::kModel, BoundEstimator::kMax}, &BoundEstimatorName);
-  v.median_abs_e_t_difference = j.At("median_abs_e_t_difference_mm").Number() * 1e-3;
-  v.registration_error_max_t = j.At("registration_error_max_mm").Number() * 1e-3;
-  v.registration_error_max_theta = j.At("registration_error_max_deg").Number() * kDeg;
+  // Without the truth (a real robot's recording) its keys are not there.
+  v.truth = j.Find("registration_error_max_mm").has_value();
+  if (v.truth) {
+    v.median_abs_e_t_difference = j.At("median_abs_e_t_difference_mm").Number() * 1e-3;
+    v.registration_error_max_t = j.At("registration_error_max_mm").Number() * 1e-3;
+    v.registration_error_max_theta = j.At("registration_error_max_deg").Number() * kDeg;
+  }
   v.fitness_threshold = j.At("fitness_threshold").Number();
   v.fitness_center = j.At("fitness_center").Number();
   v.mean_fitness = j.At("mean_fitness").Number();
   v.rejected = j.At("rejected").Int();
   v.rejected_poses = j.At("rejected_poses").Ints();
   v.rejected_sparse_poses = j.At("rejected_sparse_poses").Ints();
-  v.rejected_but_right_poses = j.At("rejected_but_right_poses").Ints();
-  v.kept_but_wrong_poses = j.At("kept_but_wrong_poses").Ints();
-  if (j.At("rejected_but_right").Int() != static_cast<int>(v.rejected_but_right_poses.size()) ||
-      j.At("kept_but_wrong").Int() != static_cast<int>(v.kept_but_wrong_poses.size())) {
-    j.Fail("counts that differ from their pose lists");
+  if (v.truth) {
+    v.rejected_but_right_poses = j.At("rejected_but_right_poses").Ints();
+    v.kept_but_wrong_poses = j.At("kept_but_wrong_poses").Ints();
+    if (j.At("rejected_but_right").Int() != static_cast<int>(v.rejected_but_right_poses.size()) ||
+        j.At("kept_but_wrong").Int() != static_cast<int>(v.kept_but_wrong_poses.size())) {
+      j.Fail("counts that differ from their pose lists");
+    }
   }
+  if (const auto n = j.Find("not_judged")) v.not_judged = schema::Strings(*n);
   m.mean_ms = j.At("mean_ms").Number();
   v.pass = j.At("pass").Bool();
   v.reasons = schema::Strings(j.At("reasons"));
   return m;
 }
 
-nlohmann::json TrackerJson(const TrackerSummary& t) {
-  nlohmann::json j = {{"seen", t.seen},
-                      {"bounds", schema::Bounds(t.bounds)},
-                      {"true_bounds", schema::Bounds(t.true_bounds)},
-                      {"vs_truth_max_mm", t.vs_truth_max_mm},
-                      {"vs_truth_max_deg", t.vs_truth_max_deg}};
+nlohmann::json TrackerJson(const TrackerSummary& t, bool truth) {
+  nlohmann::json j = {{"seen", t.seen}, {"bounds", schema::Bounds(t.bounds)}};
+  if (truth) {
+    j["true_bounds"] = schema::Bounds(t.true_bounds);
+    j["vs_truth_max_mm"] = t.vs_truth_max_mm;
+    j["vs_truth_max_deg"] = t.vs_truth_max_deg;
+  }
   if (t.calibration_failure) j["calibration_failure"] = *t.calibration_failure;
   if (t.calibration) {
     const TrackerCalibrationReport& c = *t.calibration;
@@ -141,15 +160,17 @@ nlohmann::json TrackerJson(const TrackerSummary& t) {
   return j;
 }
 
-TrackerSummary TrackerFrom(const JsonIn& j) {
+TrackerSummary TrackerFrom(const JsonIn& j, bool truth) {
   j.OnlyKeys({"seen", "bounds", "true_bounds", "vs_truth_max_mm", "vs_truth_max_deg",
               "calibration_failure", "calibration"});
   TrackerSummary t;
   t.seen = j.At("seen").Int();
   t.bounds = schema::Bounds(j.At("bounds"));
-  t.true_bounds = schema::Bounds(j.At("true_bounds"));
-  t.vs_truth_max_mm = j.At("vs_truth_max_mm").Number();
-  t.vs_truth_max_deg = j.At("vs_truth_max_deg").Number();
+  if (truth) {
+    t.true_bounds = schema::Bounds(j.At("true_bounds"));
+    t.vs_truth_max_mm = j.At("vs_truth_max_mm").Number();
+    t.vs_truth_max_deg = j.At("vs_truth_max_deg").Number();
+  }
   if (const auto f = j.Find("calibration_failure")) t.calibration_failure = f->String();
   if (const auto c = j.Find("calibration")) {
     c->OnlyKeys({"hand_calibrations", "hand_reference_poses", "head_calibrations",
@@ -244,12 +265,16 @@ nlohmann::json ToJson(const CampaignResult& r) {
   j["wall_s"] = r.run.wall_s;
   j["processed_now"] = r.run.processed_now;
   j["threads"] = r.run.threads;
-  j["true_bounds"] = schema::Bounds(r.true_bounds);
+  if (r.truth) {
+    j["true_bounds"] = schema::Bounds(r.true_bounds);
+  } else {
+    j["truth"] = false;  // a real robot's recording: nothing against the truth
+  }
   j["tolerances"] = {{"bound_mm", r.tolerances.bound_t * 1e3},
                      {"bound_deg", r.tolerances.bound_theta / kDeg},
                      {"min_success_percent", r.tolerances.min_success_percent}};
   if (r.pose_design) j["pose_design"] = DesignJson(*r.pose_design);
-  if (r.tracker) j["tracker"] = TrackerJson(*r.tracker);
+  if (r.tracker) j["tracker"] = TrackerJson(*r.tracker, r.truth);
   j["methods"] = nlohmann::json::object();
   for (const MethodResult& m : r.methods) j["methods"][MethodName(m.method)] = MethodJson(m);
   j["verdict"] = r.pass ? "pass" : "fail";
@@ -260,7 +285,8 @@ CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::str
   const JsonIn j(json, where);
   CheckSchemaVersion(j, kSchemaVersion);
   j.OnlyKeys({"schema_version", "scenario", "poses", "target", "wall_s", "processed_now", "threads",
-              "true_bounds", "tolerances", "pose_design", "tracker", "methods", "verdict"});
+              "true_bounds", "truth", "tolerances", "pose_design", "tracker", "methods",
+              "verdict"});
   CampaignResult r;
   r.scenario = j.At("scenario").String();
   r.poses = j.At("poses").Int();
@@ -270,14 +296,19 @@ CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::str
   r.run.wall_s = j.At("wall_s").Number();
   r.run.processed_now = j.At("processed_now").Int();
   r.run.threads = j.At("threads").Int();
-  r.true_bounds = schema::Bounds(j.At("true_bounds"));
+  r.truth = true;
+  if (const auto t = j.Find("truth")) {
+    if (t->Bool()) t->Fail("expected false (a campaign with the truth has true_bounds instead)");
+    r.truth = false;
+  }
+  if (r.truth) r.true_bounds = schema::Bounds(j.At("true_bounds"));
   const JsonIn tol = j.At("tolerances");
   tol.OnlyKeys({"bound_mm", "bound_deg", "min_success_percent"});
   r.tolerances.bound_t = tol.At("bound_mm").Number() * 1e-3;
   r.tolerances.bound_theta = tol.At("bound_deg").Number() * kDeg;
   r.tolerances.min_success_percent = tol.At("min_success_percent").Number();
   if (const auto d = j.Find("pose_design")) r.pose_design = DesignFrom(*d);
-  if (const auto t = j.Find("tracker")) r.tracker = TrackerFrom(*t);
+  if (const auto t = j.Find("tracker")) r.tracker = TrackerFrom(*t, r.truth);
   for (const auto& [name, m] : j.At("methods").Members()) r.methods.push_back(MethodFrom(name, m));
   if (!r.methods.empty()) r.tolerances.estimator = r.methods.front().estimator;
   const std::string verdict = j.At("verdict").String();

@@ -94,5 +94,37 @@ TEST(MethodVerdict, JudgesTheModelBoundsWhenAskedAndSaysWhenThereAreNone) {
                std::invalid_argument);
 }
 
+// Without the truth: the rejection, success rate and bounds as with it; nothing of what needs
+// the truth; the bounds judged against a reference (the tracker's) within the widened
+// tolerance, or said not judged.
+TEST(MethodVerdict, WithoutTheTruthJudgesWhatItCanAndSaysWhatNot) {
+  const std::vector<MethodPose> poses = Poses();
+  const PoseRejection rejection = RejectPoses(poses, {}, 0.5);
+  VerdictTolerances tol;
+  tol.estimator = BoundEstimator::kMax;
+  tol.min_success_percent = 70.0;  // two of the ten are rejected
+  const MethodVerdict with = JudgeMethod(poses, rejection, Truth(poses), {}, tol);
+  const MethodVerdict none = JudgeMethodWithoutTruth(poses, rejection, std::nullopt, {}, tol);
+  EXPECT_FALSE(none.truth);
+  EXPECT_EQ(none.rejected_poses, with.rejected_poses);
+  EXPECT_EQ(none.success_percent, with.success_percent);
+  EXPECT_EQ(none.bounds.max_e_t, with.bounds.max_e_t);
+  EXPECT_TRUE(none.kept_but_wrong_poses.empty());
+  EXPECT_TRUE(none.rejected_but_right_poses.empty());
+  EXPECT_EQ(none.registration_error_max_t, 0.0);
+  ASSERT_EQ(none.not_judged.size(), 2u);
+  EXPECT_NE(none.not_judged[1].find("the bounds: no truth"), std::string::npos);
+  // A reference 1.5 mm below: outside the 1 mm tolerance, inside it widened by 1 mm.
+  BoundsReference ref;
+  ref.bounds = with.bounds;
+  ref.bounds.max_e_t -= 1.5e-3;
+  ref.name = "tracker's";
+  const MethodVerdict strict = JudgeMethodWithoutTruth(poses, rejection, ref, {}, tol);
+  ASSERT_EQ(strict.reasons.size(), 1u) << strict.reasons.front();
+  EXPECT_NE(strict.reasons[0].find("off the tracker's"), std::string::npos) << strict.reasons[0];
+  ref.extra_t = 1e-3;
+  EXPECT_TRUE(JudgeMethodWithoutTruth(poses, rejection, ref, {}, tol).pass);
+}
+
 }  // namespace
 }  // namespace twinbench
