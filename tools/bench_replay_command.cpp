@@ -14,25 +14,6 @@
 namespace twinbench {
 namespace {
 
-// A record's JSON without its times, to compare live and replay.
-nlohmann::json WithoutTimes(const nlohmann::json& j) {
-  if (j.is_object()) {
-    nlohmann::json out = nlohmann::json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      const std::string& k = it.key();
-      if (k == "ms" || (k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0)) continue;
-      out[k] = WithoutTimes(it.value());
-    }
-    return out;
-  }
-  if (j.is_array()) {
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& e : j) out.push_back(WithoutTimes(e));
-    return out;
-  }
-  return j;
-}
-
 struct Run {
   std::map<int, PoseRecord> records;
   PoseRunStats stats;

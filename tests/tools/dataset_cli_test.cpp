@@ -12,40 +12,16 @@
 #include <nlohmann/json.hpp>
 
 #include "test_paths.hpp"
+#include "tools/engine/schema.hpp"
+#include "tools/run_twinbench.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunTwinbench(const std::string& args, std::string* output = nullptr) {
-  const std::string file = ::testing::TempDir() + "/dataset_cli_output.txt";
-  const std::string cmd = std::string(TWINBENCH_EXE) + " " + args + " > " + file + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(file);
-    output->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using twinbench::test::RunTwinbench;
 
-// A record without its times (keys ending in _ms, and ms).
-nlohmann::json WithoutTimes(const nlohmann::json& j) {
-  if (j.is_object()) {
-    nlohmann::json out = nlohmann::json::object();
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      const std::string& k = it.key();
-      if (k == "ms" || (k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0)) continue;
-      out[k] = WithoutTimes(it.value());
-    }
-    return out;
-  }
-  if (j.is_array()) {
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& e : j) out.push_back(WithoutTimes(e));
-    return out;
-  }
-  return j;
-}
+using twinbench::WithoutTimes;
 
 std::map<int, nlohmann::json> Poses(const fs::path& jsonl) {
   std::map<int, nlohmann::json> out;

@@ -13,21 +13,13 @@
 #include <nlohmann/json.hpp>
 
 #include "test_paths.hpp"
+#include "tools/run_twinbench.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-int RunTwinbench(const std::string& args, std::string* output = nullptr) {
-  const std::string file = ::testing::TempDir() + "/identify_cli_output.txt";
-  const std::string cmd = std::string(TWINBENCH_EXE) + " " + args + " > " + file + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(file);
-    output->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using twinbench::test::RunTwinbench;
 
 nlohmann::json ReadJson(const fs::path& p) {
   std::ifstream in(p);

@@ -22,6 +22,9 @@ namespace twinbench {
 inline constexpr int kSchemaVersion = 2;
 
 nlohmann::json ToJson(const PoseRecord& r);
+/// A record's JSON without its times (the keys `ms` and `*_ms`): what a live campaign and
+/// its replay must agree on.
+nlohmann::json WithoutTimes(const nlohmann::json& record);
 /// `where`: the file and line the record is read from, for messages.
 PoseRecord PoseRecordFromJson(const nlohmann::json& j, const std::string& where);
 

@@ -183,6 +183,24 @@ IdentificationSample SampleOf(const PoseRecord& pose, const Eigen::Isometry3d& T
   return s;
 }
 
+nlohmann::json WithoutTimes(const nlohmann::json& j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      if (k == "ms" || (k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0)) continue;
+      out[k] = WithoutTimes(it.value());
+    }
+    return out;
+  }
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& e : j) out.push_back(WithoutTimes(e));
+    return out;
+  }
+  return j;
+}
+
 nlohmann::json ToJson(const PoseRecord& r) {
   nlohmann::json j;
   j["schema_version"] = kSchemaVersion;
