@@ -144,7 +144,8 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   run.result.pose_design = context.design;
   if (run.result.tracker) {
     run.result.tracker->calibration_failure = context.tracker_failure;
-    run.result.tracker->calibration = CalibrationReport(context);
+    // A replay made no calibration (it used the recorded one): none to report.
+    if (!dataset) run.result.tracker->calibration = CalibrationReport(context);
   }
   WriteJsonFile(out / "summary.json", ToJson(run.result));
   WriteErrorsCsv(out / "errors.csv", run.result, run.records);

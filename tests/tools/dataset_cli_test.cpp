@@ -69,6 +69,7 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
   // The evaluation is the same (the run's times and the calibration's log aside).
   std::ifstream ls(tmp / "live" / "summary.json"), rs(tmp / "replay" / "summary.json");
   nlohmann::json l = nlohmann::json::parse(ls), r = nlohmann::json::parse(rs);
+  EXPECT_FALSE(r["tracker"].contains("calibration"));  // the replay calibrated nothing
   for (auto* j : {&l, &r}) {
     j->erase("run");
     j->erase("wall_s");
