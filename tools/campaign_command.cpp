@@ -42,12 +42,12 @@ void CheckResume(const CampaignSettings& s, const CampaignOptions& o) {
 }
 
 // The pose indices of the campaign not done yet.
-std::vector<int> PosesToDo(int poses, const std::map<int, PoseRecord>& done) {
-  std::vector<int> todo;
+std::vector<int> PendingPoses(int poses, const std::map<int, PoseRecord>& done) {
+  std::vector<int> pending;
   for (int i = 0; i < poses; ++i) {
-    if (!done.count(i)) todo.push_back(i);
+    if (!done.count(i)) pending.push_back(i);
   }
-  return todo;
+  return pending;
 }
 
 }  // namespace
@@ -93,11 +93,11 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   }
   std::map<int, PoseRecord> done = o.resume ? ReadPoseLog(log.file()) : std::map<int, PoseRecord>{};
   if (o.resume) std::printf("resume: %zu poses already done\n", done.size());
-  std::vector<int> todo = PosesToDo(vc.poses, done);
+  std::vector<int> pending = PendingPoses(vc.poses, done);
   if (dataset) {
-    todo.clear();
+    pending.clear();
     for (int i : dataset->poses) {
-      if (!done.count(i)) todo.push_back(i);
+      if (!done.count(i)) pending.push_back(i);
     }
   }
 
@@ -114,7 +114,7 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
           check.after.p95_dy, check.before.median_dy, check.before.p95_dy);
     }
   }
-  CampaignContext context = PrepareCampaign(settings, target, !todo.empty() && !dataset);
+  CampaignContext context = PrepareCampaign(settings, target, !pending.empty() && !dataset);
   if (dataset && vc.tracker && dataset->tracker_calibration) {
     // The recording's tracker calibration (the live campaign calibrates its own).
     Calibrations cal;
@@ -125,8 +125,8 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     context.tracker = std::move(cal);
   }
   PrintPreparation(context, o.verbose);
-  const int threads = CampaignThreads(o.threads, todo.size());
-  std::printf("%zu pose%s to process on %d thread%s\n", todo.size(), todo.size() == 1 ? "" : "s",
+  const int threads = CampaignThreads(o.threads, pending.size());
+  std::printf("%zu pose%s to process on %d thread%s\n", pending.size(), pending.size() == 1 ? "" : "s",
               threads, threads == 1 ? "" : "s");
   const auto on_pose = [&](const PoseRecord& r, const PoseProgress& p) {
     log.Append(r);
@@ -134,8 +134,8 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     PrintPoseProgress(r, p, vc.methods.front());
   };
   const PoseRunStats stats =
-      dataset ? RunCampaignPoses(context, DatasetSources(*dataset), todo, o.threads, on_pose)
-              : RunCampaignPoses(context, todo, o.threads, on_pose);
+      dataset ? RunCampaignPoses(context, DatasetSources(*dataset), pending, o.threads, on_pose)
+              : RunCampaignPoses(context, pending, o.threads, on_pose);
 
   CampaignRun run{settings, {}, {}};
   for (auto& [i, r] : done) run.records.push_back(std::move(r));
