@@ -4,18 +4,11 @@
 
 #include <stdexcept>
 
+#include "sim/urdf_pose.hpp"
+
 namespace twinbench {
 
 namespace {
-
-Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  return T;
-}
 
 bool Near(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tol) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < tol;
@@ -56,7 +49,7 @@ Eigen::Isometry3d UrdfKinematics::LinkPose(const std::string& link,
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   while (l->parent_joint) {
     const auto& j = *l->parent_joint;
-    Eigen::Isometry3d step = ToIsometry(j.parent_to_joint_origin_transform);
+    Eigen::Isometry3d step = PoseFromUrdf(j.parent_to_joint_origin_transform);
     if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
       const auto it = joints.find(j.name);
       const double q = it == joints.end() ? 0.0 : it->second;
@@ -73,7 +66,7 @@ Eigen::Isometry3d UrdfKinematics::LinkPose(const std::string& link,
 }
 
 Eigen::Isometry3d UrdfKinematics::JointOrigin(const std::string& joint) const {
-  return ToIsometry(impl_->Joint(joint)->parent_to_joint_origin_transform);
+  return PoseFromUrdf(impl_->Joint(joint)->parent_to_joint_origin_transform);
 }
 
 std::pair<double, double> UrdfKinematics::JointLimits(const std::string& joint) const {

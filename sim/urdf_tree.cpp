@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/math/pose.hpp"
+#include "sim/urdf_pose.hpp"
 
 namespace twinbench {
 namespace {
@@ -30,21 +31,12 @@ class CollectErrors : public console_bridge::OutputHandler {
   std::string text_;
 };
 
-Eigen::Isometry3d ToIsometry(const urdf::Pose& p) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
-                   .normalized()
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-  return T;
-}
-
 TreeLink LinkOf(const urdf::Link& l) {
   TreeLink out;
   out.name = l.name;
   if (l.inertial) {
     const urdf::Inertial& in = *l.inertial;
-    const Eigen::Isometry3d T = ToIsometry(in.origin);
+    const Eigen::Isometry3d T = PoseFromUrdf(in.origin);
     Eigen::Matrix3d I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     out.inertial.mass = in.mass;
@@ -59,7 +51,7 @@ TreeJoint JointOf(const urdf::Joint& j, const std::string& name) {
   out.name = j.name;
   out.parent = j.parent_link_name;
   out.child = j.child_link_name;
-  out.origin = ToIsometry(j.parent_to_joint_origin_transform);
+  out.origin = PoseFromUrdf(j.parent_to_joint_origin_transform);
   out.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
   switch (j.type) {
     case urdf::Joint::FIXED:

@@ -50,22 +50,10 @@ int RunReplayBench(const ReplayBenchOptions& o) {
   Run live, replay;
   live.stats = RunCampaignPoses(context, poses, o.threads, collect(live));
   // The recording: the same acquisitions written as a dataset.
-  DatasetInfo info;
-  info.dir = std::filesystem::temp_directory_path() / "twinbench_bench_replay";
+  const DatasetInfo info =
+      TwinDatasetInfo(context, std::filesystem::temp_directory_path() / "twinbench_bench_replay",
+                      "twinbench bench replay");
   std::filesystem::remove_all(info.dir);
-  info.source = "twinbench bench replay";
-  {
-    const Twin twin = MakeTwin(settings.scenario);
-    info.left.intrinsics = info.right.intrinsics = StereoIntrinsicsOf(twin.model());
-    info.T_left_right.translation() = Eigen::Vector3d(twin.true_kinematics().baseline, 0, 0);
-  }
-  info.urdf = std::filesystem::absolute(settings.scenario.urdf_path).string();
-  info.stiffness_nominal = settings.scenario.stiffness.k_nominal;
-  info.frames_per_sample = settings.verification().frames_per_pose;
-  if (context.tracker) {
-    info.tracker_calibration.emplace(context.tracker->T_headtarget_J,
-                                     context.tracker->T_handtarget_tcp);
-  }
   WriteDatasetInfo(info);
   const PoseRunStats record = AcquireCampaignPoses(
       context, poses, o.threads,

@@ -126,8 +126,8 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   }
   PrintPreparation(context, o.verbose);
   const int threads = CampaignThreads(o.threads, pending.size());
-  std::printf("%zu pose%s to process on %d thread%s\n", pending.size(), pending.size() == 1 ? "" : "s",
-              threads, threads == 1 ? "" : "s");
+  std::printf("%zu pose%s to process on %d thread%s\n", pending.size(),
+              pending.size() == 1 ? "" : "s", threads, threads == 1 ? "" : "s");
   const auto on_pose = [&](const PoseRecord& r, const PoseProgress& p) {
     log.Append(r);
     done.emplace(r.pose, r);
@@ -169,31 +169,9 @@ int RunRecord(const RecordOptions& o) {
   });
   const CampaignContext context = PrepareCampaign(settings, target, true);
   PrintPreparation(context, false);
-  DatasetInfo info;
-  info.dir = out;
-  info.source = "twinbench record " + settings.scenario.path + " (seed " +
-                std::to_string(settings.scenario.seed) + ")";
-  info.scenario = std::filesystem::absolute(settings.scenario.path).lexically_normal().string();
-  {
-    // The twin's rig: rectified pinhole cameras, the right one along the left's x.
-    const Twin twin = MakeTwin(settings.scenario);
-    const CameraIntrinsics k = StereoIntrinsicsOf(twin.model());
-    info.left.intrinsics = info.right.intrinsics = k;
-    info.T_left_right.translation() = Eigen::Vector3d(twin.true_kinematics().baseline, 0, 0);
-  }
-  info.urdf = std::filesystem::absolute(settings.scenario.urdf_path).lexically_normal().string();
-  info.stiffness_nominal = settings.scenario.stiffness.k_nominal;
-  info.hand_model =
-      std::filesystem::absolute(settings.model_dir / (vc.target == RegistrationTarget::kDesign
-                                                          ? "design_tcp.pcd"
-                                                          : "model_tcp.pcd"))
-          .lexically_normal()
-          .string();
-  info.frames_per_sample = vc.frames_per_pose;
-  if (context.tracker) {
-    info.tracker_calibration.emplace(context.tracker->T_headtarget_J,
-                                     context.tracker->T_handtarget_tcp);
-  }
+  DatasetInfo info = TwinDatasetInfo(context, out,
+                                     "twinbench record " + settings.scenario.path + " (seed " +
+                                         std::to_string(settings.scenario.seed) + ")");
   std::filesystem::remove_all(out / "samples");
   WriteDatasetInfo(info);
   std::vector<int> poses;
@@ -226,14 +204,19 @@ int RunRecord(const RecordOptions& o) {
     info.T_left_right.linear() = R_right;
     WriteDatasetInfo(info);
   }
+  // The rig's remap tables, made once (the ideal camera is the twin's).
+  const DistortionMap left_map =
+      distort ? MakeDistortionMap(info.left.intrinsics, raw, Eigen::Matrix3d::Identity())
+              : DistortionMap{};
+  const DistortionMap right_map =
+      distort ? MakeDistortionMap(info.left.intrinsics, raw, R_right) : DistortionMap{};
   const PoseRunStats stats = AcquireCampaignPoses(
       context, poses, o.threads, [&](const PoseAcquisition& acquired, const PoseProgress& p) {
         PoseAcquisition a = acquired;
         if (distort) {
           for (HandView& v : a.frames) {
-            v.frame.left_rgb =
-                DistortImage(v.frame.left_rgb, v.camera, raw, Eigen::Matrix3d::Identity());
-            v.frame.right_rgb = DistortImage(v.frame.right_rgb, v.camera, raw, R_right);
+            v.frame.left_rgb = DistortImage(v.frame.left_rgb, left_map);
+            v.frame.right_rgb = DistortImage(v.frame.right_rgb, right_map);
           }
         }
         WriteDatasetSample(info, a, /*truth=*/true);

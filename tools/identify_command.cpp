@@ -260,13 +260,15 @@ int RunSynthLog(const SynthLogOptions& o) {
       throw IdentifyInputError(e.what());
     }
   }();
-  const KinematicTree tree = LoadUrdfTree(config.urdf_path);
-  const std::string robot = [&] {
+  const std::string xml = [&] {
     std::ifstream f(config.urdf_path);
-    std::ostringstream s;
-    s << f.rdbuf();
-    return UrdfRobotName(s.str(), config.urdf_path);
+    if (!f) throw UrdfError(config.urdf_path + ": cannot open");
+    std::ostringstream text;
+    text << f.rdbuf();
+    return text.str();
   }();
+  const KinematicTree tree = ParseUrdfTree(xml, config.urdf_path);
+  const std::string robot = UrdfRobotName(xml, config.urdf_path);
   const fs::path out = OutputDir(o.out_dir, o.config, "synth_log");
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> normal;

@@ -11,6 +11,7 @@
 
 #include "core/math/pose.hpp"
 #include "tools/html.hpp"
+#include "tools/outputs.hpp"
 #include "tools/plot.hpp"
 
 namespace twinbench {
@@ -120,21 +121,6 @@ std::pair<double, double> Lengths(const Eigen::Matrix<double, 6, 1>& r, bool pos
 }
 
 }  // namespace
-
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw std::runtime_error(tmp.string() + ": could not open for writing");
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error(tmp.string() + ": could not write");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error(path.string() + ": could not rename into place: " + ec.message());
-}
 
 std::string CalibratedUrdfName(const IdentifyInputs& in) {
   return in.robot_name + "_calibrated.urdf";

@@ -27,8 +27,4 @@ std::string CalibratedUrdfName(const IdentifyInputs& inputs);
 void WriteIdentifyOutputs(const std::filesystem::path& out, const IdentifyInputs& inputs,
                           const IdentifyResult& result);
 
-/// Writes `text` to `path` through `path`.tmp and a rename. Throws std::runtime_error
-/// naming the file.
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text);
-
 }  // namespace twinbench

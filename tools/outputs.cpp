@@ -143,4 +143,19 @@ std::filesystem::path OutputDir(const std::string& given, const std::string& sce
              : std::filesystem::path(given);
 }
 
+void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw std::runtime_error(tmp.string() + ": could not open for writing");
+    f << text;
+    f.flush();
+    if (!f) throw std::runtime_error(tmp.string() + ": could not write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw std::runtime_error(path.string() + ": could not rename into place: " + ec.message());
+}
+
 }  // namespace twinbench

@@ -17,6 +17,17 @@ ArmVector RandomArmConfiguration(const RobotKinematics& kin, std::mt19937& rng) 
   return q;
 }
 
+RobotConfiguration RandomRobotConfiguration(const RobotKinematics& kin, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  RobotConfiguration c;
+  c.torso_yaw = -M_PI + 2 * M_PI * u(rng);
+  for (int i = 0; i < kHeadDof; ++i) {
+    c.head[i] = kin.head_lower[i] + u(rng) * (kin.head_upper[i] - kin.head_lower[i]);
+  }
+  c.arm = RandomArmConfiguration(kin, rng);
+  return c;
+}
+
 namespace {
 
 // Pose error as a 6-vector in arm-base coordinates: [p_target - p; log(R_target R^T)].

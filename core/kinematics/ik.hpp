@@ -44,4 +44,8 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& T_armba
 /// A configuration drawn uniformly within the joint limits.
 ArmVector RandomArmConfiguration(const RobotKinematics& kin, std::mt19937& rng);
 
+/// The whole robot drawn uniformly: the torso yaw in [-pi, pi], then the head and the arm
+/// within their limits.
+RobotConfiguration RandomRobotConfiguration(const RobotKinematics& kin, std::mt19937& rng);
+
 }  // namespace twinbench

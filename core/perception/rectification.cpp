@@ -123,8 +123,8 @@ RectificationError MeasureRectification(const cv::Mat& left_rect, const cv::Mat&
   return e;
 }
 
-cv::Mat DistortImage(const cv::Mat& image, const PinholeCamera& ideal, const CalibratedCamera& raw,
-                     const Eigen::Matrix3d& R_ideal_raw) {
+DistortionMap MakeDistortionMap(const PinholeCamera& ideal, const CalibratedCamera& raw,
+                                const Eigen::Matrix3d& R_ideal_raw) {
   const int w = raw.intrinsics.width, h = raw.intrinsics.height;
   std::vector<cv::Point2f> pixels;
   pixels.reserve(static_cast<std::size_t>(w) * h);
@@ -134,16 +134,22 @@ cv::Mat DistortImage(const cv::Mat& image, const PinholeCamera& ideal, const Cal
   // Each raw pixel's ray, undistorted, turned into the ideal camera and projected by it.
   std::vector<cv::Point2f> in_ideal;
   cv::undistortPoints(pixels, in_ideal, K(raw.intrinsics), D(raw), Mat3(R_ideal_raw), K(ideal));
-  cv::Mat map_x(h, w, CV_32FC1), map_y(h, w, CV_32FC1);
+  DistortionMap m;
+  m.x.create(h, w, CV_32FC1);
+  m.y.create(h, w, CV_32FC1);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const cv::Point2f& p = in_ideal[static_cast<std::size_t>(v) * w + u];
-      map_x.at<float>(v, u) = p.x;
-      map_y.at<float>(v, u) = p.y;
+      m.x.at<float>(v, u) = p.x;
+      m.y.at<float>(v, u) = p.y;
     }
   }
+  return m;
+}
+
+cv::Mat DistortImage(const cv::Mat& image, const DistortionMap& map) {
   cv::Mat out;
-  cv::remap(image, out, map_x, map_y, cv::INTER_CUBIC, cv::BORDER_CONSTANT);
+  cv::remap(image, out, map.x, map.y, cv::INTER_CUBIC, cv::BORDER_CONSTANT);
   return out;
 }
 

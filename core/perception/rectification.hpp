@@ -50,10 +50,16 @@ struct RectificationError {
 };
 RectificationError MeasureRectification(const cv::Mat& left_rect, const cv::Mat& right_rect);
 
-/// The image a real camera `raw` sees when an ideal pinhole camera `ideal` (no distortion)
-/// sees `image`, the raw camera turned by R_ideal_raw (p_ideal = R_ideal_raw p_raw) about
-/// the same centre. Pixels outside the ideal image are black.
-cv::Mat DistortImage(const cv::Mat& image, const PinholeCamera& ideal, const CalibratedCamera& raw,
-                     const Eigen::Matrix3d& R_ideal_raw);
+/// What a real camera `raw` sees when an ideal pinhole camera `ideal` (no distortion) sees
+/// an image, the raw camera turned by R_ideal_raw (p_ideal = R_ideal_raw p_raw) about the
+/// same centre: for each raw pixel, where it lies in the ideal image. One per rig.
+struct DistortionMap {
+  cv::Mat x, y;  ///< CV_32FC1, the raw image's size
+};
+DistortionMap MakeDistortionMap(const PinholeCamera& ideal, const CalibratedCamera& raw,
+                                const Eigen::Matrix3d& R_ideal_raw);
+
+/// The raw camera's image of an ideal one (bicubic); pixels outside it are black.
+cv::Mat DistortImage(const cv::Mat& image, const DistortionMap& map);
 
 }  // namespace twinbench

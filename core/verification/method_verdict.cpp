@@ -92,9 +92,16 @@ MethodVerdict Judge(const std::vector<MethodPose>& poses, const PoseRejection& r
                   tol.min_success_percent);
     v.reasons.push_back(line);
   }
-  // The bounds the verdict judges: the identified model's or Eq. 7.1's.
+  // The bounds the verdict judges: the identified model's or Eq. 7.1's, or those the
+  // reference names.
   const bool by_model = tol.estimator == BoundEstimator::kModel;
-  if (by_model && !model.bounds) {
+  if (reference && reference->judged) {
+    BoundReasons(*reference->judged, *reference, reference->judged_name.c_str(), tol, v.reasons);
+    v.not_judged.push_back(
+        std::string("the ") + (by_model ? "model-based" : "Eq. 7.1") +
+        " bounds over every kept pose: " + (truth ? "" : "no truth to judge them against; ") +
+        "judged instead: " + reference->judged_name + " against the " + reference->name);
+  } else if (by_model && !model.bounds) {
     std::snprintf(line, sizeof line,
                   "%d kept poses are too few for the model-based bounds (%d parameters; at "
                   "least %d poses)",
@@ -140,12 +147,6 @@ MethodVerdict JudgeMethod(const std::vector<MethodPose>& poses, const PoseReject
   BoundsReference truth;
   truth.bounds = true_bounds;
   return Judge(poses, rejection, true, truth, model, tol);
-}
-
-void JudgeBounds(const ErrorBounds& judged, const BoundsReference& reference,
-                 const std::string& which, const VerdictTolerances& tol, MethodVerdict& v) {
-  BoundReasons(judged, reference, which.c_str(), tol, v.reasons);
-  v.pass = v.reasons.empty();
 }
 
 MethodVerdict JudgeMethodWithoutTruth(const std::vector<MethodPose>& poses,

@@ -96,6 +96,11 @@ struct BoundsReference {
   ErrorBounds bounds;
   std::string name = "true";  ///< in the reasons: "... off the <name> ..."
   double extra_t = 0.0, extra_theta = 0.0;
+  /// The bounds judged against it when they are not the verdict's own (the model-based or
+  /// Eq. 7.1 over every kept pose): a reference measured on some poses only is compared with
+  /// the method's bounds on those poses. `judged_name` names them in the reasons.
+  std::optional<ErrorBounds> judged;
+  std::string judged_name;
 };
 
 /// `rejection` is RejectPoses of the same poses; a pose is right when its registered TCP
@@ -104,11 +109,6 @@ struct BoundsReference {
 MethodVerdict JudgeMethod(const std::vector<MethodPose>& poses, const PoseRejection& rejection,
                           const ErrorBounds& true_bounds, const ModelBoundsInput& model,
                           const VerdictTolerances& tolerances);
-
-/// `judged` against `reference` within the tolerances (widened by the reference's error):
-/// its reasons added to `v`, `v.pass` updated.
-void JudgeBounds(const ErrorBounds& judged, const BoundsReference& reference,
-                 const std::string& which, const VerdictTolerances& tolerances, MethodVerdict& v);
 
 /// The same without the truth: the rejection, the success rate and the bounds as above;
 /// the bounds judged against `reference` when there is one (else not judged, and said so);

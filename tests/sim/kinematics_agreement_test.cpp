@@ -36,15 +36,9 @@ TEST(KinematicsAgreement, DhUrdfAndMujocoAgreeOn1000RandomConfigurations) {
   mj_to_optical.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
 
   std::mt19937 rng(2024);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   Deviation urdf_vs_dh, mj_vs_dh, cam_vs_dh;
   for (int trial = 0; trial < 1000; ++trial) {
-    RobotConfiguration c;
-    c.torso_yaw = -M_PI + 2 * M_PI * u(rng);
-    for (int i = 0; i < kHeadDof; ++i) {
-      c.head[i] = kin.head_lower[i] + u(rng) * (kin.head_upper[i] - kin.head_lower[i]);
-    }
-    c.arm = RandomArmConfiguration(kin, rng);
+    const RobotConfiguration c = RandomRobotConfiguration(kin, rng);
     const RobotFrames dh = ComputeFrames(kin, c);
 
     const auto joints = UrdfJointMap(c);

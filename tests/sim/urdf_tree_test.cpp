@@ -32,15 +32,9 @@ TEST(UrdfTree, TheTwinsUrdfAgreesWithTheDhModelTo1e9) {
   const int tcp = t.LinkIndex("tcp"), sensor = t.LinkIndex("sensor"),
             right = t.LinkIndex("sensor_right"), armbase = t.LinkIndex("arm_base");
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   double worst = 0.0, worst_jacobian = 0.0;
   for (int trial = 0; trial < 500; ++trial) {
-    RobotConfiguration c;
-    c.torso_yaw = -M_PI + 2 * M_PI * u(rng);
-    for (int i = 0; i < kHeadDof; ++i) {
-      c.head[i] = kin.head_lower[i] + u(rng) * (kin.head_upper[i] - kin.head_lower[i]);
-    }
-    c.arm = RandomArmConfiguration(kin, rng);
+    const RobotConfiguration c = RandomRobotConfiguration(kin, rng);
     const RobotFrames dh = ComputeFrames(kin, c);
     const Eigen::VectorXd q = TreeConfiguration(t, c);
     const std::vector<Eigen::Isometry3d> T = t.LinkPoses(q);

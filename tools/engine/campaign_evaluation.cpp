@@ -2,7 +2,6 @@
 // the identified error model's bounds and the verdict (core/verification), the tracker's.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "core/identification/kinematic_identification.hpp"
 #include "sim/urdf_kinematics.hpp"
@@ -106,7 +105,6 @@ MethodResult EvaluateMethod(RegistrationMethod method, const std::vector<PoseRec
   // Without the truth the tracker's bounds stand in for the true ones where it saw the
   // poses: Eq. 7.1 of this method and of the tracker on the poses both have, within the
   // tolerance widened by the tracker's own error.
-  out.verdict = JudgeMethodWithoutTruth(poses, rejection, std::nullopt, model, vc.verdict);
   std::vector<PoseError> mine, tracker;
   for (std::size_t k = 0; k < records.size(); ++k) {
     const PoseRecord& r = records[k];
@@ -114,26 +112,18 @@ MethodResult EvaluateMethod(RegistrationMethod method, const std::vector<PoseRec
     mine.push_back(poses[k].estimated);
     tracker.push_back(r.tracker->measurement->error.ToPoseError());
   }
+  std::optional<BoundsReference> ref;
   if (!mine.empty()) {
-    BoundsReference ref;
-    ref.bounds = BoundsOf(tracker);
-    ref.name = "tracker's";
-    ref.extra_t = vc.verdict.tracker_t;
-    ref.extra_theta = vc.verdict.tracker_theta;
-    JudgeBounds(BoundsOf(mine), ref,
-                "Eq. 7.1 on the " + std::to_string(mine.size()) + " poses the tracker saw:",
-                vc.verdict, out.verdict);
-    auto& nj = out.verdict.not_judged;
-    nj.erase(std::remove_if(nj.begin(), nj.end(),
-                            [](const std::string& s) { return s.rfind("the bounds:", 0) == 0; }),
-             nj.end());
-    char line[200];
-    std::snprintf(line, sizeof line,
-                  "the bounds against the truth: judged against the tracker's instead, on the "
-                  "%zu kept poses it saw",
-                  mine.size());
-    nj.push_back(line);
+    ref.emplace();
+    ref->bounds = BoundsOf(tracker);
+    ref->name = "tracker's";
+    ref->extra_t = vc.verdict.tracker_t;
+    ref->extra_theta = vc.verdict.tracker_theta;
+    ref->judged = BoundsOf(mine);
+    ref->judged_name =
+        "Eq. 7.1 on the " + std::to_string(mine.size()) + " kept poses the tracker saw";
   }
+  out.verdict = JudgeMethodWithoutTruth(poses, rejection, ref, model, vc.verdict);
   return out;
 }
 

@@ -95,7 +95,7 @@ struct CampaignResult {
   VerdictTolerances tolerances;
   std::optional<PoseDesignReport> pose_design;
   std::optional<TrackerSummary> tracker;  ///< when the campaign used the tracker
-  std::vector<MethodResult> methods;  ///< in the campaign's method order (read back: by name)
+  std::vector<MethodResult> methods;      ///< in the campaign's method order (read back: by name)
   bool pass = false;                      ///< every method passed
 
   /// The result of `method`; nullptr when the campaign did not run it.

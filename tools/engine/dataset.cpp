@@ -11,10 +11,12 @@
 #include <sstream>
 
 #include "core/kinematics/robot_errors.hpp"
+#include "sim/twin.hpp"
 #include "sim/urdf_kinematics.hpp"
 #include "sim/urdf_tree.hpp"
 #include "sim/yaml_reader.hpp"
 #include "tools/engine/json_reader.hpp"
+#include "tools/outputs.hpp"
 
 namespace twinbench {
 namespace {
@@ -87,24 +89,6 @@ Eigen::Isometry3d PoseIn(const Field& f) {
   }
   return ReadPose(f, "xyz_m", 1.0, {AbsAtMost(1e3), AbsAtMost(1e3), AbsAtMost(1e3)},
                   Closed(-180, 180), true);
-}
-
-void WriteAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) throw DatasetError(tmp.string() + ": could not write");
-  }
-  fs::rename(tmp, path);
-}
-
-void WritePngAtomically(const fs::path& path, const cv::Mat& rgb) {
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  const fs::path tmp = path.string() + ".tmp.png";
-  if (!cv::imwrite(tmp.string(), bgr)) throw DatasetError(tmp.string() + ": could not write");
-  fs::rename(tmp, path);
 }
 
 std::string CameraYaml(const DatasetCamera& c) {
@@ -288,6 +272,34 @@ nlohmann::json ReadJsonFile(const fs::path& path, const std::string& where) {
 
 }  // namespace
 
+DatasetInfo TwinDatasetInfo(const CampaignContext& context, const fs::path& dir,
+                            const std::string& source) {
+  const CampaignSettings& settings = context.settings;
+  const VerificationConfig& vc = settings.verification();
+  DatasetInfo info;
+  info.dir = dir;
+  info.source = source;
+  info.scenario = fs::absolute(settings.scenario.path).lexically_normal().string();
+  {
+    const Twin twin = MakeTwin(settings.scenario);
+    info.left.intrinsics = info.right.intrinsics = StereoIntrinsicsOf(twin.model());
+    info.T_left_right.translation() = Eigen::Vector3d(twin.true_kinematics().baseline, 0, 0);
+  }
+  info.urdf = fs::absolute(settings.scenario.urdf_path).lexically_normal().string();
+  info.stiffness_nominal = settings.scenario.stiffness.k_nominal;
+  info.hand_model =
+      fs::absolute(settings.model_dir /
+                   (vc.target == RegistrationTarget::kDesign ? "design_tcp.pcd" : "model_tcp.pcd"))
+          .lexically_normal()
+          .string();
+  info.frames_per_sample = vc.frames_per_pose;
+  if (context.tracker) {
+    info.tracker_calibration.emplace(context.tracker->T_headtarget_J,
+                                     context.tracker->T_handtarget_tcp);
+  }
+  return info;
+}
+
 fs::path SampleDir(const DatasetInfo& info, int pose) {
   return info.dir / "samples" / SampleName(pose);
 }
@@ -321,7 +333,7 @@ void WriteDatasetInfo(const DatasetInfo& info) {
       << "}\n  T_handtarget_tcp: {matrix: " << List(MatrixValues(info.tracker_calibration->second))
       << "}\n";
   }
-  WriteAtomically(info.dir / "dataset.yaml", y.str());
+  WriteFileAtomically(info.dir / "dataset.yaml", y.str());
 }
 
 DatasetInfo ReadDatasetInfo(const fs::path& dir) {
@@ -407,8 +419,10 @@ void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& a, bool 
   fs::remove_all(dir);
   fs::create_directories(dir);
   for (std::size_t f = 0; f < a.frames.size(); ++f) {
-    WritePngAtomically(dir / FrameName("left", static_cast<int>(f)), a.frames[f].frame.left_rgb);
-    WritePngAtomically(dir / FrameName("right", static_cast<int>(f)), a.frames[f].frame.right_rgb);
+    WriteRgbPng((dir / FrameName("left", static_cast<int>(f))).string(),
+                a.frames[f].frame.left_rgb);
+    WriteRgbPng((dir / FrameName("right", static_cast<int>(f))).string(),
+                a.frames[f].frame.right_rgb);
   }
   const HeldPose& h = a.frames.front().held;
   nlohmann::json j;
@@ -421,7 +435,8 @@ void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& a, bool 
   j["payload_kg"] = a.payload;
   j["T_sensor_tcp_commanded"] = PoseOut(a.T_sensor_tcp_commanded);
   if (a.design_candidate) j["design_candidate"] = *a.design_candidate;
-  WriteAtomically(dir / "joints.json", j.dump(1) + "\n");
+  // Plain writes: the sample's folder is renamed into place when whole.
+  WriteJson((dir / "joints.json").string(), j);
   if (a.tracker) {
     const TrackerErrorSample& t = *a.tracker;
     nlohmann::json tj;
@@ -437,7 +452,7 @@ void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& a, bool 
     tj["joints"] = {{"commanded", CommandedJson(info, t.held.commanded)},
                     {"measured", Named(info.arm_joints, t.held.measured_motor_angles)},
                     {"torques_nm", Named(info.arm_joints, t.held.measured_torques)}};
-    WriteAtomically(dir / "tracker.json", tj.dump(1) + "\n");
+    WriteJson((dir / "tracker.json").string(), tj);
   }
   if (truth) {
     nlohmann::json tr;
@@ -447,7 +462,7 @@ void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& a, bool 
     if (a.tracker && a.tracker->T_J_tcp_true) {
       tr["tracker_T_J_tcp_true"] = PoseOut(*a.tracker->T_J_tcp_true);
     }
-    WriteAtomically(dir / "truth.json", tr.dump(1) + "\n");
+    WriteJson((dir / "truth.json").string(), tr);
   }
   fs::remove_all(final_dir);
   fs::rename(dir, final_dir);

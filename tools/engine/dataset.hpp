@@ -61,6 +61,12 @@ struct DatasetInfo {
   std::vector<int> poses;
 };
 
+/// The dataset a recording of the twin's campaign is: its rectified pinhole rig (the right
+/// camera along the left's x by the baseline), the scenario's URDF and nominal stiffness,
+/// the campaign's hand model, frames per pose and tracker calibration. Not written.
+DatasetInfo TwinDatasetInfo(const CampaignContext& context, const std::filesystem::path& dir,
+                            const std::string& source);
+
 /// Reads dataset.yaml and lists the samples. Throws DatasetError (a bad or missing file,
 /// key or value, with the key's path).
 DatasetInfo ReadDatasetInfo(const std::filesystem::path& dir);

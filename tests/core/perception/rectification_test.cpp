@@ -68,8 +68,9 @@ TEST(Rectification, ADistortedTurnedPairOfTheTwinRectifiesBackToItsDepth) {
                              Eigen::AngleAxisd(-0.4 * kDeg, Eigen::Vector3d::UnitY()) *
                              Eigen::AngleAxisd(0.25 * kDeg, Eigen::Vector3d::UnitZ()))
                                 .toRotationMatrix();
-  const cv::Mat left_raw = DistortImage(h.left_rgb, h.camera, raw, Eigen::Matrix3d::Identity());
-  const cv::Mat right_raw = DistortImage(h.right_rgb, h.camera, raw, R);
+  const cv::Mat left_raw =
+      DistortImage(h.left_rgb, MakeDistortionMap(h.camera, raw, Eigen::Matrix3d::Identity()));
+  const cv::Mat right_raw = DistortImage(h.right_rgb, MakeDistortionMap(h.camera, raw, R));
   // Matched as they are, the turned right camera's rows miss the left's.
   const StereoCloudResult unrectified = StereoCloud(left_raw, right_raw, h.camera, h.baseline);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

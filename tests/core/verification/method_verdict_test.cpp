@@ -124,6 +124,17 @@ TEST(MethodVerdict, WithoutTheTruthJudgesWhatItCanAndSaysWhatNot) {
   EXPECT_NE(strict.reasons[0].find("off the tracker's"), std::string::npos) << strict.reasons[0];
   ref.extra_t = 1e-3;
   EXPECT_TRUE(JudgeMethodWithoutTruth(poses, rejection, ref, {}, tol).pass);
+  // Measured on some poses only, the reference judges the method's bounds on those.
+  ref.extra_t = 0.0;
+  ref.judged = ref.bounds;
+  ref.judged_name = "Eq. 7.1 on the poses it saw";
+  const MethodVerdict some = JudgeMethodWithoutTruth(poses, rejection, ref, {}, tol);
+  EXPECT_TRUE(some.pass);
+  ASSERT_EQ(some.not_judged.size(), 2u);
+  EXPECT_NE(some.not_judged[1].find("judged instead: Eq. 7.1 on the poses it saw against the "
+                                    "tracker's"),
+            std::string::npos)
+      << some.not_judged[1];
 }
 
 }  // namespace
