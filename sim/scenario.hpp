@@ -189,7 +189,7 @@ struct IdentificationConfig {
   }();
   /// The verdict (YAML: tolerance_offset_deg 0.02, tolerance_stiffness_percent 5,
   /// tolerance_mm 0.5 for docking, extrinsics and link lengths, tolerance_deg 0.05,
-  /// max_held_out_error_mm 1, max_unexplained_mm 0.05, max_unexplained_deg 0.01,
+  /// max_held_out_error_mm 1, tracker_allowance_mm 0.5, max_unexplained_mm 0.05, max_unexplained_deg 0.01,
   /// expect: recovery or unexplained).
   RecoveryRules rules;
   MeasurementSource source = MeasurementSource::kRegistration;  ///< the verdict's
@@ -229,6 +229,7 @@ struct IdentificationConfig {
     f.Number("tolerance_deg", tol.rotation, OpenClosed(0, 90), kFieldRadPerDeg);
     f.Number("max_held_out_error_mm", rules.max_held_out_error, OpenClosed(0, 1000),
              kFieldMetrePerMm);
+    f.Number("tracker_allowance_mm", rules.tracker_allowance, Closed(0, 100), kFieldMetrePerMm);
     f.Number("max_unexplained_mm", rules.max_unexplained_t, OpenClosed(0, 100), kFieldMetrePerMm);
     f.Number("max_unexplained_deg", rules.max_unexplained_rot, OpenClosed(0, 90), kFieldRadPerDeg);
     f.Flag("expect", rules.expect_recovery, "recovery", "unexplained");

@@ -4,7 +4,6 @@
 #include <filesystem>
 
 #include "tools/commands.hpp"
-#include "tools/engine/dataset.hpp"
 #include "tools/engine/pose_log.hpp"
 #include "tools/engine/recover_engine.hpp"
 #include "tools/engine/schema.hpp"
@@ -56,15 +55,6 @@ int RunRecover(const RecoverOptions& o) {
     std::printf("\n");
   } else {
     ReadCampaign(campaign_dir, &records, &campaign);
-  }
-  // The identification's checks (its truth source, the adequacy, every judgement) need the
-  // truth yet.
-  for (const PoseRecord& p : records) {
-    if (!p.truth) {
-      throw DatasetError(campaign_dir.string() + ": pose " + std::to_string(p.pose) +
-                         " has no truth (a real robot's recording): recover without the truth is "
-                         "not supported yet");
-    }
   }
   const RecoverResult r = Recover(records, campaign, scenario, campaign_dir.string());
   PrintRecoverResult(r, campaign, scenario);

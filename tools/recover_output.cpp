@@ -57,11 +57,20 @@ void PrintFit(const SourceFit& f, const RecoverResult& r, const CampaignResult& 
     std::printf("  pose %d dropped as a gross outlier: its residual is %.1f sigmas (limit %.1f)\n",
                 o.pose, o.sigmas, outlier_sigmas);
   }
-  std::printf(
-      "  held out: mean |e_t| against the measurement %.3f -> %.3f mm, against the truth "
-      "%.3f -> %.3f mm\n",
-      f.held_out_measurement_before * 1e3, f.held_out_measurement_after * 1e3,
-      f.held_out_truth_before * 1e3, f.held_out_truth_after * 1e3);
+  std::printf("  held out: mean |e_t| against the measurement %.3f -> %.3f mm",
+              f.held_out_measurement_before * 1e3, f.held_out_measurement_after * 1e3);
+  if (f.vs_truth) {
+    std::printf(", against the truth %.3f -> %.3f mm\n", f.vs_truth->before * 1e3,
+                f.vs_truth->after * 1e3);
+  } else {
+    std::printf(" (no truth to check against)\n");
+  }
+  if (f.vs_tracker) {
+    std::printf(
+        "  against the tracker at the %zu poses it saw (its nominal sensor frame): mean |e_t| "
+        "%.3f -> %.3f mm\n",
+        f.vs_tracker->per_pose.size(), f.vs_tracker->before * 1e3, f.vs_tracker->after * 1e3);
+  }
   if (f.noise) {
     const Vector6d& sd = f.noise->sigma;
     std::printf(
@@ -71,11 +80,11 @@ void PrintFit(const SourceFit& f, const RecoverResult& r, const CampaignResult& 
         sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3, sd[3] / kDeg, sd[4] / kDeg, sd[5] / kDeg);
   }
   const bool adequate = !r.adequacy || r.adequacy->adequate;
-  if (r.adequacy) {
+  if (r.adequacy && f.measurement_spread) {
     std::printf(
         "  the measurement's own error (spread about its mean, the twin's truth): %.3f mm, %.3f "
         "deg; unexplained by the model (its fit to the truth): %.3f mm, %.3f deg%s\n",
-        f.measurement_spread_t * 1e3, f.measurement_spread_rot / kDeg, r.adequacy->rms_t * 1e3,
+        f.measurement_spread->t * 1e3, f.measurement_spread->rot / kDeg, r.adequacy->rms_t * 1e3,
         r.adequacy->rms_rot / kDeg, adequate ? "" : ": the model cannot express the errors");
   }
   std::printf("  %-18s %12s %10s %12s %10s %8s\n", "parameter", "estimate", "std err", "true",
@@ -85,11 +94,18 @@ void PrintFit(const SourceFit& f, const RecoverResult& r, const CampaignResult& 
     std::printf("  not judged, undetermined (standard error over the tolerance): %s\n",
                 Names(f.undetermined).c_str());
   }
-  std::printf(
-      "  model-based bounds (the identified model at all %d poses): max |e_t| %.3f mm (true "
-      "%.3f), max e_theta %.3f deg (true %.3f)\n",
-      campaign.poses, f.model_max_e_t * 1e3, campaign.true_bounds.max_e_t * 1e3,
-      f.model_max_e_theta / kDeg, campaign.true_bounds.max_e_theta / kDeg);
+  if (campaign.truth) {
+    std::printf(
+        "  model-based bounds (the identified model at all %d poses): max |e_t| %.3f mm (true "
+        "%.3f), max e_theta %.3f deg (true %.3f)\n",
+        campaign.poses, f.model_max_e_t * 1e3, campaign.true_bounds.max_e_t * 1e3,
+        f.model_max_e_theta / kDeg, campaign.true_bounds.max_e_theta / kDeg);
+  } else {
+    std::printf(
+        "  model-based bounds (the identified model at all %d poses): max |e_t| %.3f mm, max "
+        "e_theta %.3f deg\n",
+        campaign.poses, f.model_max_e_t * 1e3, f.model_max_e_theta / kDeg);
+  }
 }
 
 void PrintDesign(const std::vector<DesignCheck>& rows, const PoseDesignReport& d) {
@@ -120,6 +136,13 @@ void PrintAttribution(const AttributionResult& a) {
 void PrintRecoverResult(const RecoverResult& r, const CampaignResult& campaign,
                         const Scenario& scenario) {
   const IdentificationConfig& ic = scenario.identification;
+  if (!r.truth) {
+    std::printf(
+        "\nno truth in the recording: no truth source, model adequacy, judgement of the "
+        "estimates or held-out check against the truth; the verdict judges the estimates' "
+        "determination, the held-out poses against the measurement and the registration's fit "
+        "against the tracker\n");
+  }
   for (const SourceResult& s : r.sources) {
     std::printf("\n%s: %d poses to fit, %d held out\n", s.name.c_str(), s.fit_poses,
                 s.held_out_poses);

@@ -34,7 +34,11 @@ std::string ParameterVerdict(const ParameterResult& p) {
                                         : "<span class=\"fail\">OFF</span>";
   }
   if (!coupled.empty()) return "not judged: absorbs " + coupled;
-  if (!p.judgement.truth) return "not judged: no truth";
+  if (!p.judgement.truth) {
+    return p.judgement.determined
+               ? "not judged: no truth (determined: std err within the tolerance)"
+               : "not judged: no truth (undetermined: std err over the tolerance)";
+  }
   if (!p.judgement.determined) {
     return "not judged: undetermined (standard error over the tolerance)";
   }
@@ -72,10 +76,12 @@ PlotSpec HeldOutPlot(const RecoverResult& r) {
   held.extra = {"set logscale y", "set key outside right"};
   bool nominal_drawn = false;
   for (const SourceResult& s : r.sources) {
-    if (!s.identified || s.identified->held_out_truth.empty()) continue;
+    if (!s.identified || !s.identified->vs_truth || s.identified->vs_truth->per_pose.empty()) {
+      continue;
+    }
     PlotSeries before{"nominal model", {}, {}, "points pt 6"};
     PlotSeries after{s.name + ", corrected", {}, {}, "points"};
-    for (const auto& p : s.identified->held_out_truth) {
+    for (const auto& p : s.identified->vs_truth->per_pose) {
       before.x.push_back(p.pose);
       before.y.push_back(std::max(1e-4, p.before * 1e3));
       after.x.push_back(p.pose);
@@ -88,11 +94,18 @@ PlotSpec HeldOutPlot(const RecoverResult& r) {
   return held;
 }
 
+std::string Reference(const std::optional<SourceFit::ReferenceCheck>& c) {
+  if (!c) return "&ndash;";
+  return Pair(c->before * 1e3, c->after * 1e3, 3) + " (" + std::to_string(c->per_pose.size()) +
+         " poses)";
+}
+
 void SourcesTable(std::ostringstream& h, const RecoverResult& r) {
   h << "<h2>Sources</h2>\n<table><tr><th>source</th><th>poses fit / held out</th><th>rank</th>"
        "<th>condition</th><th>RMS fit mm</th><th>RMS fit deg</th><th>held out vs measurement "
-       "mm</th><th>held out vs truth mm</th><th>measurement's own spread mm / deg</th><th>noise "
-       "sigma (TCP frame) mm / deg</th><th>model bounds mm / deg</th></tr>\n";
+       "mm</th><th>held out vs truth mm</th><th>vs tracker mm</th><th>measurement's own spread "
+       "mm / deg</th><th>noise sigma (TCP frame) mm / deg</th><th>model bounds mm / "
+       "deg</th></tr>\n";
   for (const SourceResult& s : r.sources) {
     h << "<tr><td>" << Html(s.name) << "</td><td>" << s.fit_poses << " / " << s.held_out_poses;
     if (s.identified && !s.identified->outliers.empty()) {
@@ -103,7 +116,7 @@ void SourcesTable(std::ostringstream& h, const RecoverResult& r) {
     }
     h << "</td>";
     if (!s.identified) {
-      h << "<td colspan=\"9\">too few poses: not identified</td></tr>\n";
+      h << "<td colspan=\"10\">too few poses: not identified</td></tr>\n";
       continue;
     }
     const SourceFit& f = *s.identified;
@@ -118,9 +131,12 @@ void SourcesTable(std::ostringstream& h, const RecoverResult& r) {
       << "</td><td>" << Pair(f.rms_t_before * 1e3, f.rms_t_after * 1e3, 3) << "</td><td>"
       << Pair(f.rms_rot_before / kDeg, f.rms_rot_after / kDeg, 3) << "</td><td>"
       << Pair(f.held_out_measurement_before * 1e3, f.held_out_measurement_after * 1e3, 3)
-      << "</td><td>" << Pair(f.held_out_truth_before * 1e3, f.held_out_truth_after * 1e3, 3)
-      << "</td><td>" << Num(f.measurement_spread_t * 1e3) << " / "
-      << Num(f.measurement_spread_rot / kDeg) << "</td><td>" << noise << "</td><td>"
+      << "</td><td>" << Reference(f.vs_truth) << "</td><td>" << Reference(f.vs_tracker)
+      << "</td><td>"
+      << (f.measurement_spread ? Num(f.measurement_spread->t * 1e3) + " / " +
+                                     Num(f.measurement_spread->rot / kDeg)
+                               : "&ndash;")
+      << "</td><td>" << noise << "</td><td>"
       << Num(f.model_max_e_t * 1e3) << " / " << Num(f.model_max_e_theta / kDeg) << "</td></tr>\n";
   }
   h << "</table>\n";
@@ -149,7 +165,8 @@ void Summary(std::ostringstream& h, const RecoverResult& r) {
   h << "<h1>Joint deflection recovery</h1>\n<p>Scenario <code>" << Html(r.scenario)
     << "</code>, campaign <code>" << Html(r.campaign) << "</code>, registration method "
     << Html(MethodName(r.method)) << ". Each source's TCPs (the kept "
-    << "registrations, the poses the tracker saw, the twin's truth) identify the scenario's "
+    << "registrations, the poses the tracker saw, the twin's truth when there is one) identify "
+       "the scenario's "
     << "parameters on two thirds of its poses; the rest are held out.</p>\n";
   h << "<h2>Verdict (" << Html(MeasurementSourceName(r.judged_source)) << "): <span class=\""
     << (r.pass ? "pass\">pass" : "fail\">fail") << "</span></h2>\n";
@@ -157,6 +174,17 @@ void Summary(std::ostringstream& h, const RecoverResult& r) {
     h << "<ul>\n";
     for (const std::string& why : r.reasons) h << "<li>" << Html(why) << "</li>\n";
     h << "</ul>\n";
+  }
+  if (!r.truth) {
+    h << "<h2>Checks against the truth: absent</h2>\n<p>The recording has no truth (no "
+         "<code>truth.json</code>: a real robot's). Absent therefore: the truth as a source, "
+         "the model's adequacy (the chosen parameters fitted to the true TCPs), every "
+         "estimate's error against its true value, the held-out poses against the truth and "
+         "the measurement's own spread. The verdict judges what can be judged: that the poses "
+         "determine some estimate to its tolerance, the held-out poses against the judged "
+         "source's own measurement, and the registration's corrected model against the tracker "
+         "at every pose the tracker saw, within max_held_out_error_mm plus "
+         "tracker_allowance_mm.</p>\n";
   }
   if (r.adequacy) {
     h << "<p><b>Model adequacy</b> (the chosen parameters fitted to the true TCPs): "

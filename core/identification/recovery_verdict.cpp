@@ -34,11 +34,24 @@ std::vector<ParameterJudgement> JudgeParameters(const std::vector<IdentifiedPara
   return out;
 }
 
+std::vector<ParameterJudgement> JudgeParametersWithoutTruth(
+    const std::vector<IdentifiedParameter>& parameters, const ParameterTolerances& tolerances) {
+  std::vector<ParameterJudgement> out;
+  for (const IdentifiedParameter& p : parameters) {
+    ParameterJudgement j;
+    j.tolerance = ParameterTolerance(p.id, tolerances, p.value);
+    j.determined = p.standard_error <= j.tolerance;
+    j.undetermined = p.identifiable && p.coupled_with.empty() && !j.determined;
+    out.push_back(j);
+  }
+  return out;
+}
+
 std::vector<std::string> SourceFailures(const std::string& source,
                                         const std::vector<IdentifiedParameter>* parameters,
                                         const std::vector<ParameterJudgement>& judgements,
-                                        const HeldOutCheck& held_out, bool adequate,
-                                        const RecoveryRules& rules) {
+                                        const std::vector<HeldOutCheck>& checks, bool adequate,
+                                        const RecoveryRules& rules, bool truth) {
   if (!parameters) return {source + ": too few poses"};
   if (parameters->size() != judgements.size()) {
     throw std::invalid_argument("SourceFailures: " + std::to_string(judgements.size()) +
@@ -46,11 +59,12 @@ std::vector<std::string> SourceFailures(const std::string& source,
                                 " parameters");
   }
   std::vector<std::string> reasons;
+  // Without the truth no estimate is judged: one the poses pin to its tolerance counts.
   int judged = 0;
   for (std::size_t k = 0; k < judgements.size(); ++k) {
     const IdentifiedParameter& p = (*parameters)[k];
     const ParameterJudgement& j = judgements[k];
-    judged += j.judged;
+    judged += truth ? j.judged : (p.identifiable && p.coupled_with.empty() && j.determined);
     if (!j.within_tolerance) {
       reasons.push_back(source + ": " + ParameterName(p.id) + " off by " +
                         std::to_string(std::abs(p.value - *j.truth)) + " " + ParameterUnit(p.id));
@@ -59,9 +73,11 @@ std::vector<std::string> SourceFailures(const std::string& source,
   if (adequate && rules.expect_recovery && judged == 0) {
     reasons.push_back(source + ": no parameter determined to its tolerance");
   }
-  if (held_out.count > 0 && held_out.mean_after > rules.max_held_out_error) {
-    reasons.push_back(source + ": held-out mean TCP error after correction " +
-                      std::to_string(held_out.mean_after * 1e3) + " mm");
+  for (const HeldOutCheck& c : checks) {
+    if (c.count > 0 && c.mean_after > rules.max_held_out_error + c.allowance) {
+      reasons.push_back(source + ": " + c.poses + " mean TCP error after correction " +
+                        std::to_string(c.mean_after * 1e3) + " mm against " + c.reference);
+    }
   }
   return reasons;
 }

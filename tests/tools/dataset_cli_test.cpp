@@ -13,6 +13,7 @@
 
 #include "test_paths.hpp"
 #include "tools/engine/schema.hpp"
+#include "tools/golden.hpp"
 #include "tools/run_twinbench.hpp"
 
 namespace {
@@ -169,6 +170,90 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_TRUE(fs::exists(tmp / "recover" / "recover.json"));
   EXPECT_EQ(Poses(tmp / "out" / "default" / "campaign_replay" / "poses.jsonl").size(), 8u);
+}
+
+nlohmann::json ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  return nlohmann::json::parse(in);
+}
+
+// recover on a recording without the truth: the same identification as with it, nothing of
+// the truth in recover.json, and a verdict on the determination, the held-out measurements
+// and the tracker.
+TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli_recover";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/recover_all_offsets.yaml");
+  const std::string model = (tmp / "model").string();
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
+  // 16 poses: 11 fitted, 5 held out; the tracker sees 5.
+  ASSERT_EQ(RunTwinbench("record " + scenario + " --poses 16 --model " + model + " --out " +
+                         (tmp / "dataset").string()),
+            0);
+  fs::copy(tmp / "dataset", tmp / "blind", fs::copy_options::recursive);
+  for (const auto& e : fs::directory_iterator(tmp / "blind" / "samples"))
+    fs::remove(e.path() / "truth.json");
+  for (const char* d : {"dataset", "blind"}) {
+    const std::string dir = (tmp / d).string();
+    std::string printed;
+    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir +
+                               "_campaign",
+                           &printed),
+              0)
+        << printed;
+    EXPECT_EQ(RunTwinbench("recover " + scenario + " --verify --campaign " + dir +
+                               "_campaign --out " + dir + "_recover",
+                           &printed),
+              std::string(d) == "blind" ? 0 : 3)
+        << printed;
+  }
+  const nlohmann::json with = ReadJson(tmp / "dataset_recover" / "recover.json");
+  const nlohmann::json blind = ReadJson(tmp / "blind_recover" / "recover.json");
+  EXPECT_FALSE(with.contains("truth"));
+  EXPECT_EQ(blind["truth"], false);
+  EXPECT_FALSE(blind.contains("adequacy"));
+  EXPECT_FALSE(blind["sources"].contains("truth"));
+  EXPECT_FALSE(blind["attribution"].contains("truth"));
+  const char* kReg = "registration (fk-icp)";
+  const nlohmann::json& reg = blind["sources"][kReg];
+  const nlohmann::json& reg_with = with["sources"][kReg];
+  for (const char* key : {"held_out_vs_truth_mm", "measurement_spread_mm"}) {
+    EXPECT_FALSE(reg.contains(key)) << key;
+    EXPECT_TRUE(reg_with.contains(key)) << key;
+  }
+  // The identification does not depend on the truth: the same estimates and errors.
+  ASSERT_EQ(reg["parameters"].size(), reg_with["parameters"].size());
+  for (std::size_t k = 0; k < reg["parameters"].size(); ++k) {
+    const nlohmann::json &a = reg["parameters"][k], &b = reg_with["parameters"][k];
+    EXPECT_EQ(a["name"], b["name"]);
+    EXPECT_EQ(a["estimate"], b["estimate"]) << a["name"];
+    EXPECT_EQ(a["standard_error"], b["standard_error"]) << a["name"];
+    EXPECT_TRUE(a["true"].is_null());
+    EXPECT_FALSE(a["judged"].get<bool>());
+  }
+  EXPECT_EQ(reg["held_out_vs_measurement_mm"], reg_with["held_out_vs_measurement_mm"]);
+  EXPECT_EQ(reg["vs_tracker_mm"], reg_with["vs_tracker_mm"]);
+  // The registration's corrected arm against the tracker: from millimetres to the tracker's
+  // own error, as the truth sees it on the held-out poses.
+  EXPECT_EQ(reg["vs_tracker_per_pose"].size(), 5u);
+  EXPECT_GT(reg["vs_tracker_mm"][0].get<double>(), 3.0);
+  EXPECT_LT(reg["vs_tracker_mm"][1].get<double>(), 0.5);
+  EXPECT_LT(reg_with["held_out_vs_truth_mm"][1].get<double>(), 0.2);
+  // With the truth, joint_offset_6 is 0.021 deg off on so few poses (tolerance 0.02): a fail
+  // the recording without truth cannot see; it passes on what it can judge.
+  EXPECT_EQ(with["verdict"], "fail");
+  EXPECT_EQ(blind["verdict"], "pass");
+  EXPECT_TRUE(blind["reasons"].empty());
+  std::ifstream report(tmp / "blind_recover" / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(report)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("Checks against the truth: absent"), std::string::npos);
+  // The verdict read back as it was written (to the last digits of the mm / m conversions).
+  EXPECT_EQ(twinbench::test::FirstDifference(
+                twinbench::ToJson(twinbench::ReadRecoverResult(tmp / "blind_recover" / "recover.json")),
+                blind, 1e-12),
+            "");
 }
 
 TEST(DatasetCli, ABadDatasetExitsWithTwo) {

@@ -1,4 +1,7 @@
-// The deflection recovery (tools/engine/recover_engine.hpp).
+// The deflection recovery (tools/engine/recover_engine.hpp). Without the twin's truth (a
+// replayed recording of a real robot) the truth source, the adequacy and the judgements
+// are left out, and the judged source is checked against its own held-out measurements and
+// the tracker.
 #include "tools/engine/recover_engine.hpp"
 
 #include <algorithm>
@@ -48,15 +51,19 @@ std::optional<Eigen::Isometry3d> Measured(const SourceSamples& s, const PoseReco
   return std::nullopt;
 }
 
+// The registration, the tracker and, when the poses have it, the truth.
 std::vector<SourceSamples> CollectSources(const std::vector<PoseRecord>& poses,
-                                          const MethodResult& method, const Scenario& scenario) {
-  std::vector<SourceSamples> sources(3);
+                                          const MethodResult& method, const Scenario& scenario,
+                                          bool truth) {
+  std::vector<SourceSamples> sources(truth ? 3 : 2);
   sources[0].source = MeasurementSource::kRegistration;
   sources[0].name = std::string("registration (") + MethodName(method.method) + ")";
   sources[1].source = MeasurementSource::kTracker;
   sources[1].name = "tracker";
-  sources[2].source = MeasurementSource::kTruth;
-  sources[2].name = "truth";
+  if (truth) {
+    sources[2].source = MeasurementSource::kTruth;
+    sources[2].name = "truth";
+  }
   for (SourceSamples& s : sources) {
     for (const PoseRecord& p : poses) {
       const std::optional<Eigen::Isometry3d> T =
@@ -66,11 +73,11 @@ std::vector<SourceSamples> CollectSources(const std::vector<PoseRecord>& poses,
       if (scenario.identification.HeldOut(p.pose)) {
         s.held_out.push_back(SampleOf(p, *T));
         s.held_out_poses.push_back(p.pose);
-        s.held_out_truth.push_back(SampleOf(p, p.T_sensor_tcp_true));
+        if (truth) s.held_out_truth.push_back(SampleOf(p, p.T_sensor_tcp_true));
       } else {
         s.fit.push_back(SampleOf(p, *T));
         s.fit_poses.push_back(p.pose);
-        s.fit_truth.push_back(p.T_sensor_tcp_true);
+        if (truth) s.fit_truth.push_back(p.T_sensor_tcp_true);
       }
     }
   }
@@ -105,25 +112,59 @@ HeldOut EvaluateHeldOut(const RobotKinematics& nominal, const KinematicParameter
   return h;
 }
 
+// As EvaluateHeldOut, with each model's constant TCP-frame offset from the measurement taken
+// out (the residuals' mean): against the tracker, whose hand target's calibrated mounting is
+// a bias of its own (on recover_all_offsets 1.1 mm and 0.9 deg), not the robot's error.
+HeldOut EvaluateCentred(const RobotKinematics& nominal, const KinematicParameters& start,
+                        const KinematicParameters& estimate,
+                        const std::vector<IdentificationSample>& samples) {
+  HeldOut h;
+  h.count = static_cast<int>(samples.size());
+  if (!h.count) return h;
+  for (const KinematicParameters* model : {&start, &estimate}) {
+    std::vector<Vector6d> r;
+    Vector6d mean = Vector6d::Zero();
+    for (const auto& s : samples) {
+      r.push_back(PoseResidual(PredictSensorTcp(nominal, *model, s), s.T_sensor_tcp));
+      mean += r.back() / h.count;
+    }
+    std::vector<double>& e = model == &start ? h.before : h.after;
+    double& m = model == &start ? h.mean_before : h.mean_after;
+    for (const Vector6d& v : r) {
+      e.push_back((v - mean).head<3>().norm());
+      m += e.back() / h.count;
+    }
+  }
+  return h;
+}
+
 // The spread of a source's own measurement error about its mean, in the TCP frame (the mean
 // is a constant frame error the TCP correction takes up): RMS of |t| and |w|.
-void MeasurementSpread(const std::vector<IdentificationSample>& measured,
-                       const std::vector<Eigen::Isometry3d>& truth, double* t, double* rot) {
+SourceFit::Spread MeasurementSpread(const std::vector<IdentificationSample>& measured,
+                                    const std::vector<Eigen::Isometry3d>& truth) {
   std::vector<Vector6d> e;
   Vector6d mean = Vector6d::Zero();
   for (std::size_t i = 0; i < measured.size(); ++i) {
     e.push_back(PoseResidual(truth[i], measured[i].T_sensor_tcp));
     mean += e.back();
   }
-  *t = *rot = 0.0;
-  if (e.empty()) return;
+  SourceFit::Spread s;
+  if (e.empty()) return s;
   mean /= static_cast<double>(e.size());
   for (const auto& v : e) {
-    *t += (v - mean).head<3>().squaredNorm();
-    *rot += (v - mean).tail<3>().squaredNorm();
+    s.t += (v - mean).head<3>().squaredNorm();
+    s.rot += (v - mean).tail<3>().squaredNorm();
   }
-  *t = std::sqrt(*t / e.size());
-  *rot = std::sqrt(*rot / e.size());
+  s.t = std::sqrt(s.t / e.size());
+  s.rot = std::sqrt(s.rot / e.size());
+  return s;
+}
+
+// A reference check from EvaluateHeldOut's errors at `poses`.
+SourceFit::ReferenceCheck ReferenceCheckOf(const HeldOut& h, const std::vector<int>& poses) {
+  SourceFit::ReferenceCheck c{h.mean_before, h.mean_after, {}};
+  for (int k = 0; k < h.count; ++k) c.per_pose.push_back({poses[k], h.before[k], h.after[k]});
+  return c;
 }
 
 // What recover works with throughout.
@@ -132,7 +173,11 @@ struct Setup {
   const std::vector<PoseRecord>& poses;
   RobotKinematics nominal;
   KinematicParameters start;
+  bool truth = true;     ///< every pose has the twin's truth
   bool adequate = true;  ///< the model expresses the errors (true when unknown)
+  /// The tracker's TCP at every pose it saw (its nominal sensor frame), by campaign pose.
+  std::vector<IdentificationSample> tracker;
+  std::vector<int> tracker_poses;
 };
 
 // One identified source's report: the fit, the held-out checks against the measurement and
@@ -156,21 +201,29 @@ SourceFit ReportFit(const Setup& s, const SourceSamples& src, const Identificati
   }
   for (int k : r.outliers) f.outliers.push_back({src.fit_poses[k], r.residual_sigmas[k]});
   const HeldOut h_meas = EvaluateHeldOut(s.nominal, s.start, r.estimate, src.held_out);
+  f.held_out_measurement_before = h_meas.mean_before;
+  f.held_out_measurement_after = h_meas.mean_after;
   // Against the truth without the TCP-frame correction: that one stands for the
   // measurement's own bias (the hand model's origin), not for the robot.
   const KinematicParameters robot = RobotPart(r.estimate);
-  const HeldOut h_true = EvaluateHeldOut(s.nominal, s.start, robot, src.held_out_truth);
-  f.held_out_measurement_before = h_meas.mean_before;
-  f.held_out_measurement_after = h_meas.mean_after;
-  f.held_out_truth_before = h_true.mean_before;
-  f.held_out_truth_after = h_true.mean_after;
-  for (int k = 0; k < h_true.count; ++k) {
-    f.held_out_truth.push_back({src.held_out_poses[k], h_true.before[k], h_true.after[k]});
+  if (s.truth) {
+    f.vs_truth = ReferenceCheckOf(EvaluateHeldOut(s.nominal, s.start, robot, src.held_out_truth),
+                                  src.held_out_poses);
+    f.measurement_spread = MeasurementSpread(src.fit, src.fit_truth);
   }
-  MeasurementSpread(src.fit, src.fit_truth, &f.measurement_spread_t, &f.measurement_spread_rot);
+  // The registration's robot against the tracker, which the fit did not see: in the tracker's
+  // nominal sensor frame, the extrinsics correction left out as well.
+  if (src.source == MeasurementSource::kRegistration && !s.tracker.empty()) {
+    KinematicParameters arm = robot;
+    arm.errors.extrinsics = Eigen::Isometry3d::Identity();
+    f.vs_tracker = ReferenceCheckOf(EvaluateCentred(s.nominal, s.start, arm, s.tracker),
+                                    s.tracker_poses);
+  }
+  const ParameterTolerances& tol = s.scenario.identification.rules.tolerances;
   const std::vector<ParameterJudgement> judgements =
-      JudgeParameters(r.parameters, s.scenario.errors, s.scenario.stiffness,
-                      s.scenario.identification.rules.tolerances, s.adequate);
+      s.truth ? JudgeParameters(r.parameters, s.scenario.errors, s.scenario.stiffness, tol,
+                                s.adequate)
+              : JudgeParametersWithoutTruth(r.parameters, tol);
   for (std::size_t k = 0; k < r.parameters.size(); ++k) {
     f.parameters.push_back({r.parameters[k], judgements[k]});
   }
@@ -271,14 +324,23 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
   out.judged_source = ic.source;
   out.expect_recovery = ic.rules.expect_recovery;
   Setup s{scenario, poses, NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path)),
-          NominalParameters(scenario.stiffness.k_nominal)};
+          NominalParameters(scenario.stiffness.k_nominal), true, true, {}, {}};
+  s.truth = !poses.empty() && std::all_of(poses.begin(), poses.end(),
+                                          [](const PoseRecord& p) { return p.truth; });
+  out.truth = s.truth;
+  for (const PoseRecord& p : poses) {
+    if (p.tracker && p.tracker->measurement) {
+      s.tracker.push_back(SampleOf(p, p.tracker->measurement->T_sensor_tcp));
+      s.tracker_poses.push_back(p.pose);
+    }
+  }
   const std::vector<SourceSamples> sources =
-      CollectSources(poses, *campaign.Method(out.method), scenario);
+      CollectSources(poses, *campaign.Method(out.method), scenario, s.truth);
   const auto fits = IdentifySources(s, sources);
   // Model adequacy, from the twin's truth: fitted to exact TCPs, the chosen parameters
   // leave only what they cannot express (e.g. lateral compliance). That residual is
   // reported as unexplained, and estimates that absorb it are not taken as recovered.
-  if (fits[2]) out.adequacy = AdequacyOf(fits[2]->first, ic.rules);
+  if (s.truth && fits[2]) out.adequacy = AdequacyOf(fits[2]->first, ic.rules);
   s.adequate = !out.adequacy || out.adequacy->adequate;
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const SourceSamples& src = sources[k];
@@ -303,11 +365,22 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
           judgements.push_back(p.judgement);
         }
       }
-      const HeldOutCheck held{
-          r.identified ? static_cast<int>(r.identified->held_out_truth.size()) : 0,
-          r.identified ? r.identified->held_out_truth_after : 0.0};
+      // Against the truth; without it, against the source's own measurement and the tracker.
+      std::vector<HeldOutCheck> checks;
+      if (const SourceFit* f = r.identified ? &*r.identified : nullptr) {
+        if (f->vs_truth) {
+          checks.push_back({static_cast<int>(f->vs_truth->per_pose.size()), f->vs_truth->after});
+        } else {
+          checks.push_back({r.held_out_poses, f->held_out_measurement_after, "the measurement"});
+          if (f->vs_tracker) {
+            checks.push_back({static_cast<int>(f->vs_tracker->per_pose.size()),
+                              f->vs_tracker->after, "the tracker", "tracker-seen",
+                              ic.rules.tracker_allowance});
+          }
+        }
+      }
       for (std::string& why : SourceFailures(src.name, r.identified ? &params : nullptr, judgements,
-                                             held, s.adequate, ic.rules)) {
+                                             checks, s.adequate, ic.rules, s.truth)) {
         out.reasons.push_back(std::move(why));
       }
     }
@@ -320,11 +393,15 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
   if (out.adequacy) {
     if (auto why = AdequacyFailure(*out.adequacy, ic.rules)) out.reasons.push_back(*why);
   }
+  if (!s.truth && ic.source == MeasurementSource::kTruth) {
+    out.reasons.push_back(
+        "the judged source (identification.source) is the truth, and the poses have none");
+  }
   // Attribution (Ch. 8) on the registration's kept poses, and on the truth beside it.
   if (!sources[0].fit.empty() || !sources[0].held_out.empty()) {
     out.attribution.push_back(Attribute(s, sources[0], "registration"));
   }
-  if (!sources[2].fit.empty() || !sources[2].held_out.empty()) {
+  if (s.truth && (!sources[2].fit.empty() || !sources[2].held_out.empty())) {
     out.attribution.push_back(Attribute(s, sources[2], "truth"));
   }
   out.pass = out.reasons.empty();

@@ -1,7 +1,8 @@
 #pragma once
 // What the deflection recovery concludes (recover.json): per measurement source (the kept
-// registrations, the tracker, the twin's truth) the identification, every parameter against
-// the truth, the held-out errors before and after the correction; the model's adequacy;
+// registrations, the tracker, the twin's truth when there is one) the identification, every
+// parameter against the truth, the held-out errors before and after the correction, the
+// registration's fit against the tracker; the model's adequacy;
 // the Ch. 8 attribution; what a pose design predicted beside what was achieved; the verdict
 // with its reasons. Serialised by tools/engine/schema.hpp.
 
@@ -45,17 +46,33 @@ struct SourceFit {
   };
   std::vector<Outlier> outliers;  ///< campaign poses dropped as gross outliers
   double ms = 0.0;                ///< the identification's wall time
-  /// Mean |e_t| of the nominal and the corrected model on the held-out poses (m): against
-  /// the source's own measurement, and against the truth (without the TCP-frame correction).
+  /// Mean |e_t| of the nominal and the corrected model on the held-out poses against the
+  /// source's own measurement (m).
   double held_out_measurement_before = 0.0, held_out_measurement_after = 0.0;
-  double held_out_truth_before = 0.0, held_out_truth_after = 0.0;
-  struct HeldOutPose {
-    int pose = 0;
-    double before = 0.0, after = 0.0;  ///< m, against the truth
+  /// The corrected robot (its TCP-frame correction, the measurement's own bias, left out)
+  /// against a reference the fit did not see.
+  struct ReferenceCheck {
+    double before = 0.0, after = 0.0;  ///< m, mean |e_t| of the nominal and corrected model
+    struct Pose {
+      int pose = 0;
+      double before = 0.0, after = 0.0;  ///< m
+    };
+    std::vector<Pose> per_pose;
   };
-  std::vector<HeldOutPose> held_out_truth;
-  /// The measurement's own error against the truth, spread about its mean (RMS, m / rad).
-  double measurement_spread_t = 0.0, measurement_spread_rot = 0.0;
+  /// On the held-out poses against the twin's truth; none without the truth.
+  std::optional<ReferenceCheck> vs_truth;
+  /// The registration's fit at every pose the tracker saw, against the tracker's TCP (in the
+  /// nominal sensor frame, so the extrinsics correction is left out too), each model's
+  /// constant TCP-frame offset from the tracker (its hand target's mounting) taken out: the
+  /// check a real robot without truth has. None for the other sources and when the tracker
+  /// saw no pose.
+  std::optional<ReferenceCheck> vs_tracker;
+  /// The measurement's own error against the truth, spread about its mean (RMS, m / rad);
+  /// none without the truth.
+  struct Spread {
+    double t = 0.0, rot = 0.0;
+  };
+  std::optional<Spread> measurement_spread;
   /// The identified robot's bounds at every campaign pose (m, rad).
   double model_max_e_t = 0.0, model_max_e_theta = 0.0;
 };
@@ -90,6 +107,11 @@ struct RecoverResult {
   bool expect_recovery = true;
   std::vector<AttributionResult> attribution;
   std::optional<std::vector<DesignCheck>> pose_design;
+  /// Every pose had the twin's truth. Without it (a real robot's recording) there is no truth
+  /// source, adequacy, judgement or held-out check against the truth: the verdict judges the
+  /// fit's determination, the held-out poses against the measurement and the registration's
+  /// fit against the tracker.
+  bool truth = true;
   MeasurementSource judged_source = MeasurementSource::kRegistration;
   bool pass = false;
   std::vector<std::string> reasons;

@@ -37,7 +37,7 @@ ParameterId ParameterFrom(const JsonIn& j) {
   return *id;
 }
 
-ParameterResult ParameterFrom(const JsonIn& j, bool adequate) {
+ParameterResult ParameterFrom(const JsonIn& j, bool adequate, bool truth) {
   j.OnlyKeys({"name", "unit", "identifiable", "estimate", "standard_error", "true", "coupled_with",
               "judged", "determined", "tolerance", "within_tolerance"});
   ParameterResult p;
@@ -55,9 +55,37 @@ ParameterResult ParameterFrom(const JsonIn& j, bool adequate) {
   q.determined = j.At("determined").Bool();
   q.tolerance = j.At("tolerance").Number();
   q.within_tolerance = j.At("within_tolerance").Bool();
-  q.undetermined = p.estimate.identifiable && q.truth && p.estimate.coupled_with.empty() &&
-                   adequate && !q.determined;
+  // As JudgeParameters and JudgeParametersWithoutTruth have it.
+  q.undetermined = p.estimate.identifiable && (q.truth || !truth) &&
+                   p.estimate.coupled_with.empty() && adequate && !q.determined;
   return p;
+}
+
+// A reference check as `<key>_mm` (before, after) and `<key>_per_pose`.
+void ReferenceJson(const SourceFit::ReferenceCheck& c, const std::string& key, nlohmann::json& j) {
+  j[key + "_mm"] = Pair(c.before, c.after, 1e3);
+  nlohmann::json per_pose = nlohmann::json::array();
+  for (const auto& h : c.per_pose) {
+    per_pose.push_back(
+        {{"pose", h.pose}, {"before_mm", h.before * 1e3}, {"after_mm", h.after * 1e3}});
+  }
+  j[key + "_per_pose"] = per_pose;
+}
+
+std::pair<double, double> PairFrom(const JsonIn& j, double scale);
+
+std::optional<SourceFit::ReferenceCheck> ReferenceFrom(const JsonIn& j, const std::string& key) {
+  const auto pair = j.Find(key + "_mm");
+  const auto per_pose = j.Find(key + "_per_pose");
+  if (!pair && !per_pose) return std::nullopt;
+  SourceFit::ReferenceCheck c;
+  std::tie(c.before, c.after) = PairFrom(j.At(key + "_mm"), 1e-3);
+  for (const JsonIn& h : j.At(key + "_per_pose").Array()) {
+    h.OnlyKeys({"pose", "before_mm", "after_mm"});
+    c.per_pose.push_back(
+        {h.At("pose").Int(), h.At("before_mm").Number() * 1e-3, h.At("after_mm").Number() * 1e-3});
+  }
+  return c;
 }
 
 nlohmann::json FitJson(const SourceFit& f) {
@@ -81,15 +109,12 @@ nlohmann::json FitJson(const SourceFit& f) {
   j["rms_fit_deg"] = Pair(f.rms_rot_before, f.rms_rot_after, kDeg, true);
   j["held_out_vs_measurement_mm"] =
       Pair(f.held_out_measurement_before, f.held_out_measurement_after, 1e3);
-  j["held_out_vs_truth_mm"] = Pair(f.held_out_truth_before, f.held_out_truth_after, 1e3);
-  nlohmann::json per_pose = nlohmann::json::array();
-  for (const auto& h : f.held_out_truth) {
-    per_pose.push_back(
-        {{"pose", h.pose}, {"before_mm", h.before * 1e3}, {"after_mm", h.after * 1e3}});
+  if (f.vs_truth) ReferenceJson(*f.vs_truth, "held_out_vs_truth", j);
+  if (f.vs_tracker) ReferenceJson(*f.vs_tracker, "vs_tracker", j);
+  if (f.measurement_spread) {
+    j["measurement_spread_mm"] = f.measurement_spread->t * 1e3;
+    j["measurement_spread_deg"] = f.measurement_spread->rot / kDeg;
   }
-  j["held_out_vs_truth_per_pose"] = per_pose;
-  j["measurement_spread_mm"] = f.measurement_spread_t * 1e3;
-  j["measurement_spread_deg"] = f.measurement_spread_rot / kDeg;
   if (f.noise) {
     const Vector6d& sd = f.noise->sigma;
     j["noise_sigma_tcp_frame"] = {{"t_mm", {sd[0] * 1e3, sd[1] * 1e3, sd[2] * 1e3}},
@@ -108,7 +133,7 @@ std::pair<double, double> PairFrom(const JsonIn& j, double scale) {
   return {a[0].Number() * scale, a[1].Number() * scale};
 }
 
-SourceFit FitFrom(const JsonIn& j, bool adequate) {
+SourceFit FitFrom(const JsonIn& j, bool adequate, bool truth) {
   SourceFit f;
   for (const JsonIn& o : j.At("outlier_poses").Array()) {
     o.OnlyKeys({"pose", "sigmas"});
@@ -129,15 +154,12 @@ SourceFit FitFrom(const JsonIn& j, bool adequate) {
   std::tie(f.rms_rot_before, f.rms_rot_after) = PairFrom(j.At("rms_fit_deg"), kDeg);
   std::tie(f.held_out_measurement_before, f.held_out_measurement_after) =
       PairFrom(j.At("held_out_vs_measurement_mm"), 1e-3);
-  std::tie(f.held_out_truth_before, f.held_out_truth_after) =
-      PairFrom(j.At("held_out_vs_truth_mm"), 1e-3);
-  for (const JsonIn& h : j.At("held_out_vs_truth_per_pose").Array()) {
-    h.OnlyKeys({"pose", "before_mm", "after_mm"});
-    f.held_out_truth.push_back(
-        {h.At("pose").Int(), h.At("before_mm").Number() * 1e-3, h.At("after_mm").Number() * 1e-3});
+  f.vs_truth = ReferenceFrom(j, "held_out_vs_truth");
+  f.vs_tracker = ReferenceFrom(j, "vs_tracker");
+  if (j.Find("measurement_spread_mm") || j.Find("measurement_spread_deg")) {
+    f.measurement_spread = SourceFit::Spread{j.At("measurement_spread_mm").Number() * 1e-3,
+                                             j.At("measurement_spread_deg").Number() * kDeg};
   }
-  f.measurement_spread_t = j.At("measurement_spread_mm").Number() * 1e-3;
-  f.measurement_spread_rot = j.At("measurement_spread_deg").Number() * kDeg;
   if (const auto n = j.Find("noise_sigma_tcp_frame")) {
     n->OnlyKeys({"t_mm", "w_deg", "reweightings", "full_covariance"});
     NoiseEstimate e;
@@ -147,7 +169,7 @@ SourceFit FitFrom(const JsonIn& j, bool adequate) {
     f.noise = e;
   }
   for (const JsonIn& p : j.At("parameters").Array()) {
-    f.parameters.push_back(ParameterFrom(p, adequate));
+    f.parameters.push_back(ParameterFrom(p, adequate, truth));
   }
   return f;
 }
@@ -161,7 +183,7 @@ nlohmann::json SourceJson(const SourceResult& s) {
   return j;
 }
 
-SourceResult SourceFrom(const std::string& name, const JsonIn& j, bool adequate,
+SourceResult SourceFrom(const std::string& name, const JsonIn& j, bool adequate, bool truth,
                         MeasurementSource judged) {
   SourceResult s;
   s.name = name;
@@ -197,13 +219,15 @@ SourceResult SourceFrom(const std::string& name, const JsonIn& j, bool adequate,
               "held_out_vs_measurement_mm",
               "held_out_vs_truth_mm",
               "held_out_vs_truth_per_pose",
+              "vs_tracker_mm",
+              "vs_tracker_per_pose",
               "judged",
               "measurement_spread_mm",
               "measurement_spread_deg",
               "noise_sigma_tcp_frame",
               "parameters"});
   if (j.At("judged").Bool() != s.judged) j.At("judged").Fail("differs from judged_source");
-  s.identified = FitFrom(j, adequate);
+  s.identified = FitFrom(j, adequate, truth);
   return s;
 }
 
@@ -293,6 +317,7 @@ nlohmann::json ToJson(const RecoverResult& r) {
   j["verdict"] = r.pass ? "pass" : "fail";
   j["reasons"] = r.reasons;
   j["judged_source"] = MeasurementSourceName(r.judged_source);
+  if (!r.truth) j["truth"] = false;  // a real robot's recording: nothing against the truth
   return j;
 }
 
@@ -300,7 +325,7 @@ RecoverResult RecoverResultFromJson(const nlohmann::json& json, const std::strin
   const JsonIn j(json, where);
   CheckSchemaVersion(j, kSchemaVersion);
   j.OnlyKeys({"schema_version", "scenario", "campaign", "method", "sources", "pose_design",
-              "adequacy", "attribution", "verdict", "reasons", "judged_source"});
+              "adequacy", "attribution", "verdict", "reasons", "judged_source", "truth"});
   RecoverResult r;
   r.scenario = j.At("scenario").String();
   r.campaign = j.At("campaign").String();
@@ -308,6 +333,10 @@ RecoverResult RecoverResultFromJson(const nlohmann::json& json, const std::strin
   if (!method) j.At("method").Fail("not a registration method");
   r.method = *method;
   r.judged_source = schema::Named(j.At("judged_source"), schema::kSources, &MeasurementSourceName);
+  if (const auto t = j.Find("truth")) {
+    if (t->Bool()) t->Fail("written only as false (no truth)");
+    r.truth = false;
+  }
   if (const auto a = j.Find("adequacy")) {
     a->OnlyKeys({"unexplained_rms_mm", "unexplained_rms_deg", "adequate", "expect"});
     Adequacy q;
@@ -321,7 +350,7 @@ RecoverResult RecoverResultFromJson(const nlohmann::json& json, const std::strin
   }
   const bool adequate = !r.adequacy || r.adequacy->adequate;
   for (const auto& [name, s] : j.At("sources").Members()) {
-    r.sources.push_back(SourceFrom(name, s, adequate, r.judged_source));
+    r.sources.push_back(SourceFrom(name, s, adequate, r.truth, r.judged_source));
   }
   if (const auto d = j.Find("pose_design")) r.pose_design = DesignFrom(*d);
   if (const auto a = j.Find("attribution")) {

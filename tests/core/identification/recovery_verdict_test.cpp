@@ -62,17 +62,49 @@ TEST(RecoveryVerdict, JudgesOnlyWhatIsIdentifiableDeterminedAndHasATruth) {
   p[0].coupled_with = {};
   RecoveryRules rules;
   const auto judged = JudgeParameters(p, errors, k, tol, true);
-  auto reasons = SourceFailures("registration (fk-icp)", &p, judged, {15, 0.2e-3}, true, rules);
+  auto reasons = SourceFailures("registration (fk-icp)", &p, judged, {{15, 0.2e-3}}, true, rules);
   ASSERT_EQ(reasons.size(), 1u);
   EXPECT_EQ(reasons[0], "registration (fk-icp): stiffness_5 off by 500.000000 Nm/rad");
   // The held-out error over the limit.
-  reasons = SourceFailures("truth", &p, judged, {15, 2e-3}, true, rules);
+  reasons = SourceFailures("truth", &p, judged, {{15, 2e-3}}, true, rules);
   ASSERT_EQ(reasons.size(), 2u);
-  EXPECT_EQ(reasons[1], "truth: held-out mean TCP error after correction 2.000000 mm");
+  EXPECT_EQ(reasons[1], "truth: held-out mean TCP error after correction 2.000000 mm against the truth");
+  // Against the tracker its allowance is added to the limit: 1.4 mm passes, 1.6 mm fails.
+  HeldOutCheck tracker{9, 1.4e-3, "the tracker", "tracker-seen", rules.tracker_allowance};
+  EXPECT_EQ(SourceFailures("truth", &p, judged, {tracker}, true, rules).size(), 1u);
+  tracker.mean_after = 1.6e-3;
+  reasons = SourceFailures("truth", &p, judged, {tracker}, true, rules);
+  ASSERT_EQ(reasons.size(), 2u);
+  EXPECT_EQ(reasons[1],
+            "truth: tracker-seen mean TCP error after correction 1.600000 mm against the tracker");
   // Not identified at all.
   reasons = SourceFailures("tracker", nullptr, {}, {}, true, rules);
   EXPECT_EQ(reasons, std::vector<std::string>{"tracker: too few poses"});
   EXPECT_THROW(SourceFailures("x", &p, {}, {}, true, rules), std::invalid_argument);
+}
+
+TEST(RecoveryVerdict, WithoutTruthNothingIsJudgedButDeterminationCounts) {
+  std::vector<IdentifiedParameter> p = {
+      Estimate(kOffset3, 0.51, 0.005),   // SE within 0.02 deg: determined
+      Estimate(kStiffness5, 6000, 400),  // tolerance 5 % of the estimate, 300: undetermined
+      Estimate(kDockingRz, 0.0, 0.0, false),
+  };
+  const auto j = JudgeParametersWithoutTruth(p, ParameterTolerances{});
+  ASSERT_EQ(j.size(), 3u);
+  for (const auto& q : j) EXPECT_TRUE(!q.truth && !q.judged && q.within_tolerance);
+  EXPECT_TRUE(j[0].determined);
+  EXPECT_FALSE(j[0].undetermined);
+  EXPECT_NEAR(j[1].tolerance, 300, 1e-9);
+  EXPECT_TRUE(j[1].undetermined);
+  EXPECT_FALSE(j[2].undetermined);  // not identifiable
+  RecoveryRules rules;
+  EXPECT_TRUE(SourceFailures("s", &p, j, {}, true, rules, /*truth=*/false).empty());
+  // Judged as if with truth, nothing would count.
+  EXPECT_EQ(SourceFailures("s", &p, j, {}, true, rules).size(), 1u);
+  p.erase(p.begin());
+  const auto rest = JudgeParametersWithoutTruth(p, ParameterTolerances{});
+  EXPECT_EQ(SourceFailures("s", &p, rest, {}, true, rules, false),
+            std::vector<std::string>{"s: no parameter determined to its tolerance"});
 }
 
 TEST(RecoveryVerdict, NothingDeterminedFailsARecoveryButNotAnUnexplainedCheck) {
