@@ -55,12 +55,25 @@ std::vector<int> PendingPoses(int poses, const std::map<int, PoseRecord>& done) 
 CampaignRun RunCampaignJob(const CampaignOptions& o) {
   // A replay: the recorded samples are the campaign's poses, read before anything is written.
   std::optional<DatasetInfo> dataset;
+  std::vector<SkippedSample> skipped;
   CampaignOverrides overrides = o.overrides;
   if (!o.dataset_dir.empty()) {
     dataset = ReadDatasetInfo(o.dataset_dir);
-    // Every sample checked before anything is written; without the truth (a real robot's
-    // recording: no truth.json, or not in every sample) the evaluation judges what it can.
-    const int with_truth = CheckDatasetSamples(*dataset, DatasetNominal(*dataset));
+    // Every sample checked before anything is written (the bad ones skipped when asked);
+    // without the truth (a real robot's recording: no truth.json, or not in every sample)
+    // the evaluation judges what it can.
+    const DatasetCheck check =
+        CheckDatasetSamples(*dataset, DatasetNominal(*dataset), o.skip_bad_samples);
+    skipped = check.skipped;
+    for (const SkippedSample& k : skipped) {
+      std::fprintf(stderr, "warning: skipped a bad sample: %s\n", k.reason.c_str());
+    }
+    if (!skipped.empty()) {
+      std::printf("%s: %zu bad sample%s skipped (--skip-bad-samples), %zu replayed\n",
+                  dataset->dir.string().c_str(), skipped.size(), skipped.size() == 1 ? "" : "s",
+                  dataset->poses.size());
+    }
+    const int with_truth = check.with_truth;
     if (with_truth < static_cast<int>(dataset->poses.size())) {
       std::printf("%s: %d of %zu samples have the truth: the campaign is evaluated without it\n",
                   dataset->dir.string().c_str(), with_truth, dataset->poses.size());
@@ -142,6 +155,7 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   run.result = EvaluateCampaign(run.records, settings);
   run.result.run = {stats.wall_s, stats.processed, stats.threads};
   run.result.pose_design = context.design;
+  run.result.skipped_samples = skipped;
   if (run.result.tracker) {
     run.result.tracker->calibration_failure = context.tracker_failure;
     // A replay made no calibration (it used the recorded one): none to report.

@@ -119,6 +119,12 @@ void PrintCampaignResult(const CampaignResult& r, const std::vector<Registration
   std::printf("\n%d poses (%d processed now in %.1f s, %.2f s per pose; %d unreachable draws)\n",
               r.poses, stats.processed, stats.wall_s,
               stats.processed ? stats.wall_s / stats.processed : 0.0, stats.unreachable_draws);
+  if (!r.skipped_samples.empty()) {
+    std::printf("%zu bad sample%s skipped (not in the success rate or the bounds):",
+                r.skipped_samples.size(), r.skipped_samples.size() == 1 ? "" : "s");
+    for (const SkippedSample& k : r.skipped_samples) std::printf(" pose %d", k.pose);
+    std::printf("\n");
+  }
   if (r.truth) {
     std::printf("true bounds: max |e_t| %.3f mm, max e_theta %.3f deg\n",
                 r.true_bounds.max_e_t * 1e3, r.true_bounds.max_e_theta / kDeg);

@@ -194,6 +194,17 @@ void Verdict(std::ostringstream& h, const CampaignResult& r) {
     h << "</li>\n";
   }
   h << "</ul>\n";
+  if (!r.skipped_samples.empty()) {
+    h << "<h2>Samples skipped: " << r.skipped_samples.size() << "</h2>\n<p>The replay left out "
+      << r.skipped_samples.size() << " bad sample" << (r.skipped_samples.size() == 1 ? "" : "s")
+      << " of the dataset (<code>--skip-bad-samples</code>); the " << r.poses
+      << " poses below are the rest. They are no failed measurements: nothing of them is in "
+         "the success rate or the bounds.</p>\n<ul>\n";
+    for (const SkippedSample& k : r.skipped_samples) {
+      h << "<li>pose " << k.pose << ": " << Html(k.reason) << "</li>\n";
+    }
+    h << "</ul>\n";
+  }
   if (!r.truth) {
     // A real robot's recording: say plainly what could not be checked, and why.
     h << "<h2>Checks against the truth: absent</h2>\n<p>The recording has no "

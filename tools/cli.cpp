@@ -265,6 +265,10 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
                  "Replay a recorded dataset (twinbench record, or a robot's) instead of rendering "
                  "the twin: its samples are the poses")
       ->check(CLI::ExistingDirectory);
+  cp->add_flag("--skip-bad-samples", o.skip_bad_samples,
+               "With --dataset: skip a bad sample with a warning (listed in summary.json and the "
+               "report) instead of stopping with exit 2")
+      ->needs("--dataset");
   cp->add_flag("--resume", o.resume, "Keep the poses already in poses.jsonl");
   cp->add_flag("--verify", o.verify, "Exit with 3 when the verdict fails");
   cp->add_flag("--verbose", o.verbose, "Print every tracker target calibration");
@@ -321,6 +325,9 @@ std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, Recov
   r->add_option("--dataset", rc.dataset_dir,
                 "Replay a recorded dataset as the campaign it identifies from")
       ->check(CLI::ExistingDirectory);
+  r->add_flag("--skip-bad-samples", rc.skip_bad_samples,
+              "With --dataset: skip a bad sample with a warning instead of stopping with exit 2")
+      ->needs("--dataset");
   r->add_flag("--verbose", rc.verbose, "Print every tracker target calibration");
   r->add_flag("--verify", rc.verify,
               "Exit with 3 when the verdict fails: a judged parameter outside the scenario's "

@@ -125,6 +125,9 @@ struct CampaignOptions {
   bool verbose = false;  ///< print every tracker calibration, not one line per target
   /// Replay a recorded dataset (tools/engine/dataset.hpp) instead of rendering the twin.
   std::string dataset_dir;
+  /// A bad sample of the dataset is skipped with a warning and listed in the summary and
+  /// the report, instead of stopping the replay with exit 2.
+  bool skip_bad_samples = false;
   CampaignOverrides overrides;
 };
 
@@ -183,6 +186,7 @@ struct RecoverOptions {
   int threads = 0;           ///< for the campaign it runs
   bool fresh = false;        ///< run the campaign anew instead of resuming it
   std::string dataset_dir;   ///< replay this dataset as the campaign it runs
+  bool skip_bad_samples = false;  ///< as CampaignOptions::skip_bad_samples
   bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
   bool verbose = false;      ///< for the campaign it runs
 };

@@ -49,6 +49,7 @@ int RunRecover(const RecoverOptions& o) {
     c.verbose = o.verbose;
     c.rerun_hint = "rerun recover with --fresh";
     c.dataset_dir = o.dataset_dir;
+    c.skip_bad_samples = o.skip_bad_samples;
     CampaignRun run = RunCampaignJob(c);
     records = std::move(run.records);
     campaign = std::move(run.result);

@@ -99,6 +99,59 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     EXPECT_NE(printed.find("bad dataset: " + broken.string()), std::string::npos) << printed;
     EXPECT_FALSE(fs::exists(tmp / "broken_out")) << file;
   }
+  // A PNG that does not decode stops the replay with exit 2 when it gets there, naming the
+  // file; with --skip-bad-samples it and a sample without its right image are skipped with
+  // a warning, counted in the summary and the report, and the rest replay as before.
+  {
+    const fs::path bad = tmp / "bad_samples";
+    fs::remove_all(bad);
+    fs::copy(tmp / "dataset", bad, fs::copy_options::recursive);
+    std::ofstream(bad / "samples/pose_00002/left.png") << "not a PNG";
+    EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                               bad.string() + " --out " + (tmp / "bad_out").string(),
+                           &printed),
+              2);
+    EXPECT_NE(printed.find("sample pose_00002: left.png"), std::string::npos) << printed;
+    fs::remove(bad / "samples/pose_00005/right.png");
+    fs::remove_all(tmp / "bad_out");
+    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                               bad.string() + " --skip-bad-samples --out " +
+                               (tmp / "bad_out").string(),
+                           &printed),
+              0)
+        << printed;
+    EXPECT_NE(printed.find("warning: skipped a bad sample: " + bad.string() +
+                           ": sample pose_00005: right.png: missing"),
+              std::string::npos)
+        << printed;
+    EXPECT_NE(printed.find("2 bad samples skipped"), std::string::npos) << printed;
+    const auto kept = Poses(tmp / "bad_out" / "poses.jsonl");
+    ASSERT_EQ(kept.size(), 6u);
+    for (const auto& [pose, rec] : kept) EXPECT_EQ(rec, replay.at(pose)) << pose;
+    std::ifstream ks(tmp / "bad_out" / "summary.json");
+    const nlohmann::json k = nlohmann::json::parse(ks);
+    EXPECT_EQ(k["poses"], 6);
+    ASSERT_EQ(k["skipped_samples"].size(), 2u);
+    EXPECT_EQ(k["skipped_samples"][0]["pose"], 2);
+    EXPECT_NE(k["skipped_samples"][0]["reason"].get<std::string>().find("left.png"),
+              std::string::npos);
+    EXPECT_EQ(k["skipped_samples"][1]["pose"], 5);
+    EXPECT_EQ(twinbench::ToJson(twinbench::ReadCampaignResult(tmp / "bad_out" / "summary.json"))
+                  ["skipped_samples"],
+              k["skipped_samples"]);
+    std::ifstream report(tmp / "bad_out" / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(report)),
+                           std::istreambuf_iterator<char>());
+    EXPECT_NE(html.find("Samples skipped: 2"), std::string::npos);
+    // Every sample bad: nothing to replay, exit 2.
+    for (const auto& e : fs::directory_iterator(bad / "samples")) fs::remove(e.path() / "left.png");
+    EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
+                               bad.string() + " --skip-bad-samples --out " +
+                               (tmp / "bad_out2").string(),
+                           &printed),
+              2);
+    EXPECT_NE(printed.find("every one of its 8 samples is bad"), std::string::npos) << printed;
+  }
   // Without the truth (a real robot's recording): the same measurements, nothing of the
   // truth in the records, the verdict on what can be judged, and the report says so.
   {

@@ -82,6 +82,13 @@ struct CampaignRunInfo {
   int threads = 1;
 };
 
+/// A recorded sample a replay left out (`--skip-bad-samples`), and why: the reader's message
+/// naming the sample, the file and the problem.
+struct SkippedSample {
+  int pose = 0;
+  std::string reason;
+};
+
 struct CampaignResult {
   std::string scenario;  ///< the scenario file
   /// Every record had the truth. Without it (a real robot's recording) true_bounds, the
@@ -96,6 +103,8 @@ struct CampaignResult {
   std::optional<PoseDesignReport> pose_design;
   std::optional<TrackerSummary> tracker;  ///< when the campaign used the tracker
   std::vector<MethodResult> methods;      ///< in the campaign's method order (read back: by name)
+  /// A replay's bad samples skipped (they are not among `poses`).
+  std::vector<SkippedSample> skipped_samples;
   bool pass = false;                      ///< every method passed
 
   /// The result of `method`; nullptr when the campaign did not run it.

@@ -517,14 +517,32 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
   return ReadSample(info, pose, nominal, has_truth, rectification, true);
 }
 
-int CheckDatasetSamples(const DatasetInfo& info, const RobotKinematics& nominal) {
-  int with_truth = 0;
+DatasetCheck CheckDatasetSamples(DatasetInfo& info, const RobotKinematics& nominal,
+                                 bool skip_bad) {
+  DatasetCheck check;
+  std::vector<int> kept;
   for (int pose : info.poses) {
     bool truth = false;
-    ReadSample(info, pose, nominal, &truth, nullptr, false);
-    with_truth += truth;
+    if (!skip_bad) {
+      ReadSample(info, pose, nominal, &truth, nullptr, false);
+    } else {
+      try {
+        ReadSample(info, pose, nominal, &truth, nullptr, true);
+      } catch (const DatasetError& e) {
+        check.skipped.push_back({pose, e.what()});
+        continue;
+      }
+    }
+    kept.push_back(pose);
+    check.with_truth += truth;
   }
-  return with_truth;
+  if (kept.empty()) {
+    throw DatasetError(info.dir.string() + ": every one of its " +
+                       std::to_string(info.poses.size()) + " samples is bad (the first: " +
+                       check.skipped.front().reason + ")");
+  }
+  info.poses = kept;
+  return check;
 }
 
 namespace {

@@ -94,10 +94,19 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
                                   bool* has_truth = nullptr,
                                   const StereoRectification* rectification = nullptr);
 
+/// What CheckDatasetSamples found.
+struct DatasetCheck {
+  int with_truth = 0;                 ///< samples with the truth (of those kept)
+  std::vector<SkippedSample> skipped;  ///< by pose; empty unless skip_bad
+};
+
 /// Every sample's files checked before a replay writes anything: the JSON files read and
 /// checked, the images there (their pixels are read, and checked, as the replay goes).
-/// Returns how many samples have the truth. Throws DatasetError as ReadDatasetSample.
-int CheckDatasetSamples(const DatasetInfo& info, const RobotKinematics& nominal);
+/// Throws DatasetError as ReadDatasetSample. With `skip_bad` a bad sample is no error: it
+/// is taken out of info.poses and listed, and the images are decoded and checked too, so
+/// that no sample fails during the replay; DatasetError when no sample is left.
+DatasetCheck CheckDatasetSamples(DatasetInfo& info, const RobotKinematics& nominal,
+                                 bool skip_bad = false);
 
 /// The rectification's check on the first sample's first frame: its rows' offsets before
 /// (the images as recorded) and after rectifying.

@@ -277,6 +277,13 @@ nlohmann::json ToJson(const CampaignResult& r) {
   if (r.tracker) j["tracker"] = TrackerJson(*r.tracker, r.truth);
   j["methods"] = nlohmann::json::object();
   for (const MethodResult& m : r.methods) j["methods"][MethodName(m.method)] = MethodJson(m);
+  if (!r.skipped_samples.empty()) {
+    nlohmann::json skipped = nlohmann::json::array();
+    for (const SkippedSample& k : r.skipped_samples) {
+      skipped.push_back({{"pose", k.pose}, {"reason", k.reason}});
+    }
+    j["skipped_samples"] = skipped;
+  }
   j["verdict"] = r.pass ? "pass" : "fail";
   return j;
 }
@@ -286,7 +293,7 @@ CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::str
   CheckSchemaVersion(j, kSchemaVersion);
   j.OnlyKeys({"schema_version", "scenario", "poses", "target", "wall_s", "processed_now", "threads",
               "true_bounds", "truth", "tolerances", "pose_design", "tracker", "methods",
-              "verdict"});
+              "skipped_samples", "verdict"});
   CampaignResult r;
   r.scenario = j.At("scenario").String();
   r.poses = j.At("poses").Int();
@@ -311,6 +318,12 @@ CampaignResult CampaignResultFromJson(const nlohmann::json& json, const std::str
   if (const auto t = j.Find("tracker")) r.tracker = TrackerFrom(*t, r.truth);
   for (const auto& [name, m] : j.At("methods").Members()) r.methods.push_back(MethodFrom(name, m));
   if (!r.methods.empty()) r.tolerances.estimator = r.methods.front().estimator;
+  if (const auto k = j.Find("skipped_samples")) {
+    for (const JsonIn& e : k->Array()) {
+      e.OnlyKeys({"pose", "reason"});
+      r.skipped_samples.push_back({e.At("pose").Int(), e.At("reason").String()});
+    }
+  }
   const std::string verdict = j.At("verdict").String();
   if (verdict != "pass" && verdict != "fail") j.At("verdict").Fail("expected pass or fail");
   r.pass = verdict == "pass";
