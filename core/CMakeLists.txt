@@ -8,6 +8,7 @@ add_library(twinbench_core STATIC
   kinematics/robot_errors.cpp
   kinematics/ik.cpp
   kinematics/kinematic_tree.cpp
+  kinematics/robot_from_tree.cpp
   perception/point_cloud.cpp
   perception/camera.cpp
   registration/pipeline.cpp

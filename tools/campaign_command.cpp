@@ -82,8 +82,11 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   }
   CampaignSettings settings =
       ResolveCampaignSettings(o.scenario, overrides, o.out_dir, o.model_dir);
-  if (dataset)
+  if (dataset) {
     settings.dataset = std::filesystem::absolute(dataset->dir).lexically_normal().string();
+    // The recording's robot, not the scenario's: its URDF, nominal model and stiffness.
+    UseDatasetRobot(*dataset, settings.scenario, settings.robot);
+  }
   const VerificationConfig& vc = settings.verification();
   const std::filesystem::path out = settings.out_dir;
   std::filesystem::create_directories(out);

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "tools/commands.hpp"
+#include "tools/engine/dataset.hpp"
 #include "tools/engine/pose_log.hpp"
 #include "tools/engine/recover_engine.hpp"
 #include "tools/engine/schema.hpp"
@@ -30,7 +31,8 @@ void ReadCampaign(const std::filesystem::path& dir, std::vector<PoseRecord>* rec
 }  // namespace
 
 int RunRecover(const RecoverOptions& o) {
-  const Scenario scenario = LoadScenario(o.scenario);
+  Scenario scenario = LoadScenario(o.scenario);
+  std::optional<RobotKinematics> robot;
   // A replayed dataset's campaign goes beside the live one's, never into it.
   const std::filesystem::path campaign_dir =
       OutputDir(o.campaign_dir, o.scenario, o.dataset_dir.empty() ? "campaign" : "campaign_replay");
@@ -53,11 +55,22 @@ int RunRecover(const RecoverOptions& o) {
     CampaignRun run = RunCampaignJob(c);
     records = std::move(run.records);
     campaign = std::move(run.result);
+    scenario = run.settings.scenario;  // a replay's: the dataset's robot
+    robot = run.settings.robot;
     std::printf("\n");
   } else {
     ReadCampaign(campaign_dir, &records, &campaign);
+    // A replayed campaign is of its dataset's robot.
+    const std::filesystem::path fingerprint = campaign_dir / "campaign.json";
+    if (std::filesystem::exists(fingerprint)) {
+      const nlohmann::json f = ParseJsonFile(fingerprint.string());
+      if (f.contains("dataset") && f["dataset"].is_string()) {
+        UseDatasetRobot(ReadDatasetInfo(f["dataset"].get<std::string>()), scenario, robot);
+      }
+    }
   }
-  const RecoverResult r = Recover(records, campaign, scenario, campaign_dir.string());
+  const RecoverResult r =
+      Recover(records, campaign, scenario, campaign_dir.string(), robot ? &*robot : nullptr);
   PrintRecoverResult(r, campaign, scenario);
   WriteAttribution(out, r);
   WriteJsonFile(out / "recover.json", ToJson(r));

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "core/kinematics/ik.hpp"
+#include "core/kinematics/robot_from_tree.hpp"
 #include "sim/urdf_kinematics.hpp"
 #include "test_paths.hpp"
 
@@ -137,6 +138,87 @@ TEST(UrdfTree, ABadUrdfIsAnErrorNamingTheFileAndTheProblem) {
       "<limit lower='-1' upper='1' effort='1' velocity='1'/><mimic joint='j1'/></joint></robot>";
   EXPECT_NE(error(cycle).find("mimics form a cycle"), std::string::npos) << error(cycle);
   EXPECT_THROW(LoadUrdfTree("/nonexistent.urdf"), UrdfError);
+}
+
+// The bench's robot read from a tree by roles: the twin's URDF gives its DH model (every
+// frame to 1e-12 over 200 configurations); a robot with other dimensions and link names
+// gives its own; a tree of another structure is refused, naming the joint or link.
+TEST(UrdfTree, TheRobotsKinematicsComeFromAnyTreeOfItsStructure) {
+  const KinematicTree t = LoadUrdfTree(test::TwinUrdf());
+  const RobotKinematics kin = NominalKinematicsFromUrdf(UrdfKinematics::Load(test::TwinUrdf()));
+  const RobotKinematics read = RobotKinematicsFromTree(t, RobotRoles{}, kin.baseline);
+  std::mt19937 rng(11);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const RobotConfiguration c = RandomRobotConfiguration(kin, rng);
+    const RobotFrames a = ComputeFrames(kin, c), b = ComputeFrames(read, c);
+    worst = std::max({worst, Deviation(a.T_sensor_tcp, b.T_sensor_tcp),
+                      Deviation(a.T_world_tcp, b.T_world_tcp),
+                      Deviation(a.T_world_sensor, b.T_world_sensor)});
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_EQ(read.arm_lower, kin.arm_lower);
+  EXPECT_EQ(read.head_upper, kin.head_upper);
+
+  // Another robot: arm3 5 mm longer along its axis (d), the camera and TCP links renamed
+  // and behind an extra fixed joint each.
+  std::vector<TreeLink> links = t.links();
+  std::vector<TreeJoint> joints = t.joints();
+  const Eigen::Isometry3d tool = Eigen::Translation3d(0.0, 0.0, 0.02) *
+                                 Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
+  for (TreeJoint& j : joints) {
+    if (j.name == "arm3") j.origin = j.origin * Eigen::Translation3d(0.0, 0.0, 0.005);
+  }
+  links.push_back({"left_optical", {}});
+  links.push_back({"tool0", {}});
+  joints.push_back({"optical_fixed", JointType::kFixed, "sensor", "left_optical",
+                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  joints.push_back({"tool_fixed", JointType::kFixed, "tcp", "tool0", tool,
+                    Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  const KinematicTree other(links, joints);
+  RobotRoles roles;
+  roles.camera_link = "left_optical";
+  roles.tcp_link = "tool0";
+  const RobotKinematics o = RobotKinematicsFromTree(other, roles, kin.baseline);
+  EXPECT_NEAR(o.arm_dh[2].d, kin.arm_dh[2].d + 0.005, 1e-12);
+  EXPECT_LT(Deviation(o.T_flange_tcp, kin.T_flange_tcp * tool), 1e-12);
+  const RobotConfiguration c = RandomRobotConfiguration(kin, rng);
+  Eigen::VectorXd q = TreeConfiguration(other, c);
+  const Eigen::Isometry3d expected = other.LinkPose(other.LinkIndex("left_optical"), q).inverse() *
+                                     other.LinkPose(other.LinkIndex("tool0"), q);
+  EXPECT_LT(Deviation(ComputeFrames(o, c).T_sensor_tcp, expected), 1e-12);
+
+  // Not of the structure: each refused with the reason.
+  auto refused = [&](std::vector<TreeJoint> js, const RobotRoles& r, const std::string& why) {
+    try {
+      RobotKinematicsFromTree(KinematicTree(t.links(), std::move(js)), r, 0.1);
+      ADD_FAILURE() << "accepted: " << why;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  RobotRoles missing;
+  missing.arm_joints[6] = "wrist";
+  refused(t.joints(), missing, "arm joint 'wrist': not in the robot");
+  RobotRoles no_camera;
+  no_camera.camera_link = "eye";
+  refused(t.joints(), no_camera, "camera link 'eye': not in the robot");
+  std::vector<TreeJoint> tilted = t.joints();
+  for (TreeJoint& j : tilted) {
+    if (j.name == "arm4") j.axis = Eigen::Vector3d::UnitY();
+  }
+  refused(tilted, RobotRoles{}, "arm joint 'arm4': turns about (0.000000, 1.000000, 0.000000)");
+  std::vector<TreeJoint> skewed = t.joints();
+  for (TreeJoint& j : skewed) {
+    if (j.name == "arm2") j.origin = j.origin * Eigen::Translation3d(0.0, 0.004, 0.0);
+  }
+  refused(skewed, RobotRoles{}, "arm joint 'arm2': its origin is no modified DH row");
+  RobotRoles swapped;
+  std::swap(swapped.arm_joints[2], swapped.arm_joints[3]);
+  refused(t.joints(), swapped, "arm joint 'arm4': its parent link");
+  RobotRoles camera_on_arm;
+  camera_on_arm.camera_link = "tcp";
+  refused(t.joints(), camera_on_arm, "camera: 'head_tilt' is not on the way from the root to 'tcp'");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "sim/urdf_tree.hpp"
 #include "test_paths.hpp"
 #include "tools/engine/schema.hpp"
 #include "tools/golden.hpp"
@@ -307,6 +308,114 @@ TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
                 twinbench::ToJson(twinbench::ReadRecoverResult(tmp / "blind_recover" / "recover.json")),
                 blind, 1e-12),
             "");
+}
+
+std::string ReadText(const fs::path& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+void Replace(std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+}
+
+double MeanOf(const std::map<int, nlohmann::json>& poses, const std::string& a,
+              const std::string& b) {
+  double sum = 0.0;
+  for (const auto& [pose, rec] : poses) sum += rec[a][b].get<double>();
+  return sum / poses.size();
+}
+
+// A robot that is not the twin's nominal one: the twin with joint 3's link 5 mm longer,
+// recorded, and replayed with that robot's own URDF (the longer link, the camera and TCP
+// links under other names) as the dataset's robot. FK, the model-based bounds and recover
+// all use it: the FK error against the truth is gone, and the offsets and TCP correction
+// now express what is left.
+TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli_robot";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string scenario = twinbench::test::SourcePath("scenarios/recover_link_length.yaml");
+  const std::string model = (tmp / "model").string();
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
+  ASSERT_EQ(RunTwinbench("record " + scenario + " --poses 9 --model " + model + " --out " +
+                         (tmp / "dataset").string()),
+            0);
+  // The robot's URDF: the nominal one with d_3 + 5 mm, and the camera and TCP as new links.
+  const std::string urdf = twinbench::test::SourcePath("models/twin_nominal.urdf");
+  const twinbench::KinematicTree nominal = twinbench::LoadUrdfTree(urdf);
+  std::vector<twinbench::TreeLink> links = nominal.links();
+  std::vector<twinbench::TreeJoint> joints = nominal.joints();
+  for (twinbench::TreeJoint& j : joints) {
+    if (j.name == "arm3") j.origin = j.origin * Eigen::Translation3d(0.0, 0.0, 0.005);
+  }
+  links.push_back({"left_optical", {}});
+  links.push_back({"tool0", {}});
+  joints.push_back({"optical_fixed", twinbench::JointType::kFixed, "sensor", "left_optical",
+                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  joints.push_back({"tool_fixed", twinbench::JointType::kFixed, "tcp", "tool0",
+                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  const std::string robot_urdf = (tmp / "robot.urdf").string();
+  std::ofstream(robot_urdf) << twinbench::RewriteUrdf(ReadText(urdf), urdf,
+                                                      twinbench::KinematicTree(links, joints),
+                                                      "the twin with d_3 + 5 mm");
+  fs::copy(tmp / "dataset", tmp / "robot", fs::copy_options::recursive);
+  std::string yaml = ReadText(tmp / "robot" / "dataset.yaml");
+  const std::size_t u = yaml.find("  urdf: \"");
+  ASSERT_NE(u, std::string::npos);
+  yaml.replace(u, yaml.find('\n', u) - u, "  urdf: \"" + robot_urdf + "\"");
+  Replace(yaml, "camera_link: sensor", "camera_link: left_optical");
+  Replace(yaml, "tcp_link: tcp", "tcp_link: tool0");
+  std::ofstream(tmp / "robot" / "dataset.yaml") << yaml;
+
+  std::map<std::string, std::map<int, nlohmann::json>> poses;
+  std::map<std::string, nlohmann::json> recovered;
+  for (const char* d : {"dataset", "robot"}) {
+    const std::string dir = (tmp / d).string();
+    std::string printed;
+    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir +
+                               "_campaign",
+                           &printed),
+              0)
+        << printed;
+    ASSERT_EQ(RunTwinbench("recover " + scenario + " --campaign " + dir + "_campaign --out " +
+                               dir + "_recover",
+                           &printed),
+              0)
+        << printed;
+    poses[d] = Poses(tmp / (std::string(d) + "_campaign") / "poses.jsonl");
+    recovered[d] = ReadJson(tmp / (std::string(d) + "_recover") / "recover.json");
+  }
+  ASSERT_EQ(poses["robot"].size(), 9u);
+  // FK against the truth: millimetres with the nominal URDF, the sensors' noise with the
+  // robot's own.
+  const double nominal_fk = MeanOf(poses["dataset"], "true_error", "e_t_mm");
+  const double robot_fk = MeanOf(poses["robot"], "true_error", "e_t_mm");
+  RecordProperty("fk_error_nominal_urdf_mm", std::to_string(nominal_fk));
+  RecordProperty("fk_error_robot_urdf_mm", std::to_string(robot_fk));
+  EXPECT_GT(nominal_fk, 2.0);
+  EXPECT_LT(robot_fk, 0.05);
+  // The registration measures the same hand either way.
+  for (const auto& [pose, rec] : poses["robot"]) {
+    EXPECT_LT(rec["methods"]["fk-icp"]["registration_error"]["e_t_mm"].get<double>(), 1.5) << pose;
+  }
+  // recover identifies on the robot's model: with the nominal URDF the 5 mm are what the
+  // offsets cannot express; with the robot's, nothing is left unexplained.
+  EXPECT_GT(recovered["dataset"]["adequacy"]["unexplained_rms_mm"].get<double>(), 0.05);
+  EXPECT_LT(recovered["robot"]["adequacy"]["unexplained_rms_mm"].get<double>(), 0.05);
+  // A URDF that is not of the bench's structure is refused naming the joint.
+  std::string bad = ReadText(robot_urdf);
+  Replace(bad, "<joint name=\"arm4\" type=\"revolute\">", "<joint name=\"arm4\" type=\"prismatic\">");
+  std::ofstream(tmp / "robot.urdf") << bad;
+  std::string printed;
+  EXPECT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + (tmp / "robot").string() +
+                             " --out " + (tmp / "bad_campaign").string(),
+                         &printed),
+            2);
+  EXPECT_NE(printed.find("arm joint 'arm4': prismatic, not revolute"), std::string::npos)
+      << printed;
 }
 
 TEST(DatasetCli, ABadDatasetExitsWithTwo) {

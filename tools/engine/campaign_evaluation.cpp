@@ -154,7 +154,8 @@ CampaignResult EvaluateCampaign(const std::vector<PoseRecord>& records,
   const Scenario& scenario = settings.scenario;
   const VerificationConfig& vc = scenario.verification;
   const RobotKinematics nominal =
-      NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path));
+      settings.robot ? *settings.robot
+                     : NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path));
   CampaignResult r;
   r.scenario = scenario.path;
   r.poses = static_cast<int>(records.size());

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/kinematics/robot_kinematics.hpp"
 #include "sim/scenario.hpp"
 
 namespace twinbench {
@@ -35,6 +36,9 @@ struct CampaignSettings {
   std::string model_scenario;    ///< the scenario the model is built from when missing
   /// A replayed dataset's folder (absolute); empty: the twin renders the poses.
   std::string dataset;
+  /// A replay's robot (its dataset's URDF, UseDatasetRobot): the nominal model the
+  /// evaluation uses; none: the scenario's URDF.
+  std::optional<RobotKinematics> robot;
 
   const VerificationConfig& verification() const { return scenario.verification; }
 };

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/kinematics/robot_errors.hpp"
+#include "core/kinematics/robot_from_tree.hpp"
 #include "sim/twin.hpp"
 #include "sim/urdf_kinematics.hpp"
 #include "sim/urdf_tree.hpp"
@@ -390,12 +391,6 @@ DatasetInfo ReadDatasetInfo(const fs::path& dir) {
   } catch (const YamlError& e) {
     throw DatasetError(e.what());
   }
-  // The robot: the twin's structure until datasets name any tree's links.
-  if (info.camera_link != "sensor" || info.tcp_link != "tcp") {
-    throw DatasetError(file +
-                       ": robot.camera_link / tcp_link: only the twin's robot (sensor, tcp) "
-                       "can be replayed yet");
-  }
   const fs::path samples = dir / "samples";
   if (!fs::is_directory(samples)) throw DatasetError(samples.string() + ": missing");
   for (const auto& e : fs::directory_iterator(samples)) {
@@ -469,11 +464,50 @@ void WriteDatasetSample(const DatasetInfo& info, const PoseAcquisition& a, bool 
 }
 
 RobotKinematics DatasetNominal(const DatasetInfo& info) {
+  const std::string where = (info.dir / "dataset.yaml").string() + ": robot: ";
+  RobotRoles roles;
+  roles.torso_joint = info.torso_joint;
+  std::copy(info.head_joints.begin(), info.head_joints.end(), roles.head_joints.begin());
+  std::copy(info.arm_joints.begin(), info.arm_joints.end(), roles.arm_joints.begin());
+  roles.camera_link = info.camera_link;
+  roles.tcp_link = info.tcp_link;
+  RobotKinematics kin;
   try {
-    return NominalKinematicsFromUrdf(UrdfKinematics::Load(info.urdf));
-  } catch (const std::exception& e) {
-    throw DatasetError((info.dir / "dataset.yaml").string() + ": robot.urdf: " + e.what());
+    kin = RobotKinematicsFromTree(LoadUrdfTree(info.urdf), roles, info.T_left_right.translation().x());
+  } catch (const UrdfError& e) {
+    throw DatasetError(where + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw DatasetError(where + info.urdf + ": " + e.what() +
+                       " (the bench's robot: a torso joint, a pan-tilt head carrying the camera "
+                       "and a 7-joint arm carrying the TCP, each joint a modified DH row)");
   }
+  // The twin's URDF: the model the live twin uses, to the last bit (the rows read back from
+  // its origins agree to ~1e-16, not exactly).
+  const RobotRoles twin;
+  if (roles.torso_joint == twin.torso_joint && roles.head_joints == twin.head_joints &&
+      roles.arm_joints == twin.arm_joints && roles.camera_link == twin.camera_link &&
+      roles.tcp_link == twin.tcp_link) {
+    try {
+      const RobotKinematics exact = NominalKinematicsFromUrdf(UrdfKinematics::Load(info.urdf));
+      const RobotConfiguration zero;
+      if ((ComputeFrames(exact, zero).T_sensor_tcp.matrix() -
+           ComputeFrames(kin, zero).T_sensor_tcp.matrix())
+              .cwiseAbs()
+              .maxCoeff() < 1e-9) {
+        return exact;
+      }
+    } catch (const std::runtime_error&) {
+      // Not the twin's DH table: another robot with the twin's names.
+    }
+  }
+  return kin;
+}
+
+void UseDatasetRobot(const DatasetInfo& info, Scenario& scenario,
+                     std::optional<RobotKinematics>& robot) {
+  robot = DatasetNominal(info);
+  scenario.urdf_path = info.urdf;
+  scenario.stiffness.k_nominal = info.stiffness_nominal;
 }
 
 std::optional<StereoRectification> DatasetRectification(const DatasetInfo& info) {

@@ -117,8 +117,18 @@ struct RectificationCheck {
 RectificationCheck CheckDatasetRectification(const DatasetInfo& info,
                                              const StereoRectification& rectification);
 
-/// The nominal kinematics of the dataset's robot (its URDF). Throws DatasetError.
+/// The nominal kinematics of the dataset's robot: its URDF read by the roles of dataset.yaml
+/// (robot.*: RobotKinematicsFromTree), any robot of the bench's structure with its own
+/// dimensions and link names. The twin's own URDF gives the twin's model exactly as the
+/// live campaign has it (bit for bit, so that a recording replays to the live records).
+/// Throws DatasetError naming dataset.yaml, the URDF and what does not fit.
 RobotKinematics DatasetNominal(const DatasetInfo& info);
+
+/// What a replay's evaluation (and recover) take from the dataset rather than the
+/// scenario: the robot's URDF and nominal stiffness into `scenario`, its nominal model
+/// (DatasetNominal) into `robot`.
+void UseDatasetRobot(const DatasetInfo& info, Scenario& scenario,
+                     std::optional<RobotKinematics>& robot);
 
 /// A replay's sources: each worker reads the samples (no twin, no rendering).
 PoseSourceFactory DatasetSources(const DatasetInfo& info);

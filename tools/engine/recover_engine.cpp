@@ -315,7 +315,8 @@ RegistrationMethod RecoverMethod(const CampaignResult& campaign, const Scenario&
 }
 
 RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult& campaign,
-                      const Scenario& scenario, const std::string& campaign_dir) {
+                      const Scenario& scenario, const std::string& campaign_dir,
+                      const RobotKinematics* robot) {
   const IdentificationConfig& ic = scenario.identification;
   RecoverResult out;
   out.scenario = scenario.path;
@@ -323,7 +324,8 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
   out.method = RecoverMethod(campaign, scenario);
   out.judged_source = ic.source;
   out.expect_recovery = ic.rules.expect_recovery;
-  Setup s{scenario, poses, NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path)),
+  Setup s{scenario, poses,
+          robot ? *robot : NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path)),
           NominalParameters(scenario.stiffness.k_nominal), true, true, {}, {}};
   s.truth = !poses.empty() && std::all_of(poses.begin(), poses.end(),
                                           [](const PoseRecord& p) { return p.truth; });

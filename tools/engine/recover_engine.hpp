@@ -15,10 +15,12 @@ namespace twinbench {
 
 /// `poses` by pose index (ReadPoseLog's order) and `campaign` their evaluation (which
 /// poses the rejection kept); the scenario's identification block says what to identify
-/// and how to judge it. `campaign_dir` is only recorded. Throws std::runtime_error when
-/// the campaign lacks the identification's method.
+/// and how to judge it. `campaign_dir` is only recorded. `robot`: the robot's nominal model
+/// (a replayed dataset's, UseDatasetRobot); nullptr: the scenario's URDF. Throws
+/// std::runtime_error when the campaign lacks the identification's method.
 RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult& campaign,
-                      const Scenario& scenario, const std::string& campaign_dir);
+                      const Scenario& scenario, const std::string& campaign_dir,
+                      const RobotKinematics* robot = nullptr);
 
 /// The registration method recover identifies from: identification.method, or the first
 /// of the campaign's methods by name.
