@@ -189,8 +189,8 @@ struct IdentificationConfig {
   }();
   /// The verdict (YAML: tolerance_offset_deg 0.02, tolerance_stiffness_percent 5,
   /// tolerance_mm 0.5 for docking, extrinsics and link lengths, tolerance_deg 0.05,
-  /// max_held_out_error_mm 1, tracker_allowance_mm 0.5, max_unexplained_mm 0.05, max_unexplained_deg 0.01,
-  /// expect: recovery or unexplained).
+  /// max_held_out_error_mm 1, tracker_allowance_mm 0.5, max_unexplained_mm 0.05,
+  /// max_unexplained_deg 0.01, expect: recovery or unexplained).
   RecoveryRules rules;
   MeasurementSource source = MeasurementSource::kRegistration;  ///< the verdict's
   /// The registration method; none: the campaign's first one by name.

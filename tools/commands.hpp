@@ -187,8 +187,8 @@ struct RecoverOptions {
   bool fresh = false;        ///< run the campaign anew instead of resuming it
   std::string dataset_dir;   ///< replay this dataset as the campaign it runs
   bool skip_bad_samples = false;  ///< as CampaignOptions::skip_bad_samples
-  bool verify = false;       ///< exit code 3 when a parameter is outside its tolerance
-  bool verbose = false;      ///< for the campaign it runs
+  bool verify = false;            ///< exit code 3 when a parameter is outside its tolerance
+  bool verbose = false;           ///< for the campaign it runs
 };
 /// Joint attribution (Ch. 8) and parameter identification from a campaign, against the
 /// injected truth.

@@ -133,11 +133,11 @@ void SourcesTable(std::ostringstream& h, const RecoverResult& r) {
       << Pair(f.held_out_measurement_before * 1e3, f.held_out_measurement_after * 1e3, 3)
       << "</td><td>" << Reference(f.vs_truth) << "</td><td>" << Reference(f.vs_tracker)
       << "</td><td>"
-      << (f.measurement_spread ? Num(f.measurement_spread->t * 1e3) + " / " +
-                                     Num(f.measurement_spread->rot / kDeg)
-                               : "&ndash;")
-      << "</td><td>" << noise << "</td><td>"
-      << Num(f.model_max_e_t * 1e3) << " / " << Num(f.model_max_e_theta / kDeg) << "</td></tr>\n";
+      << (f.measurement_spread
+              ? Num(f.measurement_spread->t * 1e3) + " / " + Num(f.measurement_spread->rot / kDeg)
+              : "&ndash;")
+      << "</td><td>" << noise << "</td><td>" << Num(f.model_max_e_t * 1e3) << " / "
+      << Num(f.model_max_e_theta / kDeg) << "</td></tr>\n";
   }
   h << "</table>\n";
 }

@@ -69,10 +69,10 @@ std::vector<ParameterJudgement> JudgeParametersWithoutTruth(
 /// against a reference, at most max_held_out_error plus the reference's allowance.
 struct HeldOutCheck {
   int count = 0;
-  double mean_after = 0.0;                   ///< m
-  std::string reference = "the truth";       ///< "the truth", "the measurement", "the tracker"
-  std::string poses = "held-out";            ///< which poses, for the reason
-  double allowance = 0.0;                    ///< m, the reference's own error
+  double mean_after = 0.0;              ///< m
+  std::string reference = "the truth";  ///< "the truth", "the measurement", "the tracker"
+  std::string poses = "held-out";       ///< which poses, for the reason
+  double allowance = 0.0;               ///< m, the reference's own error
 };
 
 /// Why the judged source fails: "<source>: too few poses" when it could not be identified

@@ -14,8 +14,7 @@ int Joint(const KinematicTree& tree, const std::string& name, const char* role) 
   if (!j) Fail(std::string(role) + " joint '" + name + "': not in the robot");
   const TreeJoint& t = tree.joints()[*j];
   if (t.type != JointType::kRevolute && t.type != JointType::kContinuous) {
-    Fail(std::string(role) + " joint '" + name + "': " + JointTypeName(t.type) +
-         ", not revolute");
+    Fail(std::string(role) + " joint '" + name + "': " + JointTypeName(t.type) + ", not revolute");
   }
   if (t.mimic) Fail(std::string(role) + " joint '" + name + "': a mimic joint");
   return *j;

@@ -164,17 +164,24 @@ TEST(UrdfTree, TheRobotsKinematicsComeFromAnyTreeOfItsStructure) {
   // and behind an extra fixed joint each.
   std::vector<TreeLink> links = t.links();
   std::vector<TreeJoint> joints = t.joints();
-  const Eigen::Isometry3d tool = Eigen::Translation3d(0.0, 0.0, 0.02) *
-                                 Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
+  const Eigen::Isometry3d tool =
+      Eigen::Translation3d(0.0, 0.0, 0.02) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ());
   for (TreeJoint& j : joints) {
     if (j.name == "arm3") j.origin = j.origin * Eigen::Translation3d(0.0, 0.0, 0.005);
   }
   links.push_back({"left_optical", {}});
   links.push_back({"tool0", {}});
-  joints.push_back({"optical_fixed", JointType::kFixed, "sensor", "left_optical",
-                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
-  joints.push_back({"tool_fixed", JointType::kFixed, "tcp", "tool0", tool,
-                    Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  joints.push_back({"optical_fixed",
+                    JointType::kFixed,
+                    "sensor",
+                    "left_optical",
+                    Eigen::Isometry3d::Identity(),
+                    Eigen::Vector3d::UnitZ(),
+                    0,
+                    0,
+                    {}});
+  joints.push_back(
+      {"tool_fixed", JointType::kFixed, "tcp", "tool0", tool, Eigen::Vector3d::UnitZ(), 0, 0, {}});
   const KinematicTree other(links, joints);
   RobotRoles roles;
   roles.camera_link = "left_optical";
@@ -218,7 +225,8 @@ TEST(UrdfTree, TheRobotsKinematicsComeFromAnyTreeOfItsStructure) {
   refused(t.joints(), swapped, "arm joint 'arm4': its parent link");
   RobotRoles camera_on_arm;
   camera_on_arm.camera_link = "tcp";
-  refused(t.joints(), camera_on_arm, "camera: 'head_tilt' is not on the way from the root to 'tcp'");
+  refused(t.joints(), camera_on_arm,
+          "camera: 'head_tilt' is not on the way from the root to 'tcp'");
 }
 
 }  // namespace

@@ -115,11 +115,11 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     EXPECT_NE(printed.find("sample pose_00002: left.png"), std::string::npos) << printed;
     fs::remove(bad / "samples/pose_00005/right.png");
     fs::remove_all(tmp / "bad_out");
-    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
-                               bad.string() + " --skip-bad-samples --out " +
-                               (tmp / "bad_out").string(),
-                           &printed),
-              0)
+    ASSERT_EQ(
+        RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " + bad.string() +
+                         " --skip-bad-samples --out " + (tmp / "bad_out").string(),
+                     &printed),
+        0)
         << printed;
     EXPECT_NE(printed.find("warning: skipped a bad sample: " + bad.string() +
                            ": sample pose_00005: right.png: missing"),
@@ -137,8 +137,8 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     EXPECT_NE(k["skipped_samples"][0]["reason"].get<std::string>().find("left.png"),
               std::string::npos);
     EXPECT_EQ(k["skipped_samples"][1]["pose"], 5);
-    EXPECT_EQ(twinbench::ToJson(twinbench::ReadCampaignResult(tmp / "bad_out" / "summary.json"))
-                  ["skipped_samples"],
+    EXPECT_EQ(twinbench::ToJson(twinbench::ReadCampaignResult(tmp / "bad_out" /
+                                                              "summary.json"))["skipped_samples"],
               k["skipped_samples"]);
     std::ifstream report(tmp / "bad_out" / "report.html");
     const std::string html((std::istreambuf_iterator<char>(report)),
@@ -146,11 +146,11 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
     EXPECT_NE(html.find("Samples skipped: 2"), std::string::npos);
     // Every sample bad: nothing to replay, exit 2.
     for (const auto& e : fs::directory_iterator(bad / "samples")) fs::remove(e.path() / "left.png");
-    EXPECT_EQ(RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " +
-                               bad.string() + " --skip-bad-samples --out " +
-                               (tmp / "bad_out2").string(),
-                           &printed),
-              2);
+    EXPECT_EQ(
+        RunTwinbench("campaign " + scenario + " --model " + model + " --dataset " + bad.string() +
+                         " --skip-bad-samples --out " + (tmp / "bad_out2").string(),
+                     &printed),
+        2);
     EXPECT_NE(printed.find("every one of its 8 samples is bad"), std::string::npos) << printed;
   }
   // Without the truth (a real robot's recording): the same measurements, nothing of the
@@ -251,10 +251,10 @@ TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
   for (const char* d : {"dataset", "blind"}) {
     const std::string dir = (tmp / d).string();
     std::string printed;
-    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir +
-                               "_campaign",
-                           &printed),
-              0)
+    ASSERT_EQ(
+        RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir + "_campaign",
+                     &printed),
+        0)
         << printed;
     EXPECT_EQ(RunTwinbench("recover " + scenario + " --verify --campaign " + dir +
                                "_campaign --out " + dir + "_recover",
@@ -304,10 +304,11 @@ TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
                          std::istreambuf_iterator<char>());
   EXPECT_NE(html.find("Checks against the truth: absent"), std::string::npos);
   // The verdict read back as it was written (to the last digits of the mm / m conversions).
-  EXPECT_EQ(twinbench::test::FirstDifference(
-                twinbench::ToJson(twinbench::ReadRecoverResult(tmp / "blind_recover" / "recover.json")),
-                blind, 1e-12),
-            "");
+  EXPECT_EQ(
+      twinbench::test::FirstDifference(
+          twinbench::ToJson(twinbench::ReadRecoverResult(tmp / "blind_recover" / "recover.json")),
+          blind, 1e-12),
+      "");
 }
 
 std::string ReadText(const fs::path& file) {
@@ -353,14 +354,27 @@ TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
   }
   links.push_back({"left_optical", {}});
   links.push_back({"tool0", {}});
-  joints.push_back({"optical_fixed", twinbench::JointType::kFixed, "sensor", "left_optical",
-                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
-  joints.push_back({"tool_fixed", twinbench::JointType::kFixed, "tcp", "tool0",
-                    Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), 0, 0, {}});
+  joints.push_back({"optical_fixed",
+                    twinbench::JointType::kFixed,
+                    "sensor",
+                    "left_optical",
+                    Eigen::Isometry3d::Identity(),
+                    Eigen::Vector3d::UnitZ(),
+                    0,
+                    0,
+                    {}});
+  joints.push_back({"tool_fixed",
+                    twinbench::JointType::kFixed,
+                    "tcp",
+                    "tool0",
+                    Eigen::Isometry3d::Identity(),
+                    Eigen::Vector3d::UnitZ(),
+                    0,
+                    0,
+                    {}});
   const std::string robot_urdf = (tmp / "robot.urdf").string();
-  std::ofstream(robot_urdf) << twinbench::RewriteUrdf(ReadText(urdf), urdf,
-                                                      twinbench::KinematicTree(links, joints),
-                                                      "the twin with d_3 + 5 mm");
+  std::ofstream(robot_urdf) << twinbench::RewriteUrdf(
+      ReadText(urdf), urdf, twinbench::KinematicTree(links, joints), "the twin with d_3 + 5 mm");
   fs::copy(tmp / "dataset", tmp / "robot", fs::copy_options::recursive);
   std::string yaml = ReadText(tmp / "robot" / "dataset.yaml");
   const std::size_t u = yaml.find("  urdf: \"");
@@ -375,13 +389,13 @@ TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
   for (const char* d : {"dataset", "robot"}) {
     const std::string dir = (tmp / d).string();
     std::string printed;
-    ASSERT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir +
-                               "_campaign",
-                           &printed),
-              0)
+    ASSERT_EQ(
+        RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir + "_campaign",
+                     &printed),
+        0)
         << printed;
-    ASSERT_EQ(RunTwinbench("recover " + scenario + " --campaign " + dir + "_campaign --out " +
-                               dir + "_recover",
+    ASSERT_EQ(RunTwinbench("recover " + scenario + " --campaign " + dir + "_campaign --out " + dir +
+                               "_recover",
                            &printed),
               0)
         << printed;
@@ -407,7 +421,8 @@ TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
   EXPECT_LT(recovered["robot"]["adequacy"]["unexplained_rms_mm"].get<double>(), 0.05);
   // A URDF that is not of the bench's structure is refused naming the joint.
   std::string bad = ReadText(robot_urdf);
-  Replace(bad, "<joint name=\"arm4\" type=\"revolute\">", "<joint name=\"arm4\" type=\"prismatic\">");
+  Replace(bad, "<joint name=\"arm4\" type=\"revolute\">",
+          "<joint name=\"arm4\" type=\"prismatic\">");
   std::ofstream(tmp / "robot.urdf") << bad;
   std::string printed;
   EXPECT_EQ(RunTwinbench("campaign " + scenario + " --dataset " + (tmp / "robot").string() +

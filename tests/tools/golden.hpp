@@ -85,8 +85,8 @@ inline bool MatchesPath(const std::string& pattern, const std::string& path) {
 /// campaign, model), the version, and the keys schema 2 added (dotted paths, * for any key).
 inline nlohmann::json Comparable(const nlohmann::json& j, const std::string& path = "") {
   static const std::vector<std::string> kAdded = {
-      "tracker.calibration", "pose_design.unreachable_draws", "sources.*.iterations",
-      "attribution.*.offset_deg", "sources.*.vs_tracker_mm", "sources.*.vs_tracker_per_pose"};
+      "tracker.calibration",      "pose_design.unreachable_draws", "sources.*.iterations",
+      "attribution.*.offset_deg", "sources.*.vs_tracker_mm",       "sources.*.vs_tracker_per_pose"};
   auto added = [&](const std::string& p) {
     for (const std::string& a : kAdded) {
       if (MatchesPath(a, p)) return true;

@@ -105,7 +105,7 @@ struct CampaignResult {
   std::vector<MethodResult> methods;      ///< in the campaign's method order (read back: by name)
   /// A replay's bad samples skipped (they are not among `poses`).
   std::vector<SkippedSample> skipped_samples;
-  bool pass = false;                      ///< every method passed
+  bool pass = false;  ///< every method passed
 
   /// The result of `method`; nullptr when the campaign did not run it.
   const MethodResult* Method(RegistrationMethod method) const;

@@ -473,7 +473,8 @@ RobotKinematics DatasetNominal(const DatasetInfo& info) {
   roles.tcp_link = info.tcp_link;
   RobotKinematics kin;
   try {
-    kin = RobotKinematicsFromTree(LoadUrdfTree(info.urdf), roles, info.T_left_right.translation().x());
+    kin = RobotKinematicsFromTree(LoadUrdfTree(info.urdf), roles,
+                                  info.T_left_right.translation().x());
   } catch (const UrdfError& e) {
     throw DatasetError(where + e.what());
   } catch (const std::invalid_argument& e) {
@@ -551,8 +552,7 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
   return ReadSample(info, pose, nominal, has_truth, rectification, true);
 }
 
-DatasetCheck CheckDatasetSamples(DatasetInfo& info, const RobotKinematics& nominal,
-                                 bool skip_bad) {
+DatasetCheck CheckDatasetSamples(DatasetInfo& info, const RobotKinematics& nominal, bool skip_bad) {
   DatasetCheck check;
   std::vector<int> kept;
   for (int pose : info.poses) {
@@ -572,8 +572,8 @@ DatasetCheck CheckDatasetSamples(DatasetInfo& info, const RobotKinematics& nomin
   }
   if (kept.empty()) {
     throw DatasetError(info.dir.string() + ": every one of its " +
-                       std::to_string(info.poses.size()) + " samples is bad (the first: " +
-                       check.skipped.front().reason + ")");
+                       std::to_string(info.poses.size()) +
+                       " samples is bad (the first: " + check.skipped.front().reason + ")");
   }
   info.poses = kept;
   return check;

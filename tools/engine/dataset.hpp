@@ -96,7 +96,7 @@ PoseAcquisition ReadDatasetSample(const DatasetInfo& info, int pose, const Robot
 
 /// What CheckDatasetSamples found.
 struct DatasetCheck {
-  int with_truth = 0;                 ///< samples with the truth (of those kept)
+  int with_truth = 0;                  ///< samples with the truth (of those kept)
   std::vector<SkippedSample> skipped;  ///< by pose; empty unless skip_bad
 };
 

@@ -216,14 +216,14 @@ SourceFit ReportFit(const Setup& s, const SourceSamples& src, const Identificati
   if (src.source == MeasurementSource::kRegistration && !s.tracker.empty()) {
     KinematicParameters arm = robot;
     arm.errors.extrinsics = Eigen::Isometry3d::Identity();
-    f.vs_tracker = ReferenceCheckOf(EvaluateCentred(s.nominal, s.start, arm, s.tracker),
-                                    s.tracker_poses);
+    f.vs_tracker =
+        ReferenceCheckOf(EvaluateCentred(s.nominal, s.start, arm, s.tracker), s.tracker_poses);
   }
   const ParameterTolerances& tol = s.scenario.identification.rules.tolerances;
   const std::vector<ParameterJudgement> judgements =
-      s.truth ? JudgeParameters(r.parameters, s.scenario.errors, s.scenario.stiffness, tol,
-                                s.adequate)
-              : JudgeParametersWithoutTruth(r.parameters, tol);
+      s.truth
+          ? JudgeParameters(r.parameters, s.scenario.errors, s.scenario.stiffness, tol, s.adequate)
+          : JudgeParametersWithoutTruth(r.parameters, tol);
   for (std::size_t k = 0; k < r.parameters.size(); ++k) {
     f.parameters.push_back({r.parameters[k], judgements[k]});
   }
@@ -324,11 +324,16 @@ RecoverResult Recover(const std::vector<PoseRecord>& poses, const CampaignResult
   out.method = RecoverMethod(campaign, scenario);
   out.judged_source = ic.source;
   out.expect_recovery = ic.rules.expect_recovery;
-  Setup s{scenario, poses,
+  Setup s{scenario,
+          poses,
           robot ? *robot : NominalKinematicsFromUrdf(UrdfKinematics::Load(scenario.urdf_path)),
-          NominalParameters(scenario.stiffness.k_nominal), true, true, {}, {}};
-  s.truth = !poses.empty() && std::all_of(poses.begin(), poses.end(),
-                                          [](const PoseRecord& p) { return p.truth; });
+          NominalParameters(scenario.stiffness.k_nominal),
+          true,
+          true,
+          {},
+          {}};
+  s.truth = !poses.empty() &&
+            std::all_of(poses.begin(), poses.end(), [](const PoseRecord& p) { return p.truth; });
   out.truth = s.truth;
   for (const PoseRecord& p : poses) {
     if (p.tracker && p.tracker->measurement) {

@@ -68,7 +68,8 @@ TEST(RecoveryVerdict, JudgesOnlyWhatIsIdentifiableDeterminedAndHasATruth) {
   // The held-out error over the limit.
   reasons = SourceFailures("truth", &p, judged, {{15, 2e-3}}, true, rules);
   ASSERT_EQ(reasons.size(), 2u);
-  EXPECT_EQ(reasons[1], "truth: held-out mean TCP error after correction 2.000000 mm against the truth");
+  EXPECT_EQ(reasons[1],
+            "truth: held-out mean TCP error after correction 2.000000 mm against the truth");
   // Against the tracker its allowance is added to the limit: 1.4 mm passes, 1.6 mm fails.
   HeldOutCheck tracker{9, 1.4e-3, "the tracker", "tracker-seen", rules.tracker_allowance};
   EXPECT_EQ(SourceFailures("truth", &p, judged, {tracker}, true, rules).size(), 1u);
