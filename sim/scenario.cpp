@@ -111,6 +111,24 @@ Scenario LoadScenario(const std::string& path) {
   return s;
 }
 
+CoreSettings LoadCoreSettings(const std::string& path) {
+  CoreSettings c;
+  const YAML::Node doc = LoadResolved(path, 0);
+  if (doc.IsMap() && doc["model"]) {
+    const Scenario s = LoadScenario(path);
+    c.registration = s.registration;
+    c.perception = s.perception;
+    return c;
+  }
+  const Field root(path, doc, "");
+  root.ReadMap([&](MapReader& m) {
+    YamlFields fields(root, m);
+    fields.Map("registration", c.registration);
+    fields.Map("perception", c.perception);
+  });
+  return c;
+}
+
 std::string ResolvedScenarioYaml(const std::string& path, bool without_identification) {
   YAML::Node doc = LoadResolved(path, 0);
   if (without_identification && doc.IsMap()) doc.remove("identification");

@@ -293,6 +293,16 @@ struct Scenario {
 /// optionally without its `identification` block (which no campaign pose depends on).
 std::string ResolvedScenarioYaml(const std::string& path, bool without_identification = false);
 
+/// The settings of the verbs on a user's own files (register, stereo): a YAML file's
+/// `registration:` and `perception:` blocks, with the scenario's keys and defaults. A
+/// scenario file is one too (read whole and checked; its other blocks unused); any other
+/// file may hold only those two blocks. Throws ScenarioError naming the file and key.
+struct CoreSettings {
+  RegistrationPipelineSettings registration;
+  HandCloudSettings perception;
+};
+CoreSettings LoadCoreSettings(const std::string& path);
+
 /// Parses and validates a scenario file. Throws ScenarioError naming the file, key path and
 /// problem on: unreadable or malformed YAML, unknown key, wrong type, wrong list length,
 /// out-of-range value, missing required key, or a referenced file that does not exist.

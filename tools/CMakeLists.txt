@@ -39,13 +39,20 @@ add_library(twinbench_tools STATIC
   bench_replay_command.cpp
   html.cpp
   cloud_io.cpp
+  register_command.cpp
+  bench_files_command.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )
 target_include_directories(twinbench_tools PUBLIC ${PROJECT_SOURCE_DIR})
+# PCD's binary_compressed data is LZF (Debian's liblzf; PCL's own copy lives in pcl_io,
+# which would load VTK into the process that renders with OSMesa).
+find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf REQUIRED)
+find_library(LZF_LIBRARY lzf REQUIRED)
+target_include_directories(twinbench_tools SYSTEM PRIVATE ${LZF_INCLUDE_DIR})
 target_link_libraries(twinbench_tools
   PUBLIC twinbench_sim twinbench_core nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-  PRIVATE PkgConfig::OSMESA pcl_registration pcl_common)
+  PRIVATE PkgConfig::OSMESA pcl_registration pcl_common ${LZF_LIBRARY})
 target_include_directories(twinbench_tools SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # GCC 12 reports false array-bounds positives inside PCL's Eigen templates.
 set_source_files_properties(pcl_peers.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)

@@ -14,10 +14,12 @@
 #include "sim/measurement_log.hpp"
 #include "sim/scenario.hpp"
 #include "sim/urdf_tree.hpp"
+#include "tools/cloud_io.hpp"
 #include "tools/commands.hpp"
 #include "tools/engine/dataset.hpp"
 #include "tools/engine/identify_engine.hpp"
 #include "tools/engine/json_reader.hpp"
+#include "tools/file_commands.hpp"
 #include "tools/identify_commands.hpp"
 
 namespace twinbench {
@@ -279,6 +281,45 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
   return {cp, [&a] { return RunCampaign(a.Resolved()); }};
 }
 
+std::vector<Verb> AddRegister(CLI::App& app, RegisterOptions& o, FilesBenchOptions& fo) {
+  auto* r = app.add_subcommand(
+      "register",
+      "Register two point clouds from files (PCD ascii / binary / binary_compressed, PLY, XYZ "
+      "text) by one of the thesis's methods or a fine residual alone: the transform target <- "
+      "source, fitness, RMSE, inliers, convergence; exit 0 converged, 3 not, 2 bad input");
+  r->add_option("SOURCE", o.source, "The cloud to move")->required();
+  r->add_option("TARGET", o.target, "The cloud to move it onto")->required();
+  r->add_option("--method", o.method,
+                "fk-icp, sift, fpfh, shot, cshot (a coarse stage, then the fine one), or "
+                "point-to-point, point-to-plane, gicp (the fine stage alone with that residual; "
+                "default: fk-icp, the fine stage from --init with the config's residual)");
+  r->add_option("--init", o.init,
+                "The initial guess target <- source: 16 numbers (4x4, row-major) or 6 (x y z m, "
+                "roll pitch yaw deg); default identity")
+      ->expected(6, 16);
+  r->add_option("--config", o.config,
+                "A YAML file with registration: settings (the scenario's keys; a scenario file "
+                "will do)")
+      ->check(CLI::ExistingFile);
+  r->add_option("--out", o.out_dir, "Output folder (default: out/register)");
+  r->add_option("--threads", o.threads, "Threads of the fine stage (default: the cores)")
+      ->check(kPositive);
+  auto* bench = app.get_subcommand("bench");
+  auto* bf = bench->add_subcommand(
+      "files",
+      "register end to end on two clouds read from files (default 50k points) beside the "
+      "library call on the clouds in memory, and every format's write and read speed");
+  bf->add_option("CLOUD", fo.cloud,
+                 "A point cloud file the clouds are made from (e.g. a built "
+                 "model's model_tcp.pcd)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  bf->add_option("--points", fo.points, "Points per cloud")->check(kPositive);
+  bf->add_option("--repeats", fo.repeats, "Timed runs (median)")->check(kPositive);
+  bf->add_option("--out", fo.out_dir, "Folder for the files (default: out/bench_files)");
+  return {{r, [&o] { return RunRegister(o); }}, {bf, [&fo] { return RunFilesBench(fo); }}};
+}
+
 Verb AddRecord(CLI::App& app, RecordOptions& o) {
   auto* r = app.add_subcommand(
       "record",
@@ -433,12 +474,15 @@ int RunCommandLine(int argc, char** argv) {
   RecoverOptions recover;
   IdentifyArgs identify;
   RecordOptions record;
+  RegisterOptions register_options;
+  FilesBenchOptions files_bench;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group : {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
                       AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
                       std::vector<Verb>{AddBuildModel(app, model)},
                       std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
-                      AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify)}) {
+                      AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify),
+                      AddRegister(app, register_options, files_bench)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {
@@ -483,6 +527,12 @@ int RunCommandLine(int argc, char** argv) {
     return 2;
   } catch (const IdentifyInputError& e) {
     std::fprintf(stderr, "twinbench: input error: %s\n", e.what());
+    return 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "twinbench: input error: %s\n", e.what());
+    return 2;
+  } catch (const CloudFileError& e) {
+    std::fprintf(stderr, "twinbench: bad point cloud file: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twinbench: error: %s\n", e.what());

@@ -13,7 +13,7 @@ packages=(
   libeigen3-dev libopencv-dev libpcl-dev libnanoflann-dev
   libmujoco-dev libosmesa6-dev
   liburdfdom-dev libtinyxml-dev libyaml-cpp-dev
-  libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev libceres-dev
+  libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev libceres-dev liblzf-dev
   googletest libgtest-dev
   gnuplot-nox
 )

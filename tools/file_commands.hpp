@@ -1,0 +1,59 @@
+#pragma once
+// The verbs on a user's own files (README "Verbs on your own files"): register two point
+// clouds, the perception chain on a stereo pair, the tracker target calibration on a
+// recording. Each reads ordinary files, takes the scenario's settings keys, writes JSON
+// beside what it prints; bad input exits with 2 (InputError, CloudFileError, ScenarioError).
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/registration/registration_result.hpp"
+
+namespace twinbench {
+
+/// A value given on the command line that cannot be used. Exit code 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RegisterOptions {
+  std::string source, target;
+  /// fk-icp, sift, fpfh, shot, cshot (the thesis's methods: a coarse stage, then the fine
+  /// one), or point-to-point, point-to-plane, gicp (the fine stage alone with that residual).
+  std::string method = "fk-icp";
+  std::vector<double> init;  ///< empty, 16 (a 4x4 matrix, row-major) or 6 (x y z m, r p y deg)
+  std::string config;        ///< a YAML file with `registration:` (LoadCoreSettings)
+  std::string out_dir = "out/register";
+  int threads = 0;  ///< the fine stage's; 0 = the machine's cores
+};
+/// One registration of two files: what RegisterFiles wrote (result.json's content, the
+/// aligned source) and the library call's result.
+struct RegisterRun {
+  nlohmann::json json;  ///< result.json
+  RegistrationResult registration;
+  std::filesystem::path aligned;    ///< the aligned source's file
+  std::vector<std::string> inputs;  ///< a line per input cloud: points, format, left out
+};
+/// Reads SOURCE and TARGET, registers, writes result.json (the transform target <- source
+/// as 4x4 and xyz / rpy, fitness, RMSE, inlier fraction, iterations, convergence, stage and
+/// file times) and the aligned source. Throws InputError, CloudFileError, ScenarioError.
+RegisterRun RegisterFiles(const RegisterOptions& options);
+/// RegisterFiles, printed. Exit 0 converged, 3 not.
+int RunRegister(const RegisterOptions& options);
+
+struct FilesBenchOptions {
+  std::string cloud;   ///< a point cloud file (e.g. a built hand model's model_tcp.pcd)
+  int points = 50000;  ///< the clouds' size (the file's points, strided or repeated)
+  int repeats = 5;     ///< timed runs (median)
+  std::string out_dir = "out/bench_files";
+};
+/// `register` end to end (files read, registered, the aligned source written) beside the
+/// same registration through the library call on clouds in memory; read and write speed of
+/// every format.
+int RunFilesBench(const FilesBenchOptions& options);
+
+}  // namespace twinbench
