@@ -41,6 +41,7 @@ add_library(twinbench_tools STATIC
   cloud_io.cpp
   register_command.cpp
   bench_files_command.cpp
+  stereo_command.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )

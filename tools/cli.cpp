@@ -281,7 +281,8 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
   return {cp, [&a] { return RunCampaign(a.Resolved()); }};
 }
 
-std::vector<Verb> AddRegister(CLI::App& app, RegisterOptions& o, FilesBenchOptions& fo) {
+std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions& so,
+                               FilesBenchOptions& fo) {
   auto* r = app.add_subcommand(
       "register",
       "Register two point clouds from files (PCD ascii / binary / binary_compressed, PLY, XYZ "
@@ -317,7 +318,27 @@ std::vector<Verb> AddRegister(CLI::App& app, RegisterOptions& o, FilesBenchOptio
   bf->add_option("--points", fo.points, "Points per cloud")->check(kPositive);
   bf->add_option("--repeats", fo.repeats, "Timed runs (median)")->check(kPositive);
   bf->add_option("--out", fo.out_dir, "Folder for the files (default: out/bench_files)");
-  return {{r, [&o] { return RunRegister(o); }}, {bf, [&fo] { return RunFilesBench(fo); }}};
+  auto* st = app.add_subcommand(
+      "stereo",
+      "The perception chain on a stereo pair from files: rectified first when the camera file "
+      "declares distortion or an unrectified rig, disparity, depth and cloud (16-bit PNGs, "
+      "false-colour previews, PCD / PLY), the perception: filters");
+  st->add_option("LEFT", so.left, "Left image (PNG etc., 8- or 16-bit, grey or colour)")
+      ->required();
+  st->add_option("RIGHT", so.right, "Right image")->required();
+  st->add_option("--camera", so.camera,
+                 "Camera file: image_size and cameras (left, right, right_in_left, rectified) "
+                 "as in a dataset.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  st->add_option("--config", so.config,
+                 "A YAML file with perception: settings (the scenario's keys; a scenario file "
+                 "will do)")
+      ->check(CLI::ExistingFile);
+  st->add_option("--out", so.out_dir, "Output folder (default: out/stereo)");
+  return {{r, [&o] { return RunRegister(o); }},
+          {st, [&so] { return RunStereo(so); }},
+          {bf, [&fo] { return RunFilesBench(fo); }}};
 }
 
 Verb AddRecord(CLI::App& app, RecordOptions& o) {
@@ -476,13 +497,14 @@ int RunCommandLine(int argc, char** argv) {
   RecordOptions record;
   RegisterOptions register_options;
   FilesBenchOptions files_bench;
+  StereoOptions stereo;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group : {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
                       AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
                       std::vector<Verb>{AddBuildModel(app, model)},
                       std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
                       AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify),
-                      AddRegister(app, register_options, files_bench)}) {
+                      AddFileVerbs(app, register_options, stereo, files_bench)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {

@@ -45,6 +45,20 @@ RegisterRun RegisterFiles(const RegisterOptions& options);
 /// RegisterFiles, printed. Exit 0 converged, 3 not.
 int RunRegister(const RegisterOptions& options);
 
+struct StereoOptions {
+  std::string left, right;  ///< the pair's images (8- or 16-bit, grey or colour)
+  std::string camera;       ///< the camera file (ReadCameraFile)
+  std::string config;       ///< a YAML with `perception:` (LoadCoreSettings)
+  std::string out_dir = "out/stereo";
+};
+/// The perception chain on a user's pair: rectified first when the camera file declares
+/// distortion or an unrectified rig (the rows' offsets before and after printed), the
+/// disparity (perception.stereo), depth and cloud of every valid pixel in the left camera's
+/// frame, then the pass-through, voxel grid and outlier removal of perception.*. Writes
+/// disparity.png and depth.png (16-bit) with false-colour previews, cloud.pcd / cloud.ply
+/// (every valid pixel, colours kept), cloud_filtered.pcd, stereo.json.
+int RunStereo(const StereoOptions& options);
+
 struct FilesBenchOptions {
   std::string cloud;   ///< a point cloud file (e.g. a built hand model's model_tcp.pcd)
   int points = 50000;  ///< the clouds' size (the file's points, strided or repeated)

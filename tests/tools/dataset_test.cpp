@@ -156,7 +156,7 @@ TEST(Dataset, EveryMalformedDatasetNamesTheSampleTheFileAndTheProblem) {
       {"missing image", [&] { fs::remove(sample / "right_1.png"); },
        where + "right_1.png: missing"},
       {"wrong size", [&] { cv::imwrite((sample / "left.png").string(), cv::Mat(10, 20, CV_8UC3)); },
-       where + "left.png: 20x10 pixels, but dataset.yaml's image_size is 64x48"},
+       where + "left.png: 20x10 pixels, but the declared image_size is 64x48"},
       {"unreadable image", [&] { std::ofstream(sample / "left.png") << "not a png"; },
        where + "left.png: not a readable image"},
       {"no joints", [&] { fs::remove(sample / "joints.json"); }, where + "joints.json: missing"},

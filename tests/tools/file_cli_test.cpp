@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/math/pose.hpp"
+#include "core/perception/rectification.hpp"
 #include "test_paths.hpp"
 #include "tools/cloud_io.hpp"
 #include "tools/run_twinbench.hpp"
@@ -136,6 +138,153 @@ TEST_F(RegisterCli, NotConvergedExitsThreeAndBadInputTwo) {
   };
   for (const auto& [args, why] : cases) {
     EXPECT_EQ(RunTwinbench(Register(args, "bad"), &printed), 2) << args;
+    EXPECT_NE(printed.find(why), std::string::npos) << printed;
+  }
+}
+
+// A pair `render` writes (the default scenario's first pose) with its true depth: the
+// stereo verb's cloud lies on the truth, and so does it from the same pair through
+// distorted lenses, declared in the camera file and rectified first.
+class StereoCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / "stereo_cli";
+    fs::remove_all(dir_);
+    ASSERT_EQ(RunTwinbench("render " + test::SourcePath("scenarios/default.yaml") +
+                           " --pose 0 --no-labels --out " + (dir_ / "render").string()),
+              0);
+    const nlohmann::json j = ReadJson(dir_ / "render" / "pose_000.json");
+    camera_.fx = j["intrinsics"]["fx"];
+    camera_.fy = j["intrinsics"]["fy"];
+    camera_.cx = j["intrinsics"]["cx"];
+    camera_.cy = j["intrinsics"]["cy"];
+    camera_.width = j["intrinsics"]["width"];
+    camera_.height = j["intrinsics"]["height"];
+    baseline_ = j["baseline_m"];
+    truth_ =
+        cv::imread((dir_ / "render" / "pose_000_depth_left.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(truth_.type(), CV_16UC1);
+  }
+
+  std::string CameraFile(const std::string& name, const std::vector<double>& distortion) const {
+    auto camera = [&] {
+      std::string c = "{fx: " + std::to_string(camera_.fx) + ", fy: " + std::to_string(camera_.fy) +
+                      ", cx: " + std::to_string(camera_.cx) + ", cy: " + std::to_string(camera_.cy);
+      if (!distortion.empty()) {
+        c += ", distortion_model: plumb_bob, distortion: [";
+        for (std::size_t k = 0; k < distortion.size(); ++k) {
+          c += (k ? ", " : "") + std::to_string(distortion[k]);
+        }
+        c += "]";
+      }
+      return c + "}";
+    };
+    const fs::path file = dir_ / name;
+    std::ofstream(file) << "image_size: [" << camera_.width << ", " << camera_.height
+                        << "]\ncameras:\n  left: " << camera() << "\n  right: " << camera()
+                        << "\n  right_in_left: {xyz_m: [" << baseline_
+                        << ", 0, 0], rpy_deg: [0, 0, 0]}\n  rectified: "
+                        << (distortion.empty() ? "true" : "false") << "\n";
+    return file.string();
+  }
+
+  // |z - z_true| (mm) of every cloud point that projects onto the truth's valid near pixels.
+  std::vector<double> DepthErrors(const fs::path& cloud_file) const {
+    std::vector<double> e;
+    for (const Eigen::Vector3f& p : ReadCloud(cloud_file.string()).points) {
+      const int u = static_cast<int>(std::lround(camera_.fx * p.x() / p.z() + camera_.cx));
+      const int v = static_cast<int>(std::lround(camera_.fy * p.y() / p.z() + camera_.cy));
+      if (u < 0 || v < 0 || u >= truth_.cols || v >= truth_.rows) continue;
+      const double z = truth_.at<std::uint16_t>(v, u) * 1e-4;
+      if (z > 0.3 && z < 0.7) e.push_back(std::abs(p.z() - z) * 1e3);
+    }
+    std::sort(e.begin(), e.end());
+    return e;
+  }
+
+  fs::path dir_;
+  PinholeCamera camera_;
+  double baseline_ = 0.0;
+  cv::Mat truth_;
+};
+
+TEST_F(StereoCli, TheCloudOfARenderedPairLiesOnTheTruthWithAndWithoutDistortion) {
+  const std::string left = (dir_ / "render" / "pose_000_left.png").string();
+  const std::string right = (dir_ / "render" / "pose_000_right.png").string();
+  std::string printed;
+  ASSERT_EQ(RunTwinbench("stereo " + left + " " + right + " --camera " +
+                             CameraFile("cam.yaml", {}) + " --out " + (dir_ / "ideal").string(),
+                         &printed),
+            0)
+      << printed;
+  for (const char* f : {"disparity.png", "depth.png", "disparity_preview.png", "depth_preview.png",
+                        "cloud.pcd", "cloud.ply", "cloud_filtered.pcd", "stereo.json"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "ideal" / f)) << f;
+  }
+  const std::vector<double> ideal = DepthErrors(dir_ / "ideal" / "cloud.pcd");
+  ASSERT_GT(ideal.size(), 50000u);
+  const double ideal_median = ideal[ideal.size() / 2];
+  RecordProperty("ideal_median_mm", std::to_string(ideal_median));
+  EXPECT_LT(ideal_median, 1.0);
+  // depth.png is the left camera's depth: against the truth pixel by pixel.
+  const cv::Mat depth = cv::imread((dir_ / "ideal" / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  std::vector<double> pixel;
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const double z = depth.at<std::uint16_t>(v, u) * 1e-4,
+                   t = truth_.at<std::uint16_t>(v, u) * 1e-4;
+      if (z > 0.0 && t > 0.3 && t < 0.7) pixel.push_back(std::abs(z - t) * 1e3);
+    }
+  }
+  std::sort(pixel.begin(), pixel.end());
+  EXPECT_LT(pixel[pixel.size() / 2], 1.0);
+
+  // The same pair through distorting lenses, declared: rectified back first.
+  const std::vector<double> k = {-0.12, 0.08, 4e-4, -3e-4, -0.01};
+  const DistortionMap map =
+      MakeDistortionMap(camera_, CalibratedCamera{camera_, k}, Eigen::Matrix3d::Identity());
+  cv::imwrite((dir_ / "left_d.png").string(),
+              DistortImage(cv::imread(left, cv::IMREAD_COLOR), map));
+  cv::imwrite((dir_ / "right_d.png").string(),
+              DistortImage(cv::imread(right, cv::IMREAD_COLOR), map));
+  ASSERT_EQ(
+      RunTwinbench("stereo " + (dir_ / "left_d.png").string() + " " +
+                       (dir_ / "right_d.png").string() + " --camera " +
+                       CameraFile("cam_d.yaml", k) + " --out " + (dir_ / "distorted").string(),
+                   &printed),
+      0)
+      << printed;
+  EXPECT_NE(printed.find("rectified (distortion plumb_bob / plumb_bob)"), std::string::npos)
+      << printed;
+  const std::vector<double> distorted = DepthErrors(dir_ / "distorted" / "cloud.pcd");
+  ASSERT_GT(distorted.size(), 0.8 * ideal.size());
+  const double distorted_median = distorted[distorted.size() / 2];
+  RecordProperty("distorted_median_mm", std::to_string(distorted_median));
+  EXPECT_LT(distorted_median, 1.1 * ideal_median + 0.1);
+  const nlohmann::json j = ReadJson(dir_ / "distorted" / "stereo.json");
+  EXPECT_LT(j["rectification"]["row_offset_after_px"][0].get<double>(), 0.5);
+
+  // Bad input: exit 2 naming the file and the problem.
+  std::ofstream(dir_ / "no_right.yaml") << "image_size: [780, 580]\ncameras:\n  left: {fx: 700, "
+                                           "fy: 700, cx: 390, cy: 290}\n  right_in_left: {xyz_m: "
+                                           "[0.05, 0, 0], rpy_deg: [0, 0, 0]}\n";
+  std::ofstream(dir_ / "small.yaml") << "image_size: [640, 480]\ncameras:\n  left: {fx: 700, "
+                                        "fy: 700, cx: 320, cy: 240}\n  right: {fx: 700, fy: 700, "
+                                        "cx: 320, cy: 240}\n  right_in_left: {xyz_m: [0.05, 0, 0], "
+                                        "rpy_deg: [0, 0, 0]}\n";
+  std::ofstream(dir_ / "broken.png") << "not an image";
+  const std::string cam = CameraFile("cam.yaml", {});
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {left + " " + right + " --camera " + (dir_ / "no_right.yaml").string(),
+       "cameras.right: missing required key"},
+      {left + " " + right + " --camera " + (dir_ / "small.yaml").string(),
+       "left.png: 780x580 pixels, but the declared image_size is 640x480"},
+      {(dir_ / "broken.png").string() + " " + right + " --camera " + cam,
+       "broken.png: not a readable image"},
+  };
+  for (const auto& [args, why] : cases) {
+    EXPECT_EQ(RunTwinbench("stereo " + args + " --out " + (dir_ / "bad").string(), &printed), 2)
+        << args;
     EXPECT_NE(printed.find(why), std::string::npos) << printed;
   }
 }

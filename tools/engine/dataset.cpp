@@ -130,6 +130,18 @@ DatasetCamera ReadCamera(const Field& f, int width, int height) {
   return c;
 }
 
+// image_size and cameras (dataset.yaml's, a camera file's).
+void ReadRig(MapReader& m, DatasetInfo& info) {
+  const Eigen::Vector2d size = m.Required("image_size").Numbers<2>(Closed(1, 20000));
+  const int width = static_cast<int>(size[0]), height = static_cast<int>(size[1]);
+  m.Required("cameras").ReadMap([&](MapReader& c) {
+    info.left = ReadCamera(c.Required("left"), width, height);
+    info.right = ReadCamera(c.Required("right"), width, height);
+    info.T_left_right = PoseIn(c.Required("right_in_left"));
+    if (const auto r = c.Optional("rectified")) info.rectified = r->Bool();
+  });
+}
+
 // The folder name of a pose's sample, and back.
 std::string SampleName(int pose) {
   char b[32];
@@ -226,8 +238,7 @@ cv::Mat ReadImage(const fs::path& path, const DatasetInfo& info, const std::stri
   }
   if (raw.cols != info.left.intrinsics.width || raw.rows != info.left.intrinsics.height) {
     throw DatasetError(where + ": " + path.filename().string() + ": " + std::to_string(raw.cols) +
-                       "x" + std::to_string(raw.rows) +
-                       " pixels, but dataset.yaml's image_size is " +
+                       "x" + std::to_string(raw.rows) + " pixels, but the declared image_size is " +
                        std::to_string(info.left.intrinsics.width) + "x" +
                        std::to_string(info.left.intrinsics.height));
   }
@@ -351,14 +362,7 @@ DatasetInfo ReadDatasetInfo(const fs::path& dir) {
       if (format.String() != kFormat) format.Fail(std::string("expected ") + kFormat);
       if (const auto s = m.Optional("source")) info.source = s->String();
       if (const auto s = m.Optional("scenario")) info.scenario = s->String();
-      const Eigen::Vector2d size = m.Required("image_size").Numbers<2>(Closed(1, 20000));
-      const int width = static_cast<int>(size[0]), height = static_cast<int>(size[1]);
-      m.Required("cameras").ReadMap([&](MapReader& c) {
-        info.left = ReadCamera(c.Required("left"), width, height);
-        info.right = ReadCamera(c.Required("right"), width, height);
-        info.T_left_right = PoseIn(c.Required("right_in_left"));
-        if (const auto r = c.Optional("rectified")) info.rectified = r->Bool();
-      });
+      ReadRig(m, info);
       m.Required("robot").ReadMap([&](MapReader& r) {
         info.urdf = ExistingFile(r.Required("urdf"));
         if (const auto f = r.Optional("camera_link")) info.camera_link = f->String();
@@ -718,6 +722,29 @@ class DatasetSource : public PoseSource {
 };
 
 }  // namespace
+
+DatasetInfo ReadCameraFile(const fs::path& file) {
+  DatasetInfo info;
+  info.dir = file.parent_path();
+  if (!fs::is_regular_file(file)) throw DatasetError(file.string() + ": no such camera file");
+  try {
+    const std::string name = file.string();
+    const Field root(name, LoadYamlDocument(name), "");
+    root.ReadMap([&](MapReader& m) { ReadRig(m, info); });
+  } catch (const YamlError& e) {
+    throw DatasetError(e.what());
+  }
+  if (!(info.T_left_right.translation().x() > 0.0)) {
+    throw DatasetError(file.string() +
+                       ": cameras.right_in_left: the right camera must lie along "
+                       "the left camera's +x (a positive baseline)");
+  }
+  return info;
+}
+
+cv::Mat ReadRigImage(const fs::path& path, const DatasetInfo& rig) {
+  return ReadImage(path, rig, path.parent_path().string());
+}
 
 PoseSourceFactory DatasetSources(const DatasetInfo& info) {
   return [&info] { return std::make_unique<DatasetSource>(info); };

@@ -130,6 +130,14 @@ RobotKinematics DatasetNominal(const DatasetInfo& info);
 void UseDatasetRobot(const DatasetInfo& info, Scenario& scenario,
                      std::optional<RobotKinematics>& robot);
 
+/// A stereo rig's camera file (`twinbench stereo`): `image_size` and `cameras` as in
+/// dataset.yaml (left, right, right_in_left, rectified). A DatasetInfo with only its
+/// cameras read. Throws DatasetError naming the file and key.
+DatasetInfo ReadCameraFile(const std::filesystem::path& file);
+/// An image of the rig's size as 8-bit RGB (8- or 16-bit, grey or colour, as a dataset's).
+/// Throws DatasetError naming the file: missing, unreadable, of another size.
+cv::Mat ReadRigImage(const std::filesystem::path& path, const DatasetInfo& rig);
+
 /// A replay's sources: each worker reads the samples (no twin, no rendering).
 PoseSourceFactory DatasetSources(const DatasetInfo& info);
 
