@@ -42,6 +42,8 @@ add_library(twinbench_tools STATIC
   register_command.cpp
   bench_files_command.cpp
   stereo_command.cpp
+  calibration_log.cpp
+  calibrate_target_command.cpp
   pcl_peers.cpp
   open3d_peers.cpp
 )

@@ -282,6 +282,7 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
 }
 
 std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions& so,
+                               CalibrateTargetOptions& co, TargetLogOptions& to,
                                FilesBenchOptions& fo) {
   auto* r = app.add_subcommand(
       "register",
@@ -336,8 +337,35 @@ std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions&
                  "will do)")
       ->check(CLI::ExistingFile);
   st->add_option("--out", so.out_dir, "Output folder (default: out/stereo)");
+  auto* ct = app.add_subcommand(
+      "calibrate-target",
+      "The tracker target calibration of Sec. 5.2 on a recording of a target while two joints "
+      "turn through a grid: centre of rotation by HSE, HSA, SFE and SFA, axes of rotation, the "
+      "joint frame (Alg. 6) and the target's mounting, with residuals and spreads");
+  ct->add_option("LOG", co.log, "Calibration log CSV (README \"Target calibration logs\")")
+      ->required()
+      ->check(CLI::ExistingFile);
+  ct->add_option("--frame", co.frame, "The target's columns' name")->required();
+  ct->add_option("--joints", co.joints, "The two joints that turn: outer (z), inner")
+      ->required()
+      ->expected(2);
+  ct->add_option("--inner-axis", co.inner_axis,
+                 "The inner joint's axis in the joint frame: x (a hand), y (a pan-tilt head)");
+  ct->add_option("--method", co.method,
+                 "The CoR the frame is built on: HSE, HSA, SFE (default), SFA");
+  ct->add_option("--truth", co.truth, "target-log's truth.json, to compare with")
+      ->check(CLI::ExistingFile);
+  ct->add_option("--out", co.out_dir, "Output folder (default: out/calibrate_target)");
+  auto* tl = app.add_subcommand(
+      "target-log",
+      "The twin's tracker target calibration grids (hand, head) as calibration logs, with "
+      "truth.json (the true mountings and the twin's own estimates), for calibrate-target");
+  AddScenario(tl, to.scenario);
+  tl->add_option("--out", to.out_dir, "Output folder (default: out/<scenario>/target_log)");
   return {{r, [&o] { return RunRegister(o); }},
           {st, [&so] { return RunStereo(so); }},
+          {ct, [&co] { return RunCalibrateTarget(co); }},
+          {tl, [&to] { return RunTargetLog(to); }},
           {bf, [&fo] { return RunFilesBench(fo); }}};
 }
 
@@ -498,13 +526,16 @@ int RunCommandLine(int argc, char** argv) {
   RegisterOptions register_options;
   FilesBenchOptions files_bench;
   StereoOptions stereo;
+  CalibrateTargetOptions calibrate_target;
+  TargetLogOptions target_log;
   std::vector<Verb> verbs = {AddRender(app, render)};
-  for (auto& group : {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
-                      AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
-                      std::vector<Verb>{AddBuildModel(app, model)},
-                      std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
-                      AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify),
-                      AddFileVerbs(app, register_options, stereo, files_bench)}) {
+  for (auto& group :
+       {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
+        AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
+        std::vector<Verb>{AddBuildModel(app, model)},
+        std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
+        AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify),
+        AddFileVerbs(app, register_options, stereo, calibrate_target, target_log, files_bench)}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {

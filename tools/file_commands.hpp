@@ -59,6 +59,30 @@ struct StereoOptions {
 /// (every valid pixel, colours kept), cloud_filtered.pcd, stereo.json.
 int RunStereo(const StereoOptions& options);
 
+struct CalibrateTargetOptions {
+  std::string log;    ///< a target calibration log (tools/calibration_log.hpp)
+  std::string frame;  ///< the target's columns' name
+  /// The two joints that turn, outer then inner (their angles make an N x M grid, Alg. 6).
+  std::vector<std::string> joints;
+  std::string inner_axis =
+      "x";  ///< the inner joint's axis in the joint frame: x (a hand), y (a pan-tilt head)
+  std::string method = "SFE";  ///< the CoR the frame is built on: HSE, HSA, SFE, SFA
+  std::string truth;           ///< optional: target-log's truth.json, to compare with
+  std::string out_dir = "out/calibrate_target";
+};
+/// Sec. 5.2 on a recording: the centre of rotation by HSE, HSA, SFE and SFA, the axes of
+/// rotation of every circle and their spread, the joint frame (Alg. 6) and the target's
+/// mounting T_target_joint with its spread over the poses; against a truth file when given.
+int RunCalibrateTarget(const CalibrateTargetOptions& options);
+
+struct TargetLogOptions {
+  std::string scenario;
+  std::string out_dir;  ///< empty = out/<scenario>/target_log
+};
+/// The twin's tracker target calibration grids (the hand's, the head's) as calibration logs,
+/// with truth.json: each target's true mounting and the twin's own estimate.
+int RunTargetLog(const TargetLogOptions& options);
+
 struct FilesBenchOptions {
   std::string cloud;   ///< a point cloud file (e.g. a built hand model's model_tcp.pcd)
   int points = 50000;  ///< the clouds' size (the file's points, strided or repeated)

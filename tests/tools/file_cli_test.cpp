@@ -289,5 +289,82 @@ TEST_F(StereoCli, TheCloudOfARenderedPairLiesOnTheTruthWithAndWithoutDistortion)
   }
 }
 
+// The twin's own target calibration grids written as logs: calibrate-target gives the
+// twin's calibration again, against the true mountings; a broken log exits with 2.
+TEST(TargetCli, TheTwinsRecordingsCalibrateToTheTwinsMountings) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "target_cli";
+  fs::remove_all(dir);
+  ASSERT_EQ(RunTwinbench("target-log " + test::SourcePath("scenarios/default.yaml") + " --out " +
+                         dir.string()),
+            0);
+  const nlohmann::json truth = ReadJson(dir / "truth.json");
+  struct Case {
+    const char* frame;
+    const char* joints;
+    const char* axis;
+  };
+  for (const Case& c :
+       {Case{"hand_target", "tcp_z tcp_x", "x"}, Case{"head_target", "head_pan head_tilt", "y"}}) {
+    std::string printed;
+    ASSERT_EQ(RunTwinbench("calibrate-target " + (dir / (std::string(c.frame) + ".csv")).string() +
+                               " --frame " + c.frame + " --joints " + c.joints + " --inner-axis " +
+                               c.axis + " --truth " + (dir / "truth.json").string() + " --out " +
+                               (dir / c.frame).string(),
+                           &printed),
+              0)
+        << printed;
+    const nlohmann::json r = ReadJson(dir / c.frame / "calibration.json");
+    for (const char* m : {"HSE", "HSA", "SFE", "SFA"}) {
+      EXPECT_TRUE(r["center_of_rotation"].contains(m)) << m;
+    }
+    EXPECT_EQ(r["grid"], nlohmann::json({5, 5}));
+    // The same calibration as the twin's own, from the written log.
+    const nlohmann::json& twin = truth[c.frame]["twin_vs_truth"];
+    EXPECT_NEAR(r["vs_truth"]["e_t_mm"].get<double>(), twin["e_t_mm"].get<double>(), 1e-6)
+        << c.frame;
+    EXPECT_NEAR(r["vs_truth"]["e_theta_deg"].get<double>(), twin["e_theta_deg"].get<double>(),
+                1e-6);
+    RecordProperty(std::string(c.frame) + "_vs_truth_mm",
+                   std::to_string(r["vs_truth"]["e_t_mm"].get<double>()));
+    EXPECT_LT(r["vs_truth"]["e_t_mm"].get<double>(), 1.0) << c.frame;
+    EXPECT_LT(r["vs_truth"]["e_theta_deg"].get<double>(), 0.3) << c.frame;
+    EXPECT_NEAR(r["axes_angle_deg"].get<double>(), 90.0, 1.0);
+  }
+  // Broken logs.
+  std::ifstream in(dir / "hand_target.csv");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  auto write = [&](const std::string& name, std::vector<std::string> ls) {
+    std::ofstream out(dir / name);
+    for (const std::string& l : ls) out << l << "\n";
+    return (dir / name).string();
+  };
+  std::vector<std::string> short_grid = lines;
+  short_grid.pop_back();
+  std::vector<std::string> nan_cell = lines, empty_cell = lines;
+  nan_cell[3].replace(nan_cell[3].rfind(','), std::string::npos, ",nan");
+  empty_cell[4].replace(empty_cell[4].rfind(','), std::string::npos, ",");
+  const std::string hand = (dir / "hand_target.csv").string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {hand + " --frame hand --joints tcp_z tcp_x", "no column 'hand.x' (frames: hand_target"},
+      {hand + " --frame hand_target --joints tcp_z wrist", "no column 'wrist'"},
+      {write("short.csv", short_grid) + " --frame hand_target --joints tcp_z tcp_x",
+       "24 rows, but 5 x 5 distinct angles make a grid of 25 poses"},
+      {write("nan.csv", nan_cell) + " --frame hand_target --joints tcp_z tcp_x",
+       "line 4, column 10 (hand_target.qw): 'nan' is not a finite number"},
+      {write("empty.csv", empty_cell) + " --frame hand_target --joints tcp_z tcp_x",
+       "line 5, column 10 (hand_target.qw): empty"},
+      {hand + " --frame hand_target --joints tcp_z tcp_x --method XYZ",
+       "--method XYZ: expected HSE"},
+  };
+  for (const auto& [args, why] : cases) {
+    std::string printed;
+    EXPECT_EQ(
+        RunTwinbench("calibrate-target " + args + " --out " + (dir / "bad").string(), &printed), 2)
+        << args;
+    EXPECT_NE(printed.find(why), std::string::npos) << printed;
+  }
+}
+
 }  // namespace
 }  // namespace twinbench
