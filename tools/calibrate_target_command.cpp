@@ -7,6 +7,7 @@
 #include <map>
 
 #include "core/calibration/frame_estimation.hpp"
+#include "core/calibration/hinge.hpp"
 #include "core/math/pose.hpp"
 #include "tools/calibration_log.hpp"
 #include "tools/engine/json_reader.hpp"
@@ -97,11 +98,52 @@ nlohmann::json CirclesJson(const std::vector<AxisFitResult>& circles, const Eige
   return out;
 }
 
+// One joint turning: its axis and the target's circle (core/calibration/hinge).
+int CalibrateHinge(const CalibrateTargetOptions& o, const CalibrationLog& log) {
+  std::vector<double> angles;
+  for (const auto& a : log.angles) angles.push_back(a[0]);
+  HingeResult h;
+  try {
+    h = FitHinge(log.T_art_target, angles);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.log + ": " + e.what());
+  }
+  std::printf(
+      "twinbench calibrate-target %s (%s): %zu poses while %s turns %.1f deg\naxis of rotation "
+      "%.6f %.6f %.6f (the poses' motion axes spread %.4f deg); circle centre %.6f %.6f %.6f m, "
+      "radius %.2f mm (radial RMS %.4f mm, along the axis %.4f mm); measured against commanded "
+      "turn RMS %.4f deg\n",
+      o.log.c_str(), o.frame.c_str(), log.T_art_target.size(), o.joints[0].c_str(), h.swept / kDeg,
+      h.axis.x(), h.axis.y(), h.axis.z(), h.axis_spread / kDeg, h.p_art_centre.x(),
+      h.p_art_centre.y(), h.p_art_centre.z(), h.radius * 1e3, h.radial_rms * 1e3,
+      h.planar_rms * 1e3, h.angle_rms / kDeg);
+  std::printf("(one joint fixes the axis, not the joint frame: the mounting needs two)\n");
+  nlohmann::json j;
+  j["schema"] = "twinbench.calibrate_target/1";
+  j["log"] = o.log;
+  j["frame"] = o.frame;
+  j["joints"] = o.joints;
+  j["hinge"] = {{"axis", {h.axis.x(), h.axis.y(), h.axis.z()}},
+                {"p_art_centre_m", {h.p_art_centre.x(), h.p_art_centre.y(), h.p_art_centre.z()}},
+                {"radius_m", h.radius},
+                {"radial_rms_m", h.radial_rms},
+                {"planar_rms_m", h.planar_rms},
+                {"axis_spread_deg", h.axis_spread / kDeg},
+                {"angle_rms_deg", h.angle_rms / kDeg},
+                {"swept_deg", h.swept / kDeg},
+                {"rank", h.rank}};
+  const std::filesystem::path out = o.out_dir;
+  std::filesystem::create_directories(out);
+  WriteJson((out / "calibration.json").string(), j);
+  std::printf("results in %s (calibration.json)\n", out.string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 int RunCalibrateTarget(const CalibrateTargetOptions& o) {
-  if (o.joints.size() != 2) {
-    throw InputError("--joints: expected the two joints that turn (outer, inner), got " +
+  if (o.joints.size() != 1 && o.joints.size() != 2) {
+    throw InputError("--joints: expected the joint that turns, or the two (outer, inner), got " +
                      std::to_string(o.joints.size()));
   }
   if (o.inner_axis != "x" && o.inner_axis != "y") {
@@ -120,6 +162,7 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
   } catch (const CalibrationLogError& e) {
     throw InputError(e.what());
   }
+  if (o.joints.size() == 1) return CalibrateHinge(o, log);
   const InnerAxis inner = o.inner_axis == "x" ? InnerAxis::kX : InnerAxis::kY;
   const SphereJointGrid grid = GridOf(log, o.log, inner);
   std::printf("twinbench calibrate-target %s (%s): %zu x %zu grid of %s and %s\n", o.log.c_str(),

@@ -346,9 +346,10 @@ std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions&
       ->required()
       ->check(CLI::ExistingFile);
   ct->add_option("--frame", co.frame, "The target's columns' name")->required();
-  ct->add_option("--joints", co.joints, "The two joints that turn: outer (z), inner")
+  ct->add_option("--joints", co.joints,
+                 "The joint that turns (a hinge: its axis), or the two: outer (z), inner (Alg. 6)")
       ->required()
-      ->expected(2);
+      ->expected(1, 2);
   ct->add_option("--inner-axis", co.inner_axis,
                  "The inner joint's axis in the joint frame: x (a hand), y (a pan-tilt head)");
   ct->add_option("--method", co.method,

@@ -5,5 +5,6 @@ target_sources(twinbench_core PRIVATE
   calibration/sphere_fit.cpp
   calibration/axis_of_rotation.cpp
   calibration/frame_estimation.cpp
+  calibration/hinge.cpp
   calibration/calibration_study.cpp
 )

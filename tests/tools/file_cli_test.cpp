@@ -330,6 +330,47 @@ TEST(TargetCli, TheTwinsRecordingsCalibrateToTheTwinsMountings) {
     EXPECT_LT(r["vs_truth"]["e_theta_deg"].get<double>(), 0.3) << c.frame;
     EXPECT_NEAR(r["axes_angle_deg"].get<double>(), 90.0, 1.0);
   }
+  // One joint: the head's pan alone (the grid's poses at its first tilt) is a hinge whose
+  // axis is the grid's AoR_z.
+  {
+    std::ifstream head(dir / "head_target.csv");
+    std::vector<std::string> rows;
+    for (std::string l; std::getline(head, l);) rows.push_back(l);
+    auto tilt = [](const std::string& row) {
+      const std::size_t a = row.find(',', row.find(',') + 1);
+      return row.substr(a + 1, row.find(',', a + 1) - a - 1);
+    };
+    std::ofstream pan(dir / "pan.csv");
+    pan << rows[0] << "\n";
+    int kept = 0;
+    for (std::size_t k = 1; k < rows.size(); ++k) {
+      if (tilt(rows[k]) == tilt(rows[1])) {
+        pan << rows[k] << "\n";
+        ++kept;
+      }
+    }
+    pan.close();
+    ASSERT_EQ(kept, 5);
+    std::string printed;
+    ASSERT_EQ(
+        RunTwinbench("calibrate-target " + (dir / "pan.csv").string() +
+                         " --frame head_target --joints head_pan --out " + (dir / "pan").string(),
+                     &printed),
+        0)
+        << printed;
+    const nlohmann::json h = ReadJson(dir / "pan" / "calibration.json")["hinge"];
+    const nlohmann::json g = ReadJson(dir / "head_target" / "calibration.json")["aor_z"]["axis"];
+    Eigen::Vector3d a, b;
+    for (int k = 0; k < 3; ++k) {
+      a[k] = h["axis"][k].get<double>();
+      b[k] = g[k].get<double>();
+    }
+    const double angle = std::acos(std::min(1.0, a.normalized().dot(b.normalized()))) / kDeg;
+    RecordProperty("pan_axis_vs_grid_deg", std::to_string(angle));
+    EXPECT_LT(angle, 0.2);
+    EXPECT_NEAR(h["swept_deg"].get<double>(), 120.0, 1e-9);
+    EXPECT_LT(h["radial_rms_m"].get<double>(), 0.5e-3);
+  }
   // Broken logs.
   std::ifstream in(dir / "hand_target.csv");
   std::vector<std::string> lines;
