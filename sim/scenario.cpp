@@ -118,6 +118,7 @@ CoreSettings LoadCoreSettings(const std::string& path) {
     const Scenario s = LoadScenario(path);
     c.registration = s.registration;
     c.perception = s.perception;
+    c.calibration = s.calibration;
     return c;
   }
   const Field root(path, doc, "");
@@ -125,6 +126,7 @@ CoreSettings LoadCoreSettings(const std::string& path) {
     YamlFields fields(root, m);
     fields.Map("registration", c.registration);
     fields.Map("perception", c.perception);
+    fields.Map("calibration", c.calibration);
   });
   return c;
 }

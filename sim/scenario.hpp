@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration/frame_estimation.hpp"
 #include "core/identification/kinematic_identification.hpp"
 #include "core/identification/recovery_verdict.hpp"
 #include "core/kinematics/robot_errors.hpp"
@@ -265,6 +266,9 @@ struct Scenario {
   /// Every registration parameter (YAML: registration.{fine, sift, fpfh, shot, cshot});
   /// the defaults are the thesis's.
   RegistrationPipelineSettings registration;
+  /// The tracker target calibration's estimators (YAML: calibration.*, Sec. 5.2): the
+  /// campaign's own calibration and calibrate-target's.
+  FrameEstimationSettings calibration;
   VerificationConfig verification;      ///< YAML: verification.*
   IdentificationConfig identification;  ///< YAML: identification.*
   /// The simulated IR tracker (YAML: tracker.*); defaults in TrackerConfig::Default().
@@ -283,6 +287,7 @@ struct Scenario {
     });
     f.Map("perception", perception);
     f.Map("registration", registration);
+    f.Map("calibration", calibration);
     f.Map("tracker", tracker);
     f.Map("verification", verification);
     f.Map("identification", identification);
@@ -293,13 +298,15 @@ struct Scenario {
 /// optionally without its `identification` block (which no campaign pose depends on).
 std::string ResolvedScenarioYaml(const std::string& path, bool without_identification = false);
 
-/// The settings of the verbs on a user's own files (register, stereo): a YAML file's
-/// `registration:` and `perception:` blocks, with the scenario's keys and defaults. A
+/// The settings of the verbs on a user's own files (register, stereo, calibrate-target): a
+/// YAML file's `registration:`, `perception:` and `calibration:` blocks, with the scenario's
+/// keys and defaults. A
 /// scenario file is one too (read whole and checked; its other blocks unused); any other
-/// file may hold only those two blocks. Throws ScenarioError naming the file and key.
+/// file may hold only those blocks. Throws ScenarioError naming the file and key.
 struct CoreSettings {
   RegistrationPipelineSettings registration;
   HandCloudSettings perception;
+  FrameEstimationSettings calibration;
 };
 CoreSettings LoadCoreSettings(const std::string& path);
 

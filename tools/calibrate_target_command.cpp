@@ -9,6 +9,7 @@
 #include "core/calibration/frame_estimation.hpp"
 #include "core/calibration/hinge.hpp"
 #include "core/math/pose.hpp"
+#include "sim/scenario.hpp"
 #include "tools/calibration_log.hpp"
 #include "tools/engine/json_reader.hpp"
 #include "tools/file_commands.hpp"
@@ -149,12 +150,17 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
   if (o.inner_axis != "x" && o.inner_axis != "y") {
     throw InputError("--inner-axis " + o.inner_axis + ": expected x (a hand) or y (a head)");
   }
-  const CorMethod methods[] = {CorMethod::kHotSpotSvd, CorMethod::kHotSpotLeastSquares,
-                               CorMethod::kSphereFitEigen, CorMethod::kSphereFitCobyla};
-  const CorMethod* chosen = std::find_if(std::begin(methods), std::end(methods),
-                                         [&](CorMethod m) { return o.method == CorMethodName(m); });
-  if (chosen == std::end(methods)) {
-    throw InputError("--method " + o.method + ": expected HSE, HSA, SFE or SFA");
+  const auto& methods = kCorMethods;
+  FrameEstimationSettings settings =
+      o.config.empty() ? FrameEstimationSettings{} : LoadCoreSettings(o.config).calibration;
+  if (!o.method.empty()) {
+    const CorMethod* chosen =
+        std::find_if(std::begin(methods), std::end(methods),
+                     [&](CorMethod m) { return o.method == CorMethodName(m); });
+    if (chosen == std::end(methods)) {
+      throw InputError("--method " + o.method + ": expected HSE, HSA, SFE or SFA");
+    }
+    settings.cor.method = *chosen;
   }
   CalibrationLog log;
   try {
@@ -180,7 +186,7 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
   std::printf("\ncentre of rotation (tracker frame, m) from all %zu poses:\n",
               grid.T_art_target.size());
   for (CorMethod m : methods) {
-    CenterOfRotationSettings s;
+    CenterOfRotationSettings s = settings.cor;
     s.method = m;
     const CenterOfRotationResult c = EstimateCenterOfRotation(grid.T_art_target, s);
     j["center_of_rotation"][CorMethodName(m)] = {
@@ -192,8 +198,6 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
                 c.converged ? "" : "  (not converged)");
   }
   // Alg. 6 on the chosen CoR.
-  FrameEstimationSettings settings;
-  settings.cor.method = *chosen;
   FrameEstimationResult f;
   try {
     f = EstimateJointFrame(grid, settings);
@@ -217,7 +221,7 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
   j["mounting_spread"] = {{"rms_translation_m", f.mounting.rms_translation},
                           {"rms_rotation_deg", f.mounting.rms_rotation / kDeg}};
   j["converged"] = f.converged;
-  j["cor_method"] = o.method;
+  j["cor_method"] = CorMethodName(settings.cor.method);
   std::printf(
       "\naxes of rotation (Sec. 5.2.3): z %.6f %.6f %.6f (%zu circles, spread %.4f deg), inner "
       "%.6f %.6f %.6f (%zu circles, spread %.4f deg), %.4f deg apart\n",
@@ -231,10 +235,11 @@ int RunCalibrateTarget(const CalibrateTargetOptions& o) {
   std::printf(
       "joint frame (Alg. 6, CoR by %s): origin %.6f %.6f %.6f m\ntarget mounting T_target_joint: "
       "xyz %.6f %.6f %.6f m, rpy %.4f %.4f %.4f deg; spread over the poses %.4f mm, %.4f deg%s\n",
-      o.method.c_str(), f.T_art_joint.translation().x(), f.T_art_joint.translation().y(),
-      f.T_art_joint.translation().z(), M.translation().x(), M.translation().y(),
-      M.translation().z(), rpy.x(), rpy.y(), rpy.z(), f.mounting.rms_translation * 1e3,
-      f.mounting.rms_rotation / kDeg, f.converged ? "" : " (a fit did not converge)");
+      CorMethodName(settings.cor.method), f.T_art_joint.translation().x(),
+      f.T_art_joint.translation().y(), f.T_art_joint.translation().z(), M.translation().x(),
+      M.translation().y(), M.translation().z(), rpy.x(), rpy.y(), rpy.z(),
+      f.mounting.rms_translation * 1e3, f.mounting.rms_rotation / kDeg,
+      f.converged ? "" : " (a fit did not converge)");
   if (!o.truth.empty()) {
     const nlohmann::json t = ParseJsonFile(o.truth);
     const JsonIn tj(t, o.truth);

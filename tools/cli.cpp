@@ -353,7 +353,12 @@ std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions&
   ct->add_option("--inner-axis", co.inner_axis,
                  "The inner joint's axis in the joint frame: x (a hand), y (a pan-tilt head)");
   ct->add_option("--method", co.method,
-                 "The CoR the frame is built on: HSE, HSA, SFE (default), SFA");
+                 "The CoR the frame is built on: HSE, HSA, SFE, SFA (default: the config's "
+                 "calibration.cor_method, SFE)");
+  ct->add_option("--config", co.config,
+                 "A YAML file with calibration: settings (the scenario's keys; a scenario file "
+                 "will do)")
+      ->check(CLI::ExistingFile);
   ct->add_option("--truth", co.truth, "target-log's truth.json, to compare with")
       ->check(CLI::ExistingFile);
   ct->add_option("--out", co.out_dir, "Output folder (default: out/calibrate_target)");

@@ -66,8 +66,10 @@ struct CalibrateTargetOptions {
   std::vector<std::string> joints;
   std::string inner_axis =
       "x";  ///< the inner joint's axis in the joint frame: x (a hand), y (a pan-tilt head)
-  std::string method = "SFE";  ///< the CoR the frame is built on: HSE, HSA, SFE, SFA
-  std::string truth;           ///< optional: target-log's truth.json, to compare with
+  /// The CoR the frame is built on: HSE, HSA, SFE, SFA; empty: the config's (SFE).
+  std::string method;
+  std::string config;  ///< a YAML with `calibration:` (LoadCoreSettings)
+  std::string truth;   ///< optional: target-log's truth.json, to compare with
   std::string out_dir = "out/calibrate_target";
 };
 /// Sec. 5.2 on a recording: the centre of rotation by HSE, HSA, SFE and SFA, the axes of

@@ -59,6 +59,7 @@ struct TrackerRun {
         rng(StreamRng(scenario.seed, stream)) {
     TargetCalibrationSettings settings;
     settings.frames_per_pose = frames_per_pose;
+    settings.frame = scenario.calibration;
     cal = CalibrateBoth(twin, tracker, scenario, configs, torso_positions, settings, rng, &frame);
   }
 };

@@ -54,6 +54,8 @@ enum class CorMethod {
 
 /// "HSE", "HSA", "SFE", "SFA".
 const char* CorMethodName(CorMethod method);
+constexpr CorMethod kCorMethods[] = {CorMethod::kHotSpotSvd, CorMethod::kHotSpotLeastSquares,
+                                     CorMethod::kSphereFitEigen, CorMethod::kSphereFitCobyla};
 
 struct CenterOfRotationSettings {
   CorMethod method = CorMethod::kSphereFitEigen;

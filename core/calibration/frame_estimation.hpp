@@ -17,6 +17,7 @@
 
 #include "core/calibration/axis_of_rotation.hpp"
 #include "core/calibration/center_of_rotation.hpp"
+#include "core/math/field_range.hpp"
 
 namespace twinbench {
 
@@ -74,6 +75,20 @@ struct FrameEstimationSettings {
   CenterOfRotationSettings cor;  ///< CoR from all N x M poses (SFE by default)
   AxisFitSettings axis_fit;      ///< per circle; circle c uses a seed derived from (seed, c)
   double min_axes_angle = kDefaultMinAxesAngle;  ///< rad, see FrameFromAxes
+
+  /// The scenario keys (calibration.*, scenarios/README.md).
+  template <class Fields>
+  void VisitFields(Fields& f) {
+    f.Name("cor_method", cor.method, kCorMethods, &CorMethodName);
+    f.Number("min_axes_angle_deg", min_axes_angle, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Number("max_condition_number", cor.hot_spot.max_condition_number, OpenClosed(1, 1e12));
+    f.Number("min_thickness_ratio", cor.sphere_fit.min_thickness_ratio, Closed(0, 1));
+    f.Int("sphere_fit_starts", cor.sphere_fit.num_starts, 1, 1000);
+    f.Int("axis_fit_starts", axis_fit.num_starts, 1, 1000);
+    f.Number("axis_inlier_angle_deg", axis_fit.inlier_angle, OpenClosed(0, 90), kFieldRadPerDeg);
+    f.Number("min_spread_ratio", axis_fit.min_spread_ratio, Closed(0, 1));
+    f.Int("axis_fit_restarts", axis_fit.max_restarts, 0, 100);
+  }
 };
 
 struct FrameEstimationResult {

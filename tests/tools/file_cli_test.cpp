@@ -371,6 +371,23 @@ TEST(TargetCli, TheTwinsRecordingsCalibrateToTheTwinsMountings) {
     EXPECT_NEAR(h["swept_deg"].get<double>(), 120.0, 1e-9);
     EXPECT_LT(h["radial_rms_m"].get<double>(), 0.5e-3);
   }
+  // The calibration's settings from a YAML with the scenario's keys: the frame on HSA.
+  {
+    std::ofstream(dir / "hsa.yaml") << "calibration:\n  cor_method: HSA\n";
+    ASSERT_EQ(RunTwinbench("calibrate-target " + (dir / "hand_target.csv").string() +
+                           " --frame hand_target --joints tcp_z tcp_x --config " +
+                           (dir / "hsa.yaml").string() + " --out " + (dir / "hsa").string()),
+              0);
+    EXPECT_EQ(ReadJson(dir / "hsa" / "calibration.json")["cor_method"], "HSA");
+    std::ofstream(dir / "typo.yaml") << "calibration:\n  cor_methd: HSA\n";
+    std::string printed;
+    EXPECT_EQ(RunTwinbench("calibrate-target " + (dir / "hand_target.csv").string() +
+                               " --frame hand_target --joints tcp_z tcp_x --config " +
+                               (dir / "typo.yaml").string() + " --out " + (dir / "bad").string(),
+                           &printed),
+              2);
+    EXPECT_NE(printed.find("calibration.cor_methd: unknown key"), std::string::npos) << printed;
+  }
   // Broken logs.
   std::ifstream in(dir / "hand_target.csv");
   std::vector<std::string> lines;
