@@ -196,11 +196,11 @@ TEST(ScenarioError, MalformedYaml) {
 }
 
 TEST(ScenarioError, UnknownTopLevelKey) {
-  ExpectError(
-      "unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
-      "unknown key; allowed keys: seed, model, environment, camera_noise, "
-      "sensor_noise, errors, perception, registration, tracker, verification, identification, "
-      "poses");
+  ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
+              "unknown key; allowed keys: seed, model, environment, camera_noise, "
+              "sensor_noise, errors, perception, registration, calibration, tracker, verification, "
+              "identification, "
+              "poses");
 }
 
 TEST(ScenarioError, UnknownNestedKey) {

@@ -226,6 +226,18 @@ TEST(DatasetCli, ARecordedCampaignReplaysToTheLiveCampaignsRecords) {
   EXPECT_EQ(Poses(tmp / "out" / "default" / "campaign_replay" / "poses.jsonl").size(), 8u);
 }
 
+// A fresh folder `tmp` with the scenario's model built (model/) and `poses` poses of its
+// campaign recorded (dataset/).
+void Record(const fs::path& tmp, const std::string& scenario, int poses) {
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string model = (tmp / "model").string();
+  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
+  ASSERT_EQ(RunTwinbench("record " + scenario + " --poses " + std::to_string(poses) + " --model " +
+                         model + " --out " + (tmp / "dataset").string()),
+            0);
+}
+
 nlohmann::json ReadJson(const fs::path& file) {
   std::ifstream in(file);
   return nlohmann::json::parse(in);
@@ -236,15 +248,9 @@ nlohmann::json ReadJson(const fs::path& file) {
 // and the tracker.
 TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
   const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli_recover";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
   const std::string scenario = twinbench::test::SourcePath("scenarios/recover_all_offsets.yaml");
-  const std::string model = (tmp / "model").string();
-  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
   // 16 poses: 11 fitted, 5 held out; the tracker sees 5.
-  ASSERT_EQ(RunTwinbench("record " + scenario + " --poses 16 --model " + model + " --out " +
-                         (tmp / "dataset").string()),
-            0);
+  ASSERT_NO_FATAL_FAILURE(Record(tmp, scenario, 16));
   fs::copy(tmp / "dataset", tmp / "blind", fs::copy_options::recursive);
   for (const auto& e : fs::directory_iterator(tmp / "blind" / "samples"))
     fs::remove(e.path() / "truth.json");
@@ -336,14 +342,8 @@ double MeanOf(const std::map<int, nlohmann::json>& poses, const std::string& a,
 // now express what is left.
 TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
   const fs::path tmp = fs::path(::testing::TempDir()) / "dataset_cli_robot";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
   const std::string scenario = twinbench::test::SourcePath("scenarios/recover_link_length.yaml");
-  const std::string model = (tmp / "model").string();
-  ASSERT_EQ(RunTwinbench("build-model " + scenario + " --out " + model), 0);
-  ASSERT_EQ(RunTwinbench("record " + scenario + " --poses 9 --model " + model + " --out " +
-                         (tmp / "dataset").string()),
-            0);
+  ASSERT_NO_FATAL_FAILURE(Record(tmp, scenario, 9));
   // The robot's URDF: the nominal one with d_3 + 5 mm, and the camera and TCP as new links.
   const std::string urdf = twinbench::test::SourcePath("models/twin_nominal.urdf");
   const twinbench::KinematicTree nominal = twinbench::LoadUrdfTree(urdf);
