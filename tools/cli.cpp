@@ -339,9 +339,10 @@ std::vector<Verb> AddFileVerbs(CLI::App& app, RegisterOptions& o, StereoOptions&
   st->add_option("--out", so.out_dir, "Output folder (default: out/stereo)");
   auto* ct = app.add_subcommand(
       "calibrate-target",
-      "The tracker target calibration of Sec. 5.2 on a recording of a target while two joints "
-      "turn through a grid: centre of rotation by HSE, HSA, SFE and SFA, axes of rotation, the "
-      "joint frame (Alg. 6) and the target's mounting, with residuals and spreads");
+      "The tracker target calibration of Sec. 5.2 on a recording of a target while one joint "
+      "turns (its axis) or two turn through a grid: centre of rotation by HSE, HSA, SFE and SFA, "
+      "axes of rotation, the joint frame (Alg. 6) and the target's mounting, with residuals and "
+      "spreads");
   ct->add_option("LOG", co.log, "Calibration log CSV (README \"Target calibration logs\")")
       ->required()
       ->check(CLI::ExistingFile);
