@@ -683,27 +683,33 @@ PointCloud ReadPly(const std::string& path, CloudFileInfo* info_out) {
     const bool swap = format == "binary_big_endian";
     const auto* data = reinterpret_cast<const unsigned char*>(text.data());
     std::size_t at = pos;
-    auto need = [&](std::size_t n, const std::string& what) {
-      if (text.size() - at < n)
-        Fail(path, what + ": the file ends at byte " + std::to_string(text.size()));
+    // The element's name and index only when it fails (a string per vertex would be most
+    // of the read's time).
+    auto need = [&](std::size_t n, const PlyElement& e, std::size_t i) {
+      if (text.size() - at < n) {
+        Fail(path, "element " + e.name + " " + std::to_string(i) + ": the file ends at byte " +
+                       std::to_string(text.size()));
+      }
     };
     for (const PlyElement& e : elements) {
       const bool is_vertex = &e == &vertex;
       for (std::size_t i = 0; i < e.count; ++i) {
-        const std::string what = "element " + e.name + " " + std::to_string(i);
         values.clear();
         for (const PlyProperty& p : e.properties) {
           if (p.list) {
-            need(p.count.size, what);
+            need(p.count.size, e, i);
             const double n = Decode(data + at, p.count, swap);
             at += p.count.size;
-            if (n < 0) Fail(path, what + ": a list of negative length");
+            if (n < 0) {
+              Fail(path,
+                   "element " + e.name + " " + std::to_string(i) + ": a list of negative length");
+            }
             const std::size_t bytes = static_cast<std::size_t>(n) * p.scalar.size;
-            need(bytes, what);
+            need(bytes, e, i);
             at += bytes;
             values.push_back(0.0);
           } else {
-            need(p.scalar.size, what);
+            need(p.scalar.size, e, i);
             values.push_back(Decode(data + at, p.scalar, swap));
             at += p.scalar.size;
           }
