@@ -18,8 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The test's own folder (ctest runs the tests side by side).
 fs::path Dir() {
-  const fs::path d = fs::path(::testing::TempDir()) / "cloud_io";
+  const fs::path d =
+      fs::path(::testing::TempDir()) /
+      (std::string("cloud_io_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::create_directories(d);
   return d;
 }

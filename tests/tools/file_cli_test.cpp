@@ -39,10 +39,13 @@ Eigen::Isometry3d MatrixFrom(const nlohmann::json& rows) {
 // by a known transform: registered back, the result is its inverse.
 class RegisterCli : public ::testing::Test {
  protected:
-  // Once for the suite, in the first test (RunTwinbench names its output by the test).
+  // Once per process (ctest runs each test in its own, two at a time): a folder of the
+  // test's own, so that tests running side by side never share one.
   void SetUp() override {
     if (!dir_.empty()) return;
-    dir_ = fs::path(::testing::TempDir()) / "file_cli";
+    dir_ = fs::path(::testing::TempDir()) /
+           (std::string("file_cli_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     ASSERT_EQ(RunTwinbench("build-model " + test::SourcePath("scenarios/default.yaml") + " --out " +
                            (dir_ / "model").string()),
