@@ -101,17 +101,21 @@ void WriteRgbPng(const std::string& path, const cv::Mat& rgb) {
   Write(path, bgr);
 }
 
-void WriteDepthPng(const std::string& path, const cv::Mat& depth) {
-  cv::Mat out(depth.size(), CV_16UC1);
-  for (int r = 0; r < depth.rows; ++r) {
-    const float* z = depth.ptr<float>(r);
+void WriteUint16Png(const std::string& path, const cv::Mat& image, double units_per_value) {
+  cv::Mat out(image.size(), CV_16UC1);
+  for (int r = 0; r < image.rows; ++r) {
+    const float* z = image.ptr<float>(r);
     auto* o = out.ptr<std::uint16_t>(r);
-    for (int c = 0; c < depth.cols; ++c) {
-      const double v = z[c] * 1e4;
+    for (int c = 0; c < image.cols; ++c) {
+      const double v = z[c] * units_per_value;
       o[c] = !(v > 0.0) ? 0 : (v >= 65535.0 ? 65535 : static_cast<std::uint16_t>(v + 0.5));
     }
   }
   Write(path, out);
+}
+
+void WriteDepthPng(const std::string& path, const cv::Mat& depth) {
+  WriteUint16Png(path, depth, 1e4);
 }
 
 void WriteDepthPreviewPng(const std::string& path, const cv::Mat& depth, double near, double far) {

@@ -27,6 +27,9 @@ nlohmann::json LabelLegendJson(const mjModel* model);
 void WriteRgbPng(const std::string& path, const cv::Mat& rgb);
 /// Depth (m, CV_32F) as 16-bit PNG in 0.1 mm units; 0 = no depth, 65535 = 6.5535 m or more.
 void WriteDepthPng(const std::string& path, const cv::Mat& depth);
+/// A CV_32FC1 image as uint16: value * units_per_value rounded, 0 where <= 0 or not finite,
+/// 65535 at and above it (WriteDepthPng: 1e4 units per m).
+void WriteUint16Png(const std::string& path, const cv::Mat& image, double units_per_value);
 /// A false-colour view of the depth between near and far (m), for looking at.
 void WriteDepthPreviewPng(const std::string& path, const cv::Mat& depth, double near, double far);
 /// Labels (body ids, CV_32S, -1 = none) as 16-bit PNG of id + 1 (0 = none).

@@ -19,20 +19,6 @@
 namespace twinbench {
 namespace {
 
-// disparity.png: 16-bit, 1/16 px per unit (OpenCV's fixed point), 0 where invalid.
-void WriteDisparityPng(const std::string& path, const cv::Mat& disparity) {
-  cv::Mat out(disparity.size(), CV_16UC1);
-  for (int r = 0; r < disparity.rows; ++r) {
-    const float* d = disparity.ptr<float>(r);
-    auto* o = out.ptr<std::uint16_t>(r);
-    for (int c = 0; c < disparity.cols; ++c) {
-      const double v = d[c] * 16.0;
-      o[c] = !(v > 0.0) ? 0 : (v >= 65535.0 ? 65535 : static_cast<std::uint16_t>(v + 0.5));
-    }
-  }
-  if (!cv::imwrite(path, out)) throw std::runtime_error(path + ": cannot write");
-}
-
 // A false-colour preview of a float image over [lo, hi], black where invalid (<= 0).
 void WritePreview(const std::string& path, const cv::Mat& image, double lo, double hi) {
   cv::Mat scaled(image.size(), CV_8UC1), mask = image > 0.0f;
@@ -130,7 +116,7 @@ int RunStereo(const StereoOptions& o) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_filter)
           .count();
 
-  WriteDisparityPng((out / "disparity.png").string(), s.stereo.disparity);
+  WriteUint16Png((out / "disparity.png").string(), s.stereo.disparity, 16.0);  // 1/16 px
   WriteDepthPng((out / "depth.png").string(), s.depth);
   const auto [d_lo, d_hi] = Range(s.stereo.disparity);
   const auto [z_lo, z_hi] = Range(s.depth);

@@ -238,6 +238,23 @@ void Record(const fs::path& tmp, const std::string& scenario, int poses) {
             0);
 }
 
+// The dataset `dir` replayed (dir_campaign) and recover on that campaign (dir_recover), with
+// `recover_flags`; recover's exit code.
+int ReplayAndRecover(const std::string& scenario, const std::string& dir,
+                     const std::string& recover_flags) {
+  std::string printed;
+  EXPECT_EQ(
+      RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir + "_campaign",
+                   &printed),
+      0)
+      << printed;
+  const int code = RunTwinbench("recover " + scenario + recover_flags + " --campaign " + dir +
+                                    "_campaign --out " + dir + "_recover",
+                                &printed);
+  if (code != 0 && code != 3) ADD_FAILURE() << printed;
+  return code;
+}
+
 nlohmann::json ReadJson(const fs::path& file) {
   std::ifstream in(file);
   return nlohmann::json::parse(in);
@@ -254,20 +271,8 @@ TEST(DatasetCli, RecoverWithoutTheTruthIdentifiesAndJudgesWhatItCan) {
   fs::copy(tmp / "dataset", tmp / "blind", fs::copy_options::recursive);
   for (const auto& e : fs::directory_iterator(tmp / "blind" / "samples"))
     fs::remove(e.path() / "truth.json");
-  for (const char* d : {"dataset", "blind"}) {
-    const std::string dir = (tmp / d).string();
-    std::string printed;
-    ASSERT_EQ(
-        RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir + "_campaign",
-                     &printed),
-        0)
-        << printed;
-    EXPECT_EQ(RunTwinbench("recover " + scenario + " --verify --campaign " + dir +
-                               "_campaign --out " + dir + "_recover",
-                           &printed),
-              std::string(d) == "blind" ? 0 : 3)
-        << printed;
-  }
+  EXPECT_EQ(ReplayAndRecover(scenario, (tmp / "dataset").string(), " --verify"), 3);
+  EXPECT_EQ(ReplayAndRecover(scenario, (tmp / "blind").string(), " --verify"), 0);
   const nlohmann::json with = ReadJson(tmp / "dataset_recover" / "recover.json");
   const nlohmann::json blind = ReadJson(tmp / "blind_recover" / "recover.json");
   EXPECT_FALSE(with.contains("truth"));
@@ -387,18 +392,7 @@ TEST(DatasetCli, ADatasetOfAnotherRobotIsReplayedWithItsOwnUrdf) {
   std::map<std::string, std::map<int, nlohmann::json>> poses;
   std::map<std::string, nlohmann::json> recovered;
   for (const char* d : {"dataset", "robot"}) {
-    const std::string dir = (tmp / d).string();
-    std::string printed;
-    ASSERT_EQ(
-        RunTwinbench("campaign " + scenario + " --dataset " + dir + " --out " + dir + "_campaign",
-                     &printed),
-        0)
-        << printed;
-    ASSERT_EQ(RunTwinbench("recover " + scenario + " --campaign " + dir + "_campaign --out " + dir +
-                               "_recover",
-                           &printed),
-              0)
-        << printed;
+    ASSERT_EQ(ReplayAndRecover(scenario, (tmp / d).string(), ""), 0);
     poses[d] = Poses(tmp / (std::string(d) + "_campaign") / "poses.jsonl");
     recovered[d] = ReadJson(tmp / (std::string(d) + "_recover") / "recover.json");
   }
