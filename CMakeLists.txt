@@ -44,6 +44,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # TinyXML (urdfdom's own XML library): sim/urdf_tree.cpp rewrites a URDF's joint origins.
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
+# MPI (Debian's OpenMPI, installed by tools/setup.sh) runs a study's twins on many ranks;
+# without it the study verb runs on threads.
+option(TWINBENCH_WITH_MPI "Build the study verb's MPI runner when MPI is found" ON)
+if(TWINBENCH_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
 
 # Where the models and scenarios live, for the tools' defaults and the tests.
 set(TWINBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,6 +8,7 @@ add_library(twinbench_sim STATIC
   urdf_tree.cpp
   measurement_log.cpp
   identify_config.cpp
+  study_config.cpp
   twin.cpp
   hand_views.cpp
   tracker.cpp

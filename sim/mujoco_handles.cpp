@@ -1,10 +1,14 @@
 #include "sim/mujoco_handles.hpp"
 
+#include <mutex>
 #include <stdexcept>
 
 namespace twinbench {
 
 MjModelPtr LoadMjcf(const std::string& path) {
+  // One model load at a time in the process: twins of a study are made on several threads.
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
   char error[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (!m) throw std::runtime_error(path + ": MuJoCo could not load the model: " + error);

@@ -76,3 +76,15 @@ twinbench_tools_test(dataset_test tools/dataset_test.cpp)
 twinbench_tools_test(cloud_io_test tools/cloud_io_test.cpp)
 target_link_libraries(cloud_io_test PRIVATE pcl_io pcl_common)
 target_include_directories(cloud_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
+# Monte Carlo studies (issue 18): the study file, the engine's aggregation, the verb on
+# threads, on two MPI ranks (when the build has MPI), killed and resumed.
+twinbench_test(study_config_test sim/study_config_test.cpp)
+twinbench_tools_test(study_test tools/study_test.cpp)
+twinbench_tools_test(study_cli_test tools/study_cli_test.cpp)
+target_compile_definitions(study_cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
+target_link_libraries(study_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(study_cli_test twinbench)
+if(TWINBENCH_WITH_MPI AND MPI_CXX_FOUND)
+  target_compile_definitions(study_cli_test PRIVATE TWINBENCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

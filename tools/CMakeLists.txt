@@ -14,6 +14,10 @@ add_library(twinbench_tools STATIC
   engine/recover_engine.cpp
   engine/identify_engine.cpp
   engine/dataset.cpp
+  engine/study_engine.cpp
+  engine/schema_study.cpp
+  study_command.cpp
+  study_report.cpp
   render_command.cpp
   bench_command.cpp
   outputs.cpp
@@ -60,6 +64,16 @@ target_include_directories(twinbench_tools SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # GCC 12 reports false array-bounds positives inside PCL's Eigen templates.
 set_source_files_properties(pcl_peers.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)
 twinbench_warnings(twinbench_tools)
+
+# The study verb's MPI runner (TWINBENCH_WITH_MPI, found in the top-level CMakeLists.txt).
+if(TWINBENCH_WITH_MPI AND MPI_CXX_FOUND)
+  target_sources(twinbench_tools PRIVATE study_mpi.cpp)
+  target_link_libraries(twinbench_tools PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(twinbench_tools PRIVATE TWINBENCH_HAVE_MPI=1)
+  message(STATUS "twinbench: MPI ${MPI_CXX_VERSION} found: the study verb runs on MPI ranks")
+else()
+  message(STATUS "twinbench: no MPI: the study verb runs on threads only")
+endif()
 
 add_executable(twinbench twinbench.cpp cli.cpp)
 target_link_libraries(twinbench PRIVATE twinbench_tools CLI11::CLI11 PkgConfig::OSMESA)

@@ -21,6 +21,7 @@
 #include "tools/engine/json_reader.hpp"
 #include "tools/file_commands.hpp"
 #include "tools/identify_commands.hpp"
+#include "tools/study_run.hpp"
 
 namespace twinbench {
 namespace {
@@ -433,6 +434,28 @@ std::vector<Verb> AddSweepAndRecover(CLI::App& app, DepthSweepOptions& ds, Recov
   return {{d, [&ds] { return RunDepthSweep(ds); }}, {r, [&rc] { return RunRecover(rc); }}};
 }
 
+Verb AddStudy(CLI::App& app, StudyOptions& o) {
+  auto* st = app.add_subcommand(
+      "study",
+      "A Monte Carlo study over many twins drawn from a study file's distributions: each "
+      "twin's campaign, recover and tracker-log identification, aggregated (verdicts against "
+      "the truth, bounds against the true bounds, 95 % interval coverage); on threads, or "
+      "under mpirun / srun on MPI ranks");
+  st->add_option("study", o.study, "Study YAML (scenarios/README.md, \"Study files\")")
+      ->required()
+      ->check(CLI::ExistingFile);
+  st->add_option("--out", o.out_dir, "Output folder (default: out/<study>/study)");
+  st->add_option("--model", o.model_dir,
+                 "build-model output folder (default: the base scenario's, built if missing)")
+      ->check(CLI::ExistingDirectory);
+  st->add_flag("--resume", o.resume,
+               "Continue a killed study: the twins in twins.jsonl are kept, the rest run");
+  st->add_option("--threads", o.threads,
+                 "Twins side by side on this process (default: the cores; 1 per MPI rank)")
+      ->check(kPositive);
+  return {st, [&o] { return RunStudy(o); }};
+}
+
 struct IdentifyArgs {
   IdentifyOptions identify;
   TrackerLogOptions tracker_log;
@@ -535,7 +558,8 @@ int RunCommandLine(int argc, char** argv) {
   StereoOptions stereo;
   CalibrateTargetOptions calibrate_target;
   TargetLogOptions target_log;
-  std::vector<Verb> verbs = {AddRender(app, render)};
+  StudyOptions study;
+  std::vector<Verb> verbs = {AddRender(app, render), AddStudy(app, study)};
   for (auto& group :
        {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
         AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),

@@ -95,13 +95,9 @@ int RunIdentifyVerb(const IdentifyOptions& o) {
   return 0;
 }
 
-int RunTrackerLog(const TrackerLogOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Scenario scenario = LoadScenario(o.scenario);
+TrackerLogCounts WriteTrackerLog(const Scenario& scenario, const TrackerLogOptions& o,
+                                 const fs::path& out, bool progress) {
   const KinematicTree tree = LoadUrdfTree(scenario.urdf_path);
-  const fs::path out = OutputDir(o.out_dir, o.scenario, "tracker_log");
-  std::printf("twinbench tracker-log %s -> %s: %d random configurations\n", scenario.path.c_str(),
-              out.string().c_str(), o.samples);
   Twin twin = MakeTwin(scenario);
   TrackerSim tracker(twin.model(), scenario.tracker);
   std::mt19937 rng = StreamRng(scenario.seed, RandomStream::kTrackerLog);
@@ -176,7 +172,7 @@ int RunTrackerLog(const TrackerLogOptions& o) {
     samples.push_back(std::move(sample));
     names.push_back(std::to_string(s));
     times.push_back(frame / scenario.tracker.rate_hz);
-    if ((s + 1) % 100 == 0 || s + 1 == o.samples) {
+    if (progress && ((s + 1) % 100 == 0 || s + 1 == o.samples)) {
       std::fprintf(stderr, "  %d/%d configurations\n", s + 1, o.samples);
     }
   }
@@ -243,8 +239,18 @@ int RunTrackerLog(const TrackerLogOptions& o) {
     << "loads: {torques: measured}\n"
     << "cross_validation: {folds: 5, seed: 1}\n";
   WriteFileAtomically(out / "identify.yaml", y.str());
+  return {hand_seen, head_seen, none_seen};
+}
+
+int RunTrackerLog(const TrackerLogOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Scenario scenario = LoadScenario(o.scenario);
+  const fs::path out = OutputDir(o.out_dir, o.scenario, "tracker_log");
+  std::printf("twinbench tracker-log %s -> %s: %d random configurations\n", scenario.path.c_str(),
+              out.string().c_str(), o.samples);
+  const TrackerLogCounts n = WriteTrackerLog(scenario, o, out, /*progress=*/true);
   std::printf("hand target seen in %d, head target in %d, neither in %d of %d configurations\n",
-              hand_seen, head_seen, none_seen, o.samples);
+              n.hand_seen, n.head_seen, n.none_seen, o.samples);
   std::printf("wrote %s/{log.csv, truth.json, identify.yaml} in %.2f s\n", out.string().c_str(),
               Seconds(t0));
   return 0;

@@ -3,7 +3,10 @@
 // measurement logs with their truth, tracker-log (the twin) and synth-log (any URDF).
 
 #include <Eigen/Core>
+#include <filesystem>
 #include <string>
+
+#include "sim/scenario.hpp"
 
 namespace twinbench {
 
@@ -35,6 +38,14 @@ struct TrackerLogOptions {
 /// seen), truth.json (the injected errors in the calibration model's terms) and an
 /// identify.yaml for it.
 int RunTrackerLog(const TrackerLogOptions& options);
+
+/// What RunTrackerLog writes, into `out`, for a scenario already read (`options.scenario`
+/// and `options.out_dir` unused): the study's identify job. `progress` on stderr.
+struct TrackerLogCounts {
+  int hand_seen = 0, head_seen = 0, none_seen = 0;
+};
+TrackerLogCounts WriteTrackerLog(const Scenario& scenario, const TrackerLogOptions& options,
+                                 const std::filesystem::path& out, bool progress);
 
 struct SynthLogOptions {
   std::string config;   ///< an identify config: its URDF, frames, loads and ladder

@@ -16,6 +16,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev libceres-dev liblzf-dev
   googletest libgtest-dev
   gnuplot-nox
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -183,6 +183,9 @@ PoseRunStats RunPool(const std::vector<int>& poses, int threads, const PoseSourc
     try {
       std::unique_ptr<PoseSource> source;
       {
+        // One source made at a time in the process too (a study runs twins side by side).
+        static std::mutex make_mu;
+        std::lock_guard<std::mutex> make_lock(make_mu);
         std::lock_guard<std::mutex> lock(mu);
         source = make();
       }

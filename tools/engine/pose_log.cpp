@@ -28,20 +28,19 @@ std::string ReadAll(const std::filesystem::path& file) {
 
 }  // namespace
 
-std::map<int, PoseRecord> ReadPoseLog(const std::filesystem::path& file, bool allow_torn_tail) {
-  std::map<int, PoseRecord> records;
-  if (!std::filesystem::exists(file)) return records;
+void ForEachJsonLine(const std::filesystem::path& file, bool allow_torn_tail,
+                     const std::function<void(const nlohmann::json&, const std::string&)>& line) {
+  if (!std::filesystem::exists(file)) return;
   const std::string text = ReadAll(file);
-  std::map<int, int> line_of;
   std::size_t start = 0;
-  for (int line = 1; start < text.size(); ++line) {
+  for (int n = 1; start < text.size(); ++n) {
     const std::size_t end = text.find('\n', start);
-    const std::string where = file.string() + ": line " + std::to_string(line);
+    const std::string where = file.string() + ": line " + std::to_string(n);
     if (end == std::string::npos) {
       if (allow_torn_tail) break;
       throw RecordError(where +
                         ": cut short (no newline: a crash while it was written); "
-                        "resume the campaign to redo its pose");
+                        "resume the run to redo it");
     }
     const std::string body = text.substr(start, end - start);
     start = end + 1;
@@ -52,18 +51,26 @@ std::map<int, PoseRecord> ReadPoseLog(const std::filesystem::path& file, bool al
     } catch (const nlohmann::json::parse_error& e) {
       throw RecordError(where + ": not JSON (byte " + std::to_string(e.byte) + " of the line)");
     }
+    line(j, where);
+  }
+}
+
+std::map<int, PoseRecord> ReadPoseLog(const std::filesystem::path& file, bool allow_torn_tail) {
+  std::map<int, PoseRecord> records;
+  std::map<int, std::string> line_of;
+  ForEachJsonLine(file, allow_torn_tail, [&](const nlohmann::json& j, const std::string& where) {
     PoseRecord r = PoseRecordFromJson(j, where);
-    const auto [it, fresh] = line_of.emplace(r.pose, line);
+    const auto [it, fresh] = line_of.emplace(r.pose, where);
     if (!fresh) {
-      throw RecordError(where + ": pose " + std::to_string(r.pose) + " again (first on line " +
-                        std::to_string(it->second) + ")");
+      throw RecordError(where + ": pose " + std::to_string(r.pose) + " again (first on " +
+                        it->second.substr(file.string().size() + 2) + ")");
     }
     records.emplace(r.pose, std::move(r));
-  }
+  });
   return records;
 }
 
-PoseLog::PoseLog(std::filesystem::path file, bool resume) : file_(std::move(file)) {
+JsonLineLog::JsonLineLog(std::filesystem::path file, bool resume) : file_(std::move(file)) {
   if (resume && std::filesystem::exists(file_)) {
     // Cut a torn last line off: everything after the last newline.
     const std::string text = ReadAll(file_);
@@ -77,12 +84,11 @@ PoseLog::PoseLog(std::filesystem::path file, bool resume) : file_(std::move(file
   if (fd_ < 0) Fail(file_, "cannot open for writing");
 }
 
-PoseLog::~PoseLog() {
+JsonLineLog::~JsonLineLog() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void PoseLog::Append(const PoseRecord& record) {
-  const nlohmann::json j = ToJson(record);
+void JsonLineLog::Append(const nlohmann::json& j) {
   const std::string line = j.dump() + '\n';
   // One write for the whole line (a regular file takes it whole unless the disk is full;
   // the loop only finishes a short write).
@@ -94,5 +100,7 @@ void PoseLog::Append(const PoseRecord& record) {
   }
   if (::fsync(fd_) != 0) Fail(file_, "cannot sync");
 }
+
+void PoseLog::Append(const PoseRecord& record) { log_.Append(ToJson(record)); }
 
 }  // namespace twinbench

@@ -1,0 +1,223 @@
+// twinbench study as a user runs it: a 4-twin study on threads, the same on 2 MPI ranks
+// (identical records apart from timing), killed with SIGKILL and resumed (nothing finished
+// lost or redone, a torn last line cut off), and bad study files.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "test_paths.hpp"
+#include "tools/run_twinbench.hpp"
+
+namespace twinbench {
+namespace {
+
+namespace fs = std::filesystem;
+using test::RunTwinbench;
+using test::SourcePath;
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> Lines(const fs::path& p) {
+  std::vector<std::string> lines;
+  std::istringstream in(ReadText(p));
+  for (std::string l; std::getline(in, l);) {
+    if (!l.empty()) lines.push_back(l);
+  }
+  return lines;
+}
+
+// Every twin's record by index, without its timing (which varies with the machine).
+std::map<int, nlohmann::json> Records(const fs::path& dir) {
+  std::map<int, nlohmann::json> out;
+  for (const std::string& l : Lines(dir / "twins.jsonl")) {
+    nlohmann::json j = nlohmann::json::parse(l);
+    j.erase("timing");
+    out[j["twin"].get<int>()] = j;
+  }
+  return out;
+}
+
+// One test for the runs that share the model and the reference run (ctest runs each test in
+// a process of its own, side by side).
+TEST(StudyCli, ThreadsMpiKillAndResume) {
+  const fs::path tmp = fs::path(::testing::TempDir()) / "study_cli";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const std::string model = (tmp / "model").string();
+  ASSERT_EQ(RunTwinbench("build-model " + SourcePath("scenarios/default.yaml") + " --out " + model),
+            0);
+  auto study = [&](const fs::path& out) {
+    return "study " + SourcePath("scenarios/studies/ci_small.yaml") + " --model " + model +
+           " --out " + out.string();
+  };
+
+  // On threads.
+  const fs::path out = tmp / "threads";
+  {
+    std::string output;
+    ASSERT_EQ(RunTwinbench(study(out) + " --threads 2", &output), 0) << output;
+  }
+  const std::map<int, nlohmann::json> ref = Records(out);
+  ASSERT_EQ(ref.size(), 4u);
+  for (const auto& [k, j] : ref) {
+    EXPECT_FALSE(j.contains("failure")) << j.dump();
+    EXPECT_EQ(j["poses"], 4);
+    EXPECT_TRUE(j.contains("recover"));
+    EXPECT_TRUE(j.contains("identify"));
+    EXPECT_FALSE(j["identify"]["parameters"].empty());
+    // The twin's own folder is a campaign folder the verbs can read.
+    char name[8];
+    std::snprintf(name, sizeof name, "%04d", k);
+    for (const char* f :
+         {"scenario.yaml", "campaign/poses.jsonl", "campaign/summary.json",
+          "campaign/campaign.json", "recover/recover.json", "tracker_log/log.csv"}) {
+      EXPECT_TRUE(fs::exists(out / "twins" / name / f)) << name << "/" << f;
+    }
+    EXPECT_EQ(Lines(out / "twins" / name / "campaign" / "poses.jsonl").size(), 4u);
+  }
+  // Twins differ (their draws and seeds).
+  EXPECT_NE(ref.at(0)["drawn"], ref.at(1)["drawn"]);
+  EXPECT_NE(ref.at(0)["scenario_seed"], ref.at(1)["scenario_seed"]);
+  const nlohmann::json summary = nlohmann::json::parse(ReadText(out / "study.json"));
+  EXPECT_EQ(summary["finished"], 4);
+  EXPECT_EQ(summary["failed"], 0);
+  ASSERT_EQ(summary["methods"].size(), 1u);
+  EXPECT_EQ(summary["methods"][0]["verdict_without_truth"]["passed_and_right"].get<int>() +
+                summary["methods"][0]["verdict_without_truth"]["passed_although_wrong"].get<int>() +
+                summary["methods"][0]["verdict_without_truth"]["failed_and_right"].get<int>() +
+                summary["methods"][0]["verdict_without_truth"]["failed_although_right"].get<int>(),
+            4);
+  EXPECT_FALSE(summary["parameters"].empty());
+  EXPECT_EQ(Lines(out / "twins.csv").size(), 5u);  // header + a row per twin's method
+  EXPECT_GT(Lines(out / "parameters.csv").size(), 4u);
+  const std::string report = ReadText(out / "report.html");
+  EXPECT_NE(report.find("<svg"), std::string::npos);
+  EXPECT_NE(report.find("verdict"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "plots" / "coverage.png"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "qq.png"));
+
+  // On two MPI ranks: the same records.
+#ifdef TWINBENCH_MPIEXEC
+  {
+    const fs::path mpi_out = tmp / "mpi";
+    std::string output;
+    // CI runs as root; two ranks on two cores (oversubscribed: rank 0 coordinates too).
+    const std::string cmd = std::string(TWINBENCH_MPIEXEC) +
+                            " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE + " " +
+                            study(mpi_out) + " > " + (tmp / "mpi.txt").string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    output = ReadText(tmp / "mpi.txt");
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
+    EXPECT_NE(output.find("on 2 MPI ranks"), std::string::npos) << output;
+    const std::map<int, nlohmann::json> mpi = Records(mpi_out);
+    ASSERT_EQ(mpi.size(), 4u);
+    EXPECT_EQ(mpi, ref);
+    // Both ranks ran twins.
+    std::set<int> ranks;
+    for (const std::string& l : Lines(mpi_out / "twins.jsonl")) {
+      ranks.insert(nlohmann::json::parse(l)["timing"]["rank"].get<int>());
+    }
+    EXPECT_EQ(ranks.size(), 2u) << output;
+  }
+#else
+  std::printf("built without MPI: the MPI run is not tested\n");
+#endif
+
+  // Killed with SIGKILL once a twin is done, in the middle of the next, then resumed.
+  const fs::path killed = tmp / "killed";
+  const std::string cmd = std::string("exec ") + TWINBENCH_EXE + " " + study(killed) +
+                          " --threads 1 > " + (tmp / "killed.txt").string() + " 2>&1";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  while (Lines(killed / "twins.jsonl").size() < 1 &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(300)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << ReadText(tmp / "killed.txt");
+  std::vector<std::string> before = Lines(killed / "twins.jsonl");
+  ASSERT_GE(before.size(), 1u);
+  ASSERT_LT(before.size(), 4u) << "the study finished before it was killed";
+  // A crash in the middle of a write leaves a torn line: it is cut off, its twin redone.
+  { std::ofstream(killed / "twins.jsonl", std::ios::app) << R"({"schema_version":2,"twin":3,"dr)"; }
+
+  std::string output;
+  ASSERT_EQ(RunTwinbench(study(killed) + " --threads 2 --resume", &output), 0) << output;
+  EXPECT_NE(output.find("cut off a torn last line"), std::string::npos) << output;
+  EXPECT_NE(output.find("resume: " + std::to_string(before.size()) + " of 4 twins already done"),
+            std::string::npos)
+      << output;
+  const std::vector<std::string> after = Lines(killed / "twins.jsonl");
+  ASSERT_EQ(after.size(), 4u);
+  // The twins done before the kill are kept as they were (not redone: same timing too).
+  for (std::size_t i = 0; i < before.size(); ++i) EXPECT_EQ(after[i], before[i]);
+  EXPECT_EQ(Records(killed), ref);
+
+  // Resuming a finished study runs nothing.
+  ASSERT_EQ(RunTwinbench(study(killed) + " --resume", &output), 0) << output;
+  EXPECT_NE(output.find("0 twins to run"), std::string::npos) << output;
+  EXPECT_EQ(Lines(killed / "twins.jsonl").size(), 4u);
+
+  // A resume against another study's folder is refused, and the folder left as it was.
+  const fs::path other = tmp / "other_study.yaml";
+  std::ofstream(other) << "base: " << SourcePath("scenarios/default.yaml")
+                       << "\ntwins: 4\nseed: 99\nposes: 4\n";
+  EXPECT_NE(RunTwinbench("study " + other.string() + " --model " + model + " --out " +
+                             killed.string() + " --resume",
+                         &output),
+            0);
+  EXPECT_NE(output.find("made with another study"), std::string::npos) << output;
+  EXPECT_EQ(Records(killed), ref);
+}
+
+TEST(StudyCli, BadStudyFilesAreClearErrors) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "study_cli_bad";
+  fs::create_directories(dir);
+  struct Case {
+    std::string body, expected;
+  };
+  const std::string base = "base: " + SourcePath("scenarios/default.yaml") + "\n";
+  const std::vector<Case> cases = {
+      {base + "twins: 2\ntwinz: 3\n", "twinz: unknown key"},
+      {base + "twins: 2\nvary:\n  errors.joint_offsets_deg: {uniform: [1, 0]}\n", "lo < hi"},
+      // A draw out of the key's range: named by twin and key.
+      {base + "twins: 3\nvary:\n  camera_noise.read_sigma: {uniform: [40, 80]}\n",
+       "camera_noise.read_sigma"},
+      {"twins: 2\n", "base: missing required key"},
+  };
+  for (const Case& c : cases) {
+    const fs::path f = dir / "bad_study.yaml";
+    std::ofstream(f) << c.body;
+    std::string output;
+    EXPECT_EQ(RunTwinbench("study " + f.string() + " --out " + (dir / "out").string(), &output), 2)
+        << c.body << output;
+    EXPECT_NE(output.find("bad_study.yaml"), std::string::npos) << output;
+    EXPECT_NE(output.find(c.expected), std::string::npos) << c.body << output;
+  }
+}
+
+}  // namespace
+}  // namespace twinbench
