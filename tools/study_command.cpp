@@ -174,14 +174,26 @@ void StudyLedger::Record(const TwinResult& r) {
 StudySummary StudyLedger::Finish(const StudyRunInfo& run) {
   std::vector<TwinResult> twins;
   for (const auto& [k, r] : done_) twins.push_back(r);
-  const StudySummary summary = AggregateStudy(settings_.config, twins);
+  const StudySummary summary = AggregateStudy(
+      settings_.config, twins, LoadScenario(settings_.config.base).verification.verdict);
   nlohmann::json j = ToJson(summary);
-  j["run"] = {{"wall_s", run.wall_s},
-              {"ranks", run.ranks},
-              {"threads_per_rank", run.threads},
-              {"twins_run_now", run.run_now},
-              {"twins_per_minute", run.twins_per_minute},
-              {"coordinator_ms_per_twin", run.coordinator_ms_per_twin}};
+  // A resume with nothing left to run keeps the run that did the work.
+  const fs::path previous = settings_.out_dir / "study.json";
+  if (run.run_now == 0 && fs::exists(previous)) {
+    try {
+      const nlohmann::json before = ParseJsonFile(previous.string());
+      if (before.contains("run")) j["run"] = before["run"];
+    } catch (const RecordError&) {
+      // An unreadable study.json is simply written anew.
+    }
+  }
+  if (!j.contains("run"))
+    j["run"] = {{"wall_s", run.wall_s},
+                {"ranks", run.ranks},
+                {"threads_per_rank", run.threads},
+                {"twins_run_now", run.run_now},
+                {"twins_per_minute", run.twins_per_minute},
+                {"coordinator_ms_per_twin", run.coordinator_ms_per_twin}};
   WriteJsonFile(settings_.out_dir / "study.json", j);
   WriteStudyCsv(settings_.out_dir, twins);
   WriteStudyReport(settings_.out_dir, summary, twins, run);
@@ -192,12 +204,14 @@ StudySummary StudyLedger::Finish(const StudyRunInfo& run) {
     const VerdictConfusion& c = m.confusion;
     std::printf(
         "  %s: passed with the truth %d/%d; verdict without the truth right %d/%d (passed "
-        "although wrong %d, failed although right %d)\n"
+        "although wrong %d, failed although right %d); bounds within tolerance of the true: "
+        "Eq. 7.1 %d, model-based %d\n"
         "    Eq. 7.1 bound - true: t %+.3f mm (sd %.3f), theta %+.4f deg (sd %.4f); model-based: "
         "t %+.3f mm (sd %.3f), theta %+.4f deg (sd %.4f)\n",
         m.method.c_str(), m.passed_with_truth, c.total(), c.pass_right + c.fail_right, c.total(),
-        c.pass_wrong, c.fail_wrong, m.max_t.mean, m.max_t.std, m.max_theta.mean, m.max_theta.std,
-        m.model_t.mean, m.model_t.std, m.model_theta.mean, m.model_theta.std);
+        c.pass_wrong, c.fail_wrong, m.max_within, m.model_within, m.max_t.mean, m.max_t.std,
+        m.max_theta.mean, m.max_theta.std, m.model_t.mean, m.model_t.std, m.model_theta.mean,
+        m.model_theta.std);
   }
   if (summary.recover_confusion) {
     const VerdictConfusion& c = *summary.recover_confusion;
@@ -212,6 +226,13 @@ StudySummary StudyLedger::Finish(const StudyRunInfo& run) {
                 p.checked, 100.0 * p.coverage());
     if (p.judged) std::printf("; within tolerance %d/%d", p.within, p.judged);
     std::printf("\n");
+  }
+  for (const StudySummary::Pooled& p : summary.pooled) {
+    std::printf(
+        "  %s, every estimate together: 95%% interval covers %d/%d (%.1f %%); within "
+        "tolerance %d/%d\n",
+        p.job.c_str(), p.covered, p.checked, p.checked ? 100.0 * p.covered / p.checked : 0.0,
+        p.within, p.judged);
   }
   std::printf("%d twins run now in %.1f s on %d rank%s x %d thread%s: %.2f twins/min\n",
               run.run_now, run.wall_s, run.ranks, run.ranks == 1 ? "" : "s", run.threads,

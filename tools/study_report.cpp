@@ -17,16 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The standard normal quantile, by bisection on the CDF (0.5 erfc(-x / sqrt 2)).
-double NormalQuantile(double p) {
-  double lo = -10.0, hi = 10.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-12; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 // A histogram series of `v` on `bins` bins over [lo, hi].
 PlotSeries Histogram(const std::string& title, const std::vector<double>& v, double lo, double hi,
                      int bins) {
@@ -82,25 +72,25 @@ PlotSpec HistogramPlot(const std::string& title, const std::string& xlabel,
   return p;
 }
 
-PlotSpec CoveragePlot(const StudySummary& s) {
+PlotSpec CoveragePlot(const StudySummary& s, const std::string& job) {
   PlotSpec p;
-  p.title = "coverage of the reported 95 % intervals";
+  p.title = job + ": coverage of the reported 95 % intervals";
   p.xlabel = "";
   p.ylabel = "twins whose interval holds the truth (%)";
   p.enhanced = false;
   PlotSeries bars;
   bars.title = "coverage";
   bars.style = "boxes fs solid 0.5";
-  std::string tics = "set xtics rotate by -60 (";
   int i = 0;
+  std::string tics;
   for (const StudyParameterSummary& q : s.parameters) {
-    if (q.checked == 0) continue;
+    if (q.checked == 0 || q.job != job) continue;
     bars.x.push_back(i);
     bars.y.push_back(100.0 * q.coverage());
-    tics += (i ? ", \"" : "\"") + q.job + " " + q.name + "\" " + std::to_string(i);
+    tics += (i ? ", \"" : "\"") + q.name + "\" " + std::to_string(i);
     ++i;
   }
-  tics += ")";
+  tics = "set xtics rotate by -90 font \"," + std::to_string(i > 30 ? 7 : 9) + "\" (" + tics + ")";
   if (i == 0) return p;
   p.series.push_back(bars);
   PlotSeries nominal;
@@ -153,7 +143,7 @@ PlotSpec ToleranceErrorPlot(const StudySummary& s, const std::vector<TwinResult>
   p.ylabel = "(estimate - truth) / tolerance";
   p.enhanced = false;
   std::map<std::string, int> at;
-  std::string tics = "set xtics rotate by -60 (";
+  std::string tics = "set xtics rotate by -90 font \",7\" (";
   int i = 0;
   for (const StudyParameterSummary& q : s.parameters) {
     if (q.judged == 0) continue;
@@ -230,13 +220,14 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
                                   "dashed: the verdict's tolerance.",
                        HistogramPlot(m.method + ": max |e_t| estimated - true", "mm",
                                      {{"Eq. 7.1", &m.max_dt_mm}, {"model-based", &m.model_dt_mm}},
-                                     std::nullopt)});
+                                     s.tolerances.bound_t * 1e3)});
     figures.push_back(
         {"bounds_theta_" + m.method,
-         m.method + ": rotational bound minus the true one over the twins.",
+         m.method + ": rotational bound minus the true one over the twins; dashed: the "
+                    "verdict's tolerance.",
          HistogramPlot(m.method + ": max e_theta estimated - true", "deg",
                        {{"Eq. 7.1", &m.max_dtheta_deg}, {"model-based", &m.model_dtheta_deg}},
-                       std::nullopt)});
+                       s.tolerances.bound_theta * 180.0 / M_PI)});
     figures.push_back(
         {"success_" + m.method, m.method + ": success rate (Eq. 6.17) per twin.",
          HistogramPlot(m.method + ": success rate", "%", {{"twins", &m.success}}, std::nullopt)});
@@ -246,10 +237,14 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
   const bool any_judged = std::any_of(s.parameters.begin(), s.parameters.end(),
                                       [](const StudyParameterSummary& q) { return q.judged; });
   if (any_checked) {
-    figures.push_back({"coverage",
-                       "Per estimate, the share of twins whose reported 95 % interval (estimate "
-                       "+- 1.96 standard errors) holds the truth; dashed: 95 %.",
-                       CoveragePlot(s)});
+    for (const StudySummary::Pooled& p : s.pooled) {
+      if (p.checked == 0) continue;
+      figures.push_back({"coverage_" + p.job,
+                         p.job +
+                             ": per estimate, the share of twins whose reported 95 % interval "
+                             "(estimate +- 1.96 standard errors) holds the truth; dashed: 95 %.",
+                         CoveragePlot(s, p.job)});
+    }
     figures.push_back({"qq",
                        "Normal QQ plot of every checked estimate's z-score: on the line when the "
                        "standard errors are right, steeper when they are too small.",
@@ -280,7 +275,11 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
          "Without the truth, as on a real robot, the verdict judges the bounds against the "
          "tracker's:</p>\n";
     Confusion(h, "verdict", m.confusion);
-    h << "<h3>Bounds minus the true bounds</h3>\n<table>" << kStatsHeader;
+    h << "<h3>Bounds minus the true bounds</h3>\n<p>Within the verdict's tolerances ("
+      << Num(s.tolerances.bound_t * 1e3, 2) << " mm, "
+      << Num(s.tolerances.bound_theta * 180.0 / M_PI, 2) << " deg) of the true bounds: Eq. 7.1 in "
+      << m.max_within << ", model-based in " << m.model_within << " of " << m.confusion.total()
+      << " twins.</p>\n<table>" << kStatsHeader;
     StatsRow(h, "Eq. 7.1 max |e_t| (mm)", m.max_t, 3);
     StatsRow(h, "Eq. 7.1 max e_theta (deg)", m.max_theta, 4);
     StatsRow(h, "model-based max |e_t| (mm)", m.model_t, 3);
@@ -309,7 +308,13 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
         << (q.judged ? std::to_string(q.within) + " of " + std::to_string(q.judged) : "-")
         << "</td></tr>\n";
     }
-    h << "</table>\n";
+    h << "</table>\n<p>Every estimate of a job together:";
+    for (const StudySummary::Pooled& p : s.pooled) {
+      h << " " << Html(p.job) << ": the 95 % interval holds the truth in " << p.covered << " of "
+        << p.checked << " (" << Num(p.checked ? 100.0 * p.covered / p.checked : 0.0, 1)
+        << " %), within tolerance " << p.within << " of " << p.judged << ";";
+    }
+    h << "</p>\n";
   }
   for (const Figure& f : figures) {
     if (f.spec.series.empty()) continue;

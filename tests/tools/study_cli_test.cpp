@@ -108,7 +108,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   const std::string report = ReadText(out / "report.html");
   EXPECT_NE(report.find("<svg"), std::string::npos);
   EXPECT_NE(report.find("verdict"), std::string::npos);
-  EXPECT_TRUE(fs::exists(out / "plots" / "coverage.png"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "coverage_identify.png"));
   EXPECT_TRUE(fs::exists(out / "plots" / "qq.png"));
 
   // On two MPI ranks: the same records.

@@ -79,7 +79,10 @@ TEST(StudyAggregate, ConfusionBoundsAndCoverageOnKnownTwins) {
   }
   // In any order.
   std::swap(twins[0], twins[4]);
-  const StudySummary s = AggregateStudy(config, twins);
+  VerdictTolerances tol;
+  tol.bound_t = 1e-3;
+  tol.bound_theta = 0.2 * kDeg;
+  const StudySummary s = AggregateStudy(config, twins, tol);
   EXPECT_EQ(s.finished, 6);
   EXPECT_EQ(s.failed, 1);
   ASSERT_EQ(s.failures.size(), 1u);
@@ -101,6 +104,10 @@ TEST(StudyAggregate, ConfusionBoundsAndCoverageOnKnownTwins) {
   EXPECT_NEAR(m.max_theta.mean, 0.02, 1e-9);
   EXPECT_NEAR(m.model_t.mean, 0.5, 1e-9);
   EXPECT_NEAR(m.model_t.std, 0.0, 1e-9);
+  // |estimated - true| <= 1 mm (and 0.02 deg <= 0.2 deg): twins 0, 1, 3 of Eq. 7.1; every
+  // model-based one (0.5 mm).
+  EXPECT_EQ(m.max_within, 3);
+  EXPECT_EQ(m.model_within, 5);
   ASSERT_TRUE(s.recover_confusion);
   EXPECT_EQ(s.recover_twins, 5);
   EXPECT_EQ(s.recover_passed_with_truth, 3);
@@ -115,6 +122,10 @@ TEST(StudyAggregate, ConfusionBoundsAndCoverageOnKnownTwins) {
   EXPECT_EQ(k5.judged, 5);
   EXPECT_EQ(k5.within, 4);  // all but z = -3
   EXPECT_NEAR(k5.error.mean, 100 * (0.5 - 1.0 + 2.5 + 1.9 - 3.0) / 5, 1e-9);
+  ASSERT_EQ(s.pooled.size(), 1u);
+  EXPECT_EQ(s.pooled[0].job, "recover");
+  EXPECT_EQ(s.pooled[0].checked, 5);
+  EXPECT_EQ(s.pooled[0].covered, 3);
   EXPECT_EQ(s.parameters[1].checked, 0);
   EXPECT_EQ(s.parameters[1].judged, 0);
 }
@@ -162,6 +173,13 @@ TEST(StudyAggregate, StatsOfKnownSamples) {
   EXPECT_NEAR(s.p05, 1.2, 1e-12);
   EXPECT_NEAR(s.p95, 4.8, 1e-12);
   EXPECT_EQ(StatsOf({}).count, 0);
+}
+
+TEST(StudyAggregate, NormalQuantiles) {
+  EXPECT_NEAR(NormalQuantile(0.5), 0.0, 1e-9);
+  EXPECT_NEAR(NormalQuantile(0.975), 1.959964, 1e-5);
+  EXPECT_NEAR(NormalQuantile(0.025), -1.959964, 1e-5);
+  EXPECT_NEAR(NormalQuantile(0.8413447), 1.0, 1e-5);
 }
 
 TEST(StudyRecord, RoundTripsAndRejectsMalformedRecords) {

@@ -1,5 +1,8 @@
 // A study's records (tools/engine/study_engine.hpp): a twin's line of twins.jsonl to JSON and
 // back, and study.json.
+#include <algorithm>
+#include <cmath>
+
 #include "tools/engine/schema.hpp"
 #include "tools/engine/schema_parts.hpp"
 #include "tools/engine/study_engine.hpp"
@@ -54,6 +57,16 @@ std::vector<TwinParameterOutcome> ParametersFrom(const JsonIn& j) {
 json StatsJson(const SampleStats& s) {
   return {{"count", s.count}, {"mean", s.mean},     {"std", s.std}, {"min", s.min},
           {"p05", s.p05},     {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+}
+
+// The z-scores sorted, each beside its normal quantile (the QQ plot's data).
+json SortedZ(std::vector<double> z) {
+  std::sort(z.begin(), z.end());
+  json a = json::array();
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    a.push_back({{"z", z[i]}, {"normal_quantile", NormalQuantile((i + 0.5) / z.size())}});
+  }
+  return a;
 }
 
 json ConfusionJson(const VerdictConfusion& c) {
@@ -205,6 +218,8 @@ json ToJson(const StudySummary& s) {
             {"base", s.base},
             {"seed", s.seed},
             {"twins", s.twins},
+            {"tolerance_mm", s.tolerances.bound_t * 1e3},
+            {"tolerance_deg", s.tolerances.bound_theta * 180.0 / M_PI},
             {"finished", s.finished},
             {"failed", s.failed},
             {"twin_seconds", StatsJson(s.twin_seconds)}};
@@ -215,6 +230,8 @@ json ToJson(const StudySummary& s) {
   for (const StudyMethodSummary& m : s.methods) {
     methods.push_back({{"method", m.method},
                        {"passed_with_truth", m.passed_with_truth},
+                       {"max_bounds_within_tolerance", m.max_within},
+                       {"model_bounds_within_tolerance", m.model_within},
                        {"verdict_without_truth", ConfusionJson(m.confusion)},
                        {"max_bound_minus_true_t_mm", StatsJson(m.max_t)},
                        {"max_bound_minus_true_theta_deg", StatsJson(m.max_theta)},
@@ -238,9 +255,20 @@ json ToJson(const StudySummary& s) {
                           {"coverage_95", p.coverage()},
                           {"judged", p.judged},
                           {"within_tolerance", p.within},
-                          {"error", StatsJson(p.error)}});
+                          {"error", StatsJson(p.error)},
+                          {"z_scores", SortedZ(p.z)}});
   }
   j["parameters"] = parameters;
+  json pooled = json::array();
+  for (const StudySummary::Pooled& p : s.pooled) {
+    pooled.push_back({{"job", p.job},
+                      {"checked", p.checked},
+                      {"covered_95", p.covered},
+                      {"coverage_95", p.checked ? static_cast<double>(p.covered) / p.checked : 0.0},
+                      {"judged", p.judged},
+                      {"within_tolerance", p.within}});
+  }
+  j["pooled"] = pooled;
   return j;
 }
 

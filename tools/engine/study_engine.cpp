@@ -319,12 +319,24 @@ SampleStats StatsOf(std::vector<double> v) {
   return s;
 }
 
+double NormalQuantile(double p) {
+  // Bisection on the CDF, 0.5 erfc(-x / sqrt 2).
+  double lo = -10.0, hi = 10.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double VerdictConfusion::correct_fraction() const {
   return total() ? static_cast<double>(pass_right + fail_right) / total() : 0.0;
 }
 
-StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinResult>& twins) {
+StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinResult>& twins,
+                            const VerdictTolerances& tolerances) {
   StudySummary s;
+  s.tolerances = tolerances;
   s.study = config.path;
   s.base = config.base;
   s.seed = config.seed;
@@ -371,6 +383,12 @@ StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinRes
         q.model_dtheta_deg.push_back((m.model_bounds->max_e_theta - t.true_bounds.max_e_theta) /
                                      kDeg);
       }
+      auto within = [&](const ErrorBounds& b) {
+        return std::abs(b.max_e_t - t.true_bounds.max_e_t) <= tolerances.bound_t &&
+               std::abs(b.max_e_theta - t.true_bounds.max_e_theta) <= tolerances.bound_theta;
+      };
+      q.max_within += within(m.bounds);
+      if (m.model_bounds) q.model_within += within(*m.model_bounds);
       q.success.push_back(m.success_percent);
       q.passed_with_truth += m.pass;
       Tally(q.confusion, m.pass_without_truth, m.pass);
@@ -393,7 +411,16 @@ StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinRes
     q.model_theta = StatsOf(q.model_dtheta_deg);
     q.success_percent = StatsOf(q.success);
   }
-  for (StudyParameterSummary& q : s.parameters) q.error = StatsOf(q.errors);
+  for (StudyParameterSummary& q : s.parameters) {
+    q.error = StatsOf(q.errors);
+    auto it = std::find_if(s.pooled.begin(), s.pooled.end(),
+                           [&](const StudySummary::Pooled& p) { return p.job == q.job; });
+    if (it == s.pooled.end()) it = s.pooled.insert(s.pooled.end(), {q.job, 0, 0, 0, 0});
+    it->checked += q.checked;
+    it->covered += q.covered;
+    it->judged += q.judged;
+    it->within += q.within;
+  }
   s.twin_seconds = StatsOf(seconds);
   return s;
 }

@@ -16,6 +16,7 @@
 
 #include "core/perception/point_cloud.hpp"
 #include "core/verification/error_bounds.hpp"
+#include "core/verification/method_verdict.hpp"
 #include "sim/study_config.hpp"
 
 namespace twinbench {
@@ -119,6 +120,8 @@ struct SampleStats {
   double mean = 0.0, std = 0.0, min = 0.0, p05 = 0.0, median = 0.0, p95 = 0.0, max = 0.0;
 };
 SampleStats StatsOf(std::vector<double> values);
+/// The standard normal quantile of p in (0, 1) (the QQ plot's abscissa).
+double NormalQuantile(double p);
 
 /// How often a verdict is right: the verdict without the truth against the one with it.
 struct VerdictConfusion {
@@ -138,6 +141,8 @@ struct StudyMethodSummary {
   std::vector<double> success;  ///< per twin, %
   int passed_with_truth = 0;
   VerdictConfusion confusion;
+  /// Twins whose bounds lie within the verdict's tolerances of the true ones (both axes).
+  int max_within = 0, model_within = 0;
 };
 
 struct StudyParameterSummary {
@@ -153,17 +158,26 @@ struct StudyParameterSummary {
 struct StudySummary {
   std::string study, base;
   unsigned seed = 0;
+  VerdictTolerances tolerances;  ///< the base scenario's (verification.tolerance_*)
   int twins = 0, finished = 0, failed = 0;
   std::vector<std::pair<int, std::string>> failures;
   std::vector<StudyMethodSummary> methods;
   std::optional<VerdictConfusion> recover_confusion;
   int recover_passed_with_truth = 0, recover_twins = 0;
   std::vector<StudyParameterSummary> parameters;  ///< recover's, then identify's
+  /// Every checked estimate of a job together: how many, how many covered (|z| <= 1.96).
+  struct Pooled {
+    std::string job;
+    int checked = 0, covered = 0, judged = 0, within = 0;
+  };
+  std::vector<Pooled> pooled;
   SampleStats twin_seconds;
 };
 
-/// The records (any order, each twin once) aggregated.
-StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinResult>& twins);
+/// The records (any order, each twin once) aggregated; `tolerances` the verdict's (the base
+/// scenario's), for the bounds' within-tolerance counts.
+StudySummary AggregateStudy(const StudyConfig& config, const std::vector<TwinResult>& twins,
+                            const VerdictTolerances& tolerances = {});
 nlohmann::json ToJson(const StudySummary& s);
 
 }  // namespace twinbench
