@@ -12,15 +12,12 @@
 #include "tools/engine/schema.hpp"
 #include "tools/outputs.hpp"
 #include "tools/study_run.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
 namespace {
 
 namespace fs = std::filesystem;
-
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // What the twins depend on: the study file as read, the base scenario as resolved, the
 // model. A resume against a different one would mix twins of two studies.
@@ -158,9 +155,14 @@ std::vector<int> StudyLedger::Pending() const {
   return p;
 }
 
-void StudyLedger::Record(const TwinResult& r) {
+void StudyLedger::Record(const nlohmann::json& record, const std::string& where) {
+  TwinResult r = TwinResultFromJson(record, where);
   std::lock_guard<std::mutex> lock(mu_);
-  log_->Append(ToJson(r));
+  if (r.twin < 0 || r.twin >= settings_.config.twins || done_.count(r.twin)) {
+    throw RecordError(where + ": twin " + std::to_string(r.twin) +
+                      " is not one this study is waiting for");
+  }
+  log_->Append(record);
   done_[r.twin] = r;
   ++recorded_now_;
   const double elapsed = SecondsSince(t0_);
@@ -299,7 +301,7 @@ int RunStudy(const StudyOptions& o) {
     pool.emplace_back([&] {
       try {
         for (std::size_t k = next++; k < pending.size() && !stop; k = next++) {
-          ledger.Record(RunTwin(settings, target, pending[k]));
+          ledger.Record(ToJson(RunTwin(settings, target, pending[k])), "this process");
         }
       } catch (...) {
         // A twin's own failure is its record; this is the ledger's (a full disk).

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "tools/study_run.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
 namespace {
@@ -25,10 +26,6 @@ enum Tag : int {
   kWork = 4,    ///< 0 -> worker: run this twin (int)
   kStop = 5,    ///< 0 -> worker: no more twins
 };
-
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 void SendText(const std::string& s, int tag) {
   MPI_Send(s.data(), static_cast<int>(s.size()), MPI_CHAR, 0, tag, MPI_COMM_WORLD);
@@ -74,7 +71,9 @@ int Worker(const StudySettings& settings, int rank) {
     int twin = -1;
     MPI_Recv(&twin, 1, MPI_INT, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
     if (st.MPI_TAG == kStop) return 0;
-    TwinResult r = RunTwin(settings, *target, twin);
+    // On a thread of its own, as rank 0's and the local runner's twins are.
+    TwinResult r;
+    std::thread([&] { r = RunTwin(settings, *target, twin); }).join();
     r.timing.rank = rank;
     SendText(ToJson(r).dump(), kResult);
   }
@@ -103,7 +102,7 @@ int Coordinator(const StudySettings& settings, const StudyOptions& o, int ranks,
     pool.emplace_back([&] {
       try {
         for (int k = queue.Next(); k >= 0 && !stop; k = queue.Next()) {
-          ledger.Record(RunTwin(settings, target, k));
+          ledger.Record(ToJson(RunTwin(settings, target, k)), "rank 0");
         }
       } catch (...) {
         std::lock_guard<std::mutex> lock(mu);
@@ -131,8 +130,7 @@ int Coordinator(const StudySettings& settings, const StudyOptions& o, int ranks,
       stop = true;
     } else if (st.MPI_TAG == kResult) {
       try {
-        ledger.Record(TwinResultFromJson(nlohmann::json::parse(text),
-                                         "rank " + std::to_string(st.MPI_SOURCE)));
+        ledger.Record(nlohmann::json::parse(text), "rank " + std::to_string(st.MPI_SOURCE));
       } catch (const std::exception& e) {
         if (fatal.empty()) fatal = e.what();
         stop = true;

@@ -43,8 +43,11 @@ class StudyLedger {
 
   /// The twins not done yet, in order.
   std::vector<int> Pending() const;
-  /// Appends a finished twin and prints its line; thread-safe.
-  void Record(const TwinResult& twin);
+  /// Appends a finished twin's record (ToJson of its result, as the rank that ran it wrote
+  /// it) and prints its line; thread-safe. The aggregation reads the record back from the
+  /// JSON, as a resume does, so that a fresh, a resumed and an MPI study aggregate the same
+  /// numbers. `where` names the record's origin for a record that does not read.
+  void Record(const nlohmann::json& record, const std::string& where);
   /// Aggregates every twin and writes study.json, twins.csv, parameters.csv, report.html.
   StudySummary Finish(const StudyRunInfo& run);
 

@@ -16,16 +16,13 @@
 #include "tools/engine/schema.hpp"
 #include "tools/identify_commands.hpp"
 #include "tools/outputs.hpp"
+#include "tools/timing.hpp"
 
 namespace twinbench {
 namespace {
 
 namespace fs = std::filesystem;
 constexpr double kDeg = M_PI / 180.0;
-
-double SecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 CampaignOverrides StudyOverrides(const StudyConfig& c) {
   CampaignOverrides o;
