@@ -559,14 +559,15 @@ int RunCommandLine(int argc, char** argv) {
   CalibrateTargetOptions calibrate_target;
   TargetLogOptions target_log;
   StudyOptions study;
-  std::vector<Verb> verbs = {AddRender(app, render), AddStudy(app, study)};
+  std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group :
        {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
         AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
         std::vector<Verb>{AddBuildModel(app, model)},
         std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},
         AddSweepAndRecover(app, sweep, recover), AddIdentify(app, identify),
-        AddFileVerbs(app, register_options, stereo, calibrate_target, target_log, files_bench)}) {
+        AddFileVerbs(app, register_options, stereo, calibrate_target, target_log, files_bench),
+        std::vector<Verb>{AddStudy(app, study)}}) {
     verbs.insert(verbs.end(), group.begin(), group.end());
   }
   if (argc > 1 && argv[1][0] != '-') {
