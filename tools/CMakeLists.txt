@@ -41,6 +41,7 @@ add_library(twinbench_tools STATIC
   identify_output.cpp
   bench_identify_command.cpp
   bench_replay_command.cpp
+  bench_pipeline_command.cpp
   html.cpp
   cloud_io.cpp
   register_command.cpp

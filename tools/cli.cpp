@@ -74,7 +74,8 @@ Verb AddRender(CLI::App& app, RenderOptions& o) {
 }
 
 std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOptions& r,
-                           IdentifyBenchOptions& id, ReplayBenchOptions& rp) {
+                           IdentifyBenchOptions& id, ReplayBenchOptions& rp,
+                           PipelineBenchOptions& pl) {
   auto* b = app.add_subcommand("bench", "Benchmarks that print per-stage times");
   b->require_subcommand(1);
   auto* bf = b->add_subcommand(
@@ -110,10 +111,20 @@ std::vector<Verb> AddBench(CLI::App& app, BenchOptions& f, RegistrationBenchOpti
   bp->add_option("--model", rp.model_dir, "build-model output folder with model_tcp.pcd");
   bp->add_option("--threads", rp.threads, "Poses in parallel (default: the cores)")
       ->check(kPositive);
+  auto* pp = b->add_subcommand(
+      "pipeline",
+      "The campaign's per-pose chain stage by stage (acquisition, stereo, filters, each "
+      "method's registration: median ms of N poses on one thread), the pose phase on 1 and 2 "
+      "threads, the serial parts (target calibration, pose design, evaluation), beside the "
+      "targets of 100 ms per pose, 1.8x on two threads and a 3 s campaign");
+  AddScenario(pp, pl.scenario);
+  pp->add_option("--poses", pl.poses, "Poses")->check(kPositive);
+  pp->add_option("--model", pl.model_dir, "build-model output folder with model_tcp.pcd");
   return {{bf, [&f] { return RunBench(f); }},
           {br, [&r] { return RunRegistrationBench(r); }},
           {bi, [&id] { return RunIdentifyBench(id); }},
-          {bp, [&rp] { return RunReplayBench(rp); }}};
+          {bp, [&rp] { return RunReplayBench(rp); }},
+          {pp, [&pl] { return RunPipelineBench(pl); }}};
 }
 
 std::vector<Verb> AddEvaluations(CLI::App& app, FeatureEvalOptions& fe, PerceptionEvalOptions& pe,
@@ -542,6 +553,7 @@ int RunCommandLine(int argc, char** argv) {
   RegistrationBenchOptions reg_bench;
   IdentifyBenchOptions identify_bench;
   ReplayBenchOptions replay_bench;
+  PipelineBenchOptions pipeline_bench;
   FeatureEvalOptions feature;
   PerceptionEvalOptions perception;
   CalibStudyOptions calib;
@@ -561,7 +573,7 @@ int RunCommandLine(int argc, char** argv) {
   StudyOptions study;
   std::vector<Verb> verbs = {AddRender(app, render)};
   for (auto& group :
-       {AddBench(app, bench, reg_bench, identify_bench, replay_bench),
+       {AddBench(app, bench, reg_bench, identify_bench, replay_bench, pipeline_bench),
         AddEvaluations(app, feature, perception, calib), AddTracker(app, tcal, terr),
         std::vector<Verb>{AddBuildModel(app, model)},
         std::vector<Verb>{AddCampaign(app, campaign), AddRecord(app, record)},

@@ -166,6 +166,15 @@ struct ReplayBenchOptions {
   int poses = 12;
   int threads = 0;
 };
+struct PipelineBenchOptions {
+  std::string scenario;
+  std::string model_dir;
+  int poses = 12;
+};
+/// The per-pose chain stage by stage (median of the poses on one thread), the pose phase on 1
+/// and 2 threads, the serial parts, beside issue 19's targets.
+int RunPipelineBench(const PipelineBenchOptions& options);
+
 /// Live campaign, recording and replay of the same poses: wall time, poses per second,
 /// perception and registration time per pose; exit 1 when a replayed record differs.
 int RunReplayBench(const ReplayBenchOptions& options);

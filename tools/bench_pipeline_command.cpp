@@ -1,0 +1,109 @@
+// `twinbench bench pipeline`: the campaign's per-pose chain stage by stage (acquisition:
+// holding the pose, rendering the stereo pair and the tracker; stereo; filters and
+// segmentation; each method's registration), the median of N poses on one thread; the pose
+// phase on 1 and 2 threads (the scaling); the serial parts (preparation: the tracker's target
+// calibration and the pose design; the evaluation), and the targets beside them.
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <opencv2/core.hpp>
+
+#include "core/math/statistics.hpp"
+#include "tools/commands.hpp"
+#include "tools/engine/campaign_engine.hpp"
+#include "tools/timing.hpp"
+
+namespace twinbench {
+int RunPipelineBench(const PipelineBenchOptions& o) {
+  CampaignOverrides overrides;
+  overrides.poses = o.poses;
+  const CampaignSettings settings = ResolveCampaignSettings(o.scenario, overrides, "", o.model_dir);
+  const PointCloud target = LoadRegistrationTarget(settings, [&] {
+    std::printf("no hand model at %s: building it first\n", settings.model_dir.string().c_str());
+  });
+  const auto t0 = Clock::now();
+  const CampaignContext context = PrepareCampaign(settings, target, true);
+  const double prepare_s = SecondsSince(t0);
+  const VerificationConfig& vc = settings.verification();
+  std::vector<int> poses;
+  for (int i = 0; i < o.poses; ++i) poses.push_back(i);
+
+  // Stage by stage, one pose at a time on this thread: the acquisition timed around the
+  // source, the perception of each frame on its own (ExtractHandCloud's stereo and filter
+  // times), the registrations from the record.
+  const std::unique_ptr<PoseSource> source = TwinSources(context)();
+  // As the campaign's workers run: every registration on one thread, SGBM on two stripes.
+  cv::setNumThreads(2);
+  RegistrationPipelineSettings reg = settings.scenario.registration;
+  reg.fine.num_threads = reg.sift.num_threads = 1;
+  reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
+  std::vector<double> acquire, stereo, filters, pose_total;
+  std::map<RegistrationMethod, std::vector<double>> registration;
+  for (int pose : poses) {
+    int misses = 0;
+    const auto ta = Clock::now();
+    const PoseAcquisition a = source->Acquire(pose, &misses);
+    acquire.push_back(Ms(ta, Clock::now()));
+    double s = 0.0, f = 0.0;
+    for (const HandView& v : a.frames) {
+      const HandCloudResult h =
+          ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
+                           v.held.T_sensor_tcp_fk, settings.scenario.perception);
+      s += h.stereo_ms;
+      f += h.filters_ms;
+    }
+    stereo.push_back(s);
+    filters.push_back(f);
+    const PoseRecord r = MeasureAcquisition(a, source->Nominal(), settings, *context.target, reg);
+    double total = acquire.back() + r.perception_ms;
+    for (const MethodRecord& m : r.methods) {
+      registration[m.method].push_back(m.ms);
+      total += m.ms;
+    }
+    pose_total.push_back(total);
+  }
+
+  // The pose phase on 1 and 2 threads (the records do not depend on it).
+  std::map<int, PoseRunStats> runs;
+  for (int threads : {1, 2}) runs[threads] = RunCampaignPoses(context, poses, threads, {});
+  // The evaluation (rejection, bounds, the error model's fit, the verdict) on the records.
+  std::vector<PoseRecord> records;
+  std::mutex mu;
+  RunCampaignPoses(context, poses, 2, [&](const PoseRecord& r, const PoseProgress&) {
+    std::lock_guard<std::mutex> lock(mu);
+    records.push_back(r);
+  });
+  std::sort(records.begin(), records.end(),
+            [](const PoseRecord& a, const PoseRecord& b) { return a.pose < b.pose; });
+  const auto te = Clock::now();
+  EvaluateCampaign(records, settings);
+  const double evaluate_s = SecondsSince(te);
+
+  std::printf("\n%d poses of %s, %d frame(s) each; stages on one thread (median ms per pose)\n",
+              o.poses, settings.scenario.path.c_str(), vc.frames_per_pose);
+  std::printf("  %-44s %9.1f\n", "acquisition (hold, render the pair, tracker)", Median(acquire));
+  std::printf("  %-44s %9.1f\n", "stereo (matching, depth, cloud)", Median(stereo));
+  std::printf("  %-44s %9.1f\n", "filters and segmentation", Median(filters));
+  for (const auto& [m, v] : registration) {
+    std::printf("  %-44s %9.1f\n", (std::string("registration ") + MethodName(m)).c_str(),
+                Median(v));
+  }
+  std::printf("  %-44s %9.1f   (target <= 100)\n", "per pose in all", Median(pose_total));
+  const double one = runs[1].wall_s, two = runs[2].wall_s;
+  std::printf("pose phase: %.2f s on 1 thread, %.2f s on 2 (%.2fx; target >= 1.8x)\n", one, two,
+              one / two);
+  std::printf(
+      "serial parts: preparation %.2f s (tracker target calibration %.2f s, pose design %.2f "
+      "s), evaluation %.3f s\n",
+      prepare_s, context.tracker_seconds, context.design ? context.design->ms * 1e-3 : 0.0,
+      evaluate_s);
+  std::printf(
+      "this %d-pose campaign without its report: %.2f s on 2 threads (the 30-pose campaign's "
+      "target: <= 3 s)\n",
+      o.poses, prepare_s + two + evaluate_s);
+  return 0;
+}
+
+}  // namespace twinbench
