@@ -254,13 +254,12 @@ TrackerErrorSample TcpErrorFromTargets(const TrackerTargets& t,
   return s;
 }
 
-TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
-                                    const RobotConfiguration& commanded,
-                                    const Eigen::Isometry3d& T_headtarget_J,
-                                    const Eigen::Isometry3d& T_handtarget_tcp, int frames_per_pose,
-                                    std::mt19937& rng, long* frame_counter) {
-  const HeldPose held = twin.Hold(commanded, rng);
-  TrackerTargets t;
+TrackerErrorSample MeasureTrackerAtPose(Twin& twin, const TrackerSim& tracker,
+                                        const RobotConfiguration& commanded, int frames_per_pose,
+                                        std::mt19937& rng, long* frame_counter) {
+  TrackerErrorSample s;
+  s.held = twin.Hold(commanded, rng);
+  TrackerTargets& t = s.targets;
   const bool head_ok = MeasureAveraged(tracker, twin.data(), TrackerTarget::kHead, frames_per_pose,
                                        rng, frame_counter, &t.T_art_headtarget, &t.head_cameras);
   const bool hand_ok = MeasureAveraged(tracker, twin.data(), TrackerTarget::kHand, frames_per_pose,
@@ -270,12 +269,30 @@ TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
   const int head = RequireId(twin.model(), mjOBJ_BODY, "head");
   const mjData* d = twin.data();
   const Eigen::Isometry3d T_world_head_true = PoseFromMj(d->xpos + 3 * head, d->xmat + 9 * head);
-  const Eigen::Isometry3d tcp_true =
-      (T_world_head_true * HeadFrameToJointFrame()).inverse() * held.T_world_tcp_true;
-  TrackerErrorSample s = TcpErrorFromTargets(t, T_headtarget_J, T_handtarget_tcp, twin.nominal(),
-                                             held.nominal_estimate, tcp_true);
-  s.held = held;
+  s.T_J_tcp_true =
+      (T_world_head_true * HeadFrameToJointFrame()).inverse() * s.held.T_world_tcp_true;
   return s;
+}
+
+TrackerErrorSample TcpErrorOfMeasured(const TrackerErrorSample& measured,
+                                      const Eigen::Isometry3d& T_headtarget_J,
+                                      const Eigen::Isometry3d& T_handtarget_tcp,
+                                      const RobotKinematics& nominal) {
+  TrackerErrorSample s =
+      TcpErrorFromTargets(measured.targets, T_headtarget_J, T_handtarget_tcp, nominal,
+                          measured.held.nominal_estimate, measured.T_J_tcp_true);
+  s.held = measured.held;
+  return s;
+}
+
+TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
+                                    const RobotConfiguration& commanded,
+                                    const Eigen::Isometry3d& T_headtarget_J,
+                                    const Eigen::Isometry3d& T_handtarget_tcp, int frames_per_pose,
+                                    std::mt19937& rng, long* frame_counter) {
+  return TcpErrorOfMeasured(
+      MeasureTrackerAtPose(twin, tracker, commanded, frames_per_pose, rng, frame_counter),
+      T_headtarget_J, T_handtarget_tcp, twin.nominal());
 }
 
 }  // namespace twinbench

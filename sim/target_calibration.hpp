@@ -136,8 +136,22 @@ TrackerErrorSample TcpErrorFromTargets(const TrackerTargets& targets,
                                        const RobotConfiguration& nominal_estimate,
                                        const std::optional<Eigen::Isometry3d>& T_J_tcp_true);
 
+/// Holds `commanded` and measures both targets, `frames_per_pose` frames each: the sample's
+/// targets, held pose and true TCP, before any calibration (TcpErrorOfMeasured completes it).
+TrackerErrorSample MeasureTrackerAtPose(Twin& twin, const TrackerSim& tracker,
+                                        const RobotConfiguration& commanded, int frames_per_pose,
+                                        std::mt19937& rng, long* frame_counter);
+
+/// A sample of MeasureTrackerAtPose completed with the calibration's estimates (Eq.
+/// 5.45-5.46, TcpErrorFromTargets at the robot's own estimate of its joints).
+TrackerErrorSample TcpErrorOfMeasured(const TrackerErrorSample& measured,
+                                      const Eigen::Isometry3d& T_headtarget_J,
+                                      const Eigen::Isometry3d& T_handtarget_tcp,
+                                      const RobotKinematics& nominal);
+
 /// Holds `commanded`, measures both targets (settings.frames_per_pose frames each) and
 /// compares with FK. T_headtarget_J and T_handtarget_tcp are the calibration's estimates.
+/// The two calls above in turn.
 TrackerErrorSample IdentifyTcpError(Twin& twin, const TrackerSim& tracker,
                                     const RobotConfiguration& commanded,
                                     const Eigen::Isometry3d& T_headtarget_J,

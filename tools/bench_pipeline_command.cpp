@@ -68,13 +68,18 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   // The pose phase on 1 and 2 threads (the records do not depend on it).
   std::map<int, PoseRunStats> runs;
   for (int threads : {1, 2}) runs[threads] = RunCampaignPoses(context, poses, threads, {});
-  // The evaluation (rejection, bounds, the error model's fit, the verdict) on the records.
+  // The campaign as the verb runs it: the tracker calibrated alongside the poses on 2 threads.
   std::vector<PoseRecord> records;
   std::mutex mu;
-  RunCampaignPoses(context, poses, 2, [&](const PoseRecord& r, const PoseProgress&) {
+  const auto tc = Clock::now();
+  CampaignContext alongside = PrepareCampaign(settings, target, true, /*alongside=*/true);
+  RunCampaignPoses(alongside, poses, 2, [&](const PoseRecord& r, const PoseProgress&) {
     std::lock_guard<std::mutex> lock(mu);
     records.push_back(r);
   });
+  FinishTrackerCalibration(alongside);
+  const double alongside_s = SecondsSince(tc);
+  // The evaluation (rejection, bounds, the error model's fit, the verdict) on the records.
   std::sort(records.begin(), records.end(),
             [](const PoseRecord& a, const PoseRecord& b) { return a.pose < b.pose; });
   const auto te = Clock::now();
@@ -100,9 +105,9 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
       prepare_s, context.tracker_seconds, context.design ? context.design->ms * 1e-3 : 0.0,
       evaluate_s);
   std::printf(
-      "this %d-pose campaign without its report: %.2f s on 2 threads (the 30-pose campaign's "
-      "target: <= 3 s)\n",
-      o.poses, prepare_s + two + evaluate_s);
+      "this %d-pose campaign without its report on 2 threads: %.2f s calibrating first, %.2f s "
+      "calibrating alongside the poses (the 30-pose campaign's target: <= 3 s)\n",
+      o.poses, prepare_s + two + evaluate_s, alongside_s + evaluate_s);
   return 0;
 }
 

@@ -130,7 +130,9 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
           check.after.p95_dy, check.before.median_dy, check.before.p95_dy);
     }
   }
-  CampaignContext context = PrepareCampaign(settings, target, !pending.empty() && !dataset);
+  // The tracker's targets are calibrated on a thread of their own while the poses run.
+  CampaignContext context = PrepareCampaign(settings, target, !pending.empty() && !dataset,
+                                            /*alongside=*/true);
   if (dataset && vc.tracker && dataset->tracker_calibration) {
     // The recording's tracker calibration (the live campaign calibrates its own).
     Calibrations cal;
@@ -152,6 +154,10 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
   const PoseRunStats stats =
       dataset ? RunCampaignPoses(context, DatasetSources(*dataset), pending, o.threads, on_pose)
               : RunCampaignPoses(context, pending, o.threads, on_pose);
+  if (context.tracker_pending.valid()) {
+    FinishTrackerCalibration(context);
+    PrintTrackerCalibration(context, o.verbose);
+  }
 
   CampaignRun run{settings, {}, {}};
   for (auto& [i, r] : done) run.records.push_back(std::move(r));

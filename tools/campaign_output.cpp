@@ -83,6 +83,15 @@ void PrintPreparation(const CampaignContext& c, bool verbose) {
               RegistrationTargetName(c.settings.verification().target), c.target_points,
               c.settings.model_dir.string().c_str(), FineResidualName(reg.fine.residual),
               reg.fine.max_correspondence_distance);
+  if (c.tracker_pending.valid()) {
+    std::printf("tracker targets: calibrating alongside the poses\n");
+  } else {
+    PrintTrackerCalibration(c, verbose);
+  }
+  if (c.design) PrintDesign(*c.design);
+}
+
+void PrintTrackerCalibration(const CampaignContext& c, bool verbose) {
   if (c.tracker) {
     if (verbose) PrintCalibrationLog(*c.tracker);
     if (c.tracker->hand.empty() && c.tracker->head.empty()) {
@@ -100,7 +109,6 @@ void PrintPreparation(const CampaignContext& c, bool verbose) {
     std::fprintf(stderr, "\nwarning: %s: the campaign goes on without the tracker\n",
                  c.tracker_failure->c_str());
   }
-  if (c.design) PrintDesign(*c.design);
 }
 
 void PrintPoseProgress(const PoseRecord& r, const PoseProgress& p, RegistrationMethod first) {

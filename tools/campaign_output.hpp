@@ -13,6 +13,9 @@ namespace twinbench {
 /// The target, the tracker calibration (one line per target; every calibration when
 /// `verbose`) and the pose design's predictions.
 void PrintPreparation(const CampaignContext& context, bool verbose);
+/// The tracker's target calibration (PrintPreparation's part, printed after the poses when it
+/// ran alongside them).
+void PrintTrackerCalibration(const CampaignContext& context, bool verbose);
 
 /// One line per finished pose: the first method's |e_t| beside the truth, rate and ETA.
 void PrintPoseProgress(const PoseRecord& record, const PoseProgress& progress,

@@ -76,8 +76,8 @@ TEST(GoldenRecords, PosesProcessedNowGiveTheRecordedOnes) {
     SCOPED_TRACE(name);
     const CampaignSettings settings = ResolveCampaignSettings(
         ScenarioFile(name), {}, (tmp / name).string(), (tmp / "model").string());
-    const CampaignContext context =
-        PrepareCampaign(settings, LoadRegistrationTarget(settings), /*calibrate_tracker=*/true);
+    const PointCloud target = LoadRegistrationTarget(settings);
+    const CampaignContext context = PrepareCampaign(settings, target, /*calibrate_tracker=*/true);
     std::map<int, nlohmann::json> live;
     RunCampaignPoses(context, poses, 2,
                      [&](const PoseRecord& r, const PoseProgress&) { live[r.pose] = ToJson(r); });
@@ -86,6 +86,22 @@ TEST(GoldenRecords, PosesProcessedNowGiveTheRecordedOnes) {
       const int pose = golden["pose"].get<int>();
       if (!live.count(pose)) continue;
       EXPECT_EQ(FirstDifference(Comparable(live[pose]), Comparable(golden)), "") << "pose " << pose;
+    }
+    if (name == "ci_regression") {
+      // The tracker calibrated alongside the poses (as the verb does): the same records.
+      CampaignContext alongside = PrepareCampaign(settings, target, true, /*alongside=*/true);
+      std::map<int, nlohmann::json> again;
+      RunCampaignPoses(alongside, poses, 2, [&](const PoseRecord& r, const PoseProgress&) {
+        again[r.pose] = ToJson(r);
+      });
+      FinishTrackerCalibration(alongside);
+      ASSERT_TRUE(alongside.tracker);
+      EXPECT_FALSE(alongside.tracker_pending.valid());
+      for (const auto& [pose, j] : live) {
+        ASSERT_TRUE(again.count(pose));
+        EXPECT_TRUE(again[pose].contains("tracker")) << "pose " << pose;
+        EXPECT_EQ(FirstDifference(Comparable(again[pose]), Comparable(j)), "") << "pose " << pose;
+      }
     }
     if (name == "recover_stiffness") {
       ASSERT_TRUE(context.design);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <thread>
@@ -84,7 +85,9 @@ class TwinSource : public PoseSource {
       : c_(c),
         renderer_(c.settings.scenario, /*camera_noise=*/true),
         nominal_(renderer_.twin().nominal()) {
-    if (c.tracker) tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
+    if (c.tracker || c.tracker_pending.valid()) {
+      tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
+    }
   }
   const RobotKinematics& Nominal() const override { return nominal_; }
   PoseAcquisition Acquire(int pose, int* misses) override;
@@ -136,13 +139,18 @@ PoseAcquisition TwinSource::Acquire(int i, int* misses) {
   }
   a.T_sensor_tcp_commanded = *pose.T_sensor_tcp;
   if (is_designed) a.design_candidate = designed->second.candidate;
-  if (c_.tracker) {
+  if (tracker_) {
     std::mt19937 rng =
         StreamRng(scenario.seed, RandomStream::kTrackerPose, static_cast<unsigned>(i));
     long frame = 1000L * i;
     a.tracker =
-        IdentifyTcpError(renderer_.twin(), *tracker_, first->held.commanded,
-                         c_.tracker->T_headtarget_J, c_.tracker->T_handtarget_tcp, 10, rng, &frame);
+        MeasureTrackerAtPose(renderer_.twin(), *tracker_, first->held.commanded, 10, rng, &frame);
+    if (c_.tracker) {
+      a.tracker = TcpErrorOfMeasured(*a.tracker, c_.tracker->T_headtarget_J,
+                                     c_.tracker->T_handtarget_tcp, nominal);
+    } else {
+      a.tracker_pending = true;  // the calibration is still running alongside
+    }
   }
   return a;
 }
@@ -241,7 +249,7 @@ PointCloud LoadRegistrationTarget(const CampaignSettings& s,
 }
 
 CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
-                                bool calibrate_tracker) {
+                                bool calibrate_tracker, bool alongside) {
   CampaignContext c;
   c.settings = std::move(settings);
   const Scenario& scenario = c.settings.scenario;
@@ -252,15 +260,28 @@ CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& tar
   // targets cannot be calibrated (no reference pose shows a target to enough cameras) the
   // campaign goes on without the tracker and says so in its summary.
   if (vc.tracker && calibrate_tracker) {
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      TrackerRun run(scenario, RandomStream::kTrackerCalibration, vc.tracker_hand_configurations, 1,
-                     10);
-      c.tracker = std::move(run.cal);
-    } catch (const std::runtime_error& e) {
-      c.tracker_failure = e.what();
+    // On a twin of its own, from the scenario alone: the same outcome on any thread.
+    auto calibrate = [scenario_copy = scenario] {
+      TrackerCalibrationOutcome o;
+      const auto t0 = std::chrono::steady_clock::now();
+      try {
+        TrackerRun run(scenario_copy, RandomStream::kTrackerCalibration,
+                       scenario_copy.verification.tracker_hand_configurations, 1, 10);
+        o.calibrations = std::move(run.cal);
+      } catch (const std::runtime_error& e) {
+        o.failure = e.what();
+      }
+      o.seconds = MsSince(t0) * 1e-3;
+      return o;
+    };
+    if (alongside) {
+      c.tracker_pending = std::async(std::launch::async, calibrate).share();
+    } else {
+      TrackerCalibrationOutcome o = calibrate();
+      c.tracker = std::move(o.calibrations);
+      c.tracker_failure = std::move(o.failure);
+      c.tracker_seconds = o.seconds;
     }
-    c.tracker_seconds = MsSince(t0) * 1e-3;
   }
   if (vc.design_candidates > 0) {
     PoseDesignReport report;
@@ -323,8 +344,17 @@ PoseRecord MeasureAcquisition(const PoseAcquisition& a, const RobotKinematics& n
   r.T_sensor_tcp_commanded = a.T_sensor_tcp_commanded;
   r.joints = JointsOf(a.frames.front().held, a.payload);
   r.design_candidate = a.design_candidate;
-  if (a.tracker) r.tracker = TrackerRecordOf(*a.tracker, nominal);
+  if (a.tracker && !a.tracker_pending) r.tracker = TrackerRecordOf(*a.tracker, nominal);
   return r;
+}
+
+void FinishTrackerCalibration(CampaignContext& c) {
+  if (!c.tracker_pending.valid()) return;
+  const TrackerCalibrationOutcome& o = c.tracker_pending.get();
+  c.tracker = o.calibrations;
+  c.tracker_failure = o.failure;
+  c.tracker_seconds = o.seconds;
+  c.tracker_pending = {};
 }
 
 PoseSourceFactory TwinSources(const CampaignContext& context) {
@@ -348,7 +378,18 @@ PoseRunStats RunCampaignPoses(
       poses, threads, sources,
       [&](PoseSource& source, int pose, int* misses) {
         const PoseAcquisition a = source.Acquire(pose, misses);
-        const PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
+        PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
+        if (a.tracker_pending) {
+          // Measured while the calibration ran alongside: completed with it now (none when
+          // it failed: the campaign goes on without the tracker, as when calibrated first).
+          const TrackerCalibrationOutcome& o = c.tracker_pending.get();
+          if (o.calibrations) {
+            r.tracker = TrackerRecordOf(
+                TcpErrorOfMeasured(*a.tracker, o.calibrations->T_headtarget_J,
+                                   o.calibrations->T_handtarget_tcp, source.Nominal()),
+                source.Nominal());
+          }
+        }
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;
@@ -365,6 +406,10 @@ PoseRunStats RunCampaignPoses(
 PoseRunStats AcquireCampaignPoses(
     const CampaignContext& c, const std::vector<int>& poses, int threads,
     const std::function<void(const PoseAcquisition&, const PoseProgress&)>& on_acquired) {
+  if (c.tracker_pending.valid()) {
+    throw std::logic_error(
+        "AcquireCampaignPoses: the tracker calibration must be made first (not alongside)");
+  }
   std::mutex mu;
   int processed = 0, unreachable = 0;
   const auto t0 = std::chrono::steady_clock::now();

@@ -7,6 +7,7 @@
 // module, are front ends over these calls.
 
 #include <functional>
+#include <future>
 #include <map>
 #include <memory>
 #include <optional>
@@ -31,6 +32,13 @@ struct DesignedPose {
   int candidate = 0;
 };
 
+/// A tracker target calibration's outcome (PrepareCampaign's, made at once or alongside).
+struct TrackerCalibrationOutcome {
+  std::optional<Calibrations> calibrations;
+  std::optional<std::string> failure;
+  double seconds = 0.0;
+};
+
 /// What every pose of a campaign shares, made once by PrepareCampaign.
 struct CampaignContext {
   CampaignSettings settings;
@@ -41,6 +49,10 @@ struct CampaignContext {
   std::optional<Calibrations> tracker;
   std::optional<std::string> tracker_failure;
   double tracker_seconds = 0.0;
+  /// The calibration running on a thread of its own beside the poses (PrepareCampaign's
+  /// `alongside`): RunCampaignPoses completes each pose's tracker measurement with it once it
+  /// is there, and FinishTrackerCalibration moves it into the three fields above.
+  std::shared_future<TrackerCalibrationOutcome> tracker_pending;
   /// Designed poses by campaign index (verification.pose_design), and what the design
   /// predicted.
   std::map<int, DesignedPose> designed;
@@ -55,8 +67,15 @@ PointCloud LoadRegistrationTarget(const CampaignSettings& settings,
 
 /// The target cloud set up for registration, the tracker calibrated (when the campaign uses
 /// it and `calibrate_tracker`: not needed when every pose is done) and the pose design made.
+/// `alongside`: the calibration runs on a thread of its own while the poses are processed
+/// (the records are the same; the serial part of the campaign shrinks by the calibration's
+/// ~2.4 s); call FinishTrackerCalibration after RunCampaignPoses.
 CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
-                                bool calibrate_tracker);
+                                bool calibrate_tracker, bool alongside = false);
+
+/// Waits for a calibration running alongside (if any) and moves its outcome into the
+/// context's tracker, tracker_failure and tracker_seconds.
+void FinishTrackerCalibration(CampaignContext& context);
 
 /// One pose as acquired, before any processing: its stereo frames (each with the camera,
 /// and the robot's joint data and, on the twin, the truth, in `held`), what was commanded,
@@ -70,6 +89,9 @@ struct PoseAcquisition {
   double payload = 0.0;
   std::vector<HandView> frames;
   std::optional<TrackerErrorSample> tracker;  ///< when the campaign uses the tracker
+  /// `tracker` holds the targets measured before the calibration was there
+  /// (MeasureTrackerAtPose): RunCampaignPoses completes it.
+  bool tracker_pending = false;
   /// The frames' `held` has the truth (the twin, or a recording with truth.json).
   bool truth = true;
 };

@@ -245,7 +245,7 @@ TwinResult RunTwin(const StudySettings& s, const PointCloud& target, int twin) {
                                 (dir / "campaign").string(), s.model_dir.string());
     // The campaign, as `twinbench campaign` writes it (its folder can be resumed or
     // recovered by the verbs).
-    const CampaignContext context = PrepareCampaign(cs, target, true);
+    CampaignContext context = PrepareCampaign(cs, target, true, /*alongside=*/true);
     WriteJsonFile(cs.out_dir / "campaign.json", CampaignFingerprint(cs));
     PoseLog log(cs.out_dir / "poses.jsonl", /*resume=*/false);
     std::vector<int> poses;
@@ -256,6 +256,7 @@ TwinResult RunTwin(const StudySettings& s, const PointCloud& target, int twin) {
           log.Append(p);
           done.emplace(p.pose, p);
         });
+    FinishTrackerCalibration(context);
     std::vector<PoseRecord> records;
     for (auto& [i, p] : done) records.push_back(std::move(p));
     CampaignResult campaign = EvaluateCampaign(records, cs);
