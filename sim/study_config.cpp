@@ -190,6 +190,9 @@ StudyConfig LoadStudyConfig(const std::string& path) {
     } catch (const YamlError& e) {
       base.Fail(std::string("the base scenario does not read: ") + e.what());
     }
+    YAML::Emitter emitted;
+    emitted << resolved;
+    c.base_yaml = emitted.c_str();
     YamlFields f(root, m);
     if (!f.Int("twins", c.twins, 1, 1000000)) m.Required("twins");
     if (const std::optional<Field> seed = m.Optional("seed")) c.seed = seed->Unsigned();
@@ -230,7 +233,7 @@ StudyConfig LoadStudyConfig(const std::string& path) {
 TwinDraw DrawTwin(const StudyConfig& config, int twin) {
   TwinDraw out;
   out.twin = twin;
-  YAML::Node doc = ResolvedBase(config.base);
+  YAML::Node doc = YAML::Load(config.base_yaml);
   std::seed_seq seq{config.seed, kTwinStream, static_cast<unsigned>(twin)};
   std::mt19937_64 rng(seq);
   // The seed is drawn even when it is not used, so that the other draws do not depend on it.

@@ -40,6 +40,9 @@ const char* StudyJobName(StudyJob job);
 struct StudyConfig {
   std::string path;  ///< the study file
   std::string base;  ///< the base scenario, absolute
+  /// The base as read once at load: its `extends:` chain resolved, its files made absolute
+  /// (YAML text). Every twin is drawn from it, so the twins cannot change with the file.
+  std::string base_yaml;
   int twins = 0;
   unsigned seed = 1;
   /// Each twin its own scenario seed (its poses, noise and tracker draws); false: the base's.

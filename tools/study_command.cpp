@@ -26,7 +26,7 @@ nlohmann::json StudyFingerprint(const StudySettings& s) {
   e << LoadYamlDocument(s.config.path);
   return {{"schema_version", kSchemaVersion},
           {"study", e.c_str()},
-          {"base", ResolvedScenarioYaml(s.config.base)},
+          {"base", s.config.base_yaml},
           {"model", fs::absolute(s.model_dir).lexically_normal().string()}};
 }
 

@@ -71,9 +71,7 @@ int Worker(const StudySettings& settings, int rank) {
     int twin = -1;
     MPI_Recv(&twin, 1, MPI_INT, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
     if (st.MPI_TAG == kStop) return 0;
-    // On a thread of its own, as rank 0's and the local runner's twins are.
-    TwinResult r;
-    std::thread([&] { r = RunTwin(settings, *target, twin); }).join();
+    TwinResult r = RunTwin(settings, *target, twin);
     r.timing.rank = rank;
     SendText(ToJson(r).dump(), kResult);
   }

@@ -111,6 +111,22 @@ TEST(StudyConfig, TwinDrawsArePureAndTheScenarioReadsThem) {
   EXPECT_TRUE(s.mjcf_path == base.mjcf_path);
 }
 
+TEST(StudyConfig, TwinsAreDrawnFromTheBaseAsReadAtLoad) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "study_base_at_load";
+  fs::create_directories(dir);
+  std::ofstream(dir / "base.yaml") << "seed: 5\ncamera_noise: {read_sigma: 1.0}\n";
+  std::ofstream(dir / "study.yaml")
+      << "base: base.yaml\ntwins: 3\nvary:\n  camera_noise.read_sigma: {uniform: [0.5, 2]}\n";
+  const StudyConfig c = LoadStudyConfig((dir / "study.yaml").string());
+  const std::string before = DrawTwin(c, 1).yaml;
+  // The base edited, then gone: the twins stay what the study read.
+  std::ofstream(dir / "base.yaml") << "seed: 6\ncamera_noise: {read_sigma: 3.0, shot_gain: 1}\n";
+  EXPECT_EQ(DrawTwin(c, 1).yaml, before);
+  fs::remove(dir / "base.yaml");
+  EXPECT_EQ(DrawTwin(c, 1).yaml, before);
+  fs::remove_all(dir);
+}
+
 TEST(StudyConfig, DrawsFollowTheirDistributions) {
   const StudyFile f(
       "twins: 2000\nseed: 3\nvary_seed: false\nvary:\n"
