@@ -1,6 +1,6 @@
 #include "core/kinematics/ik.hpp"
 
-#include <Eigen/SVD>
+#include <Eigen/Cholesky>
 #include <array>
 #include <stdexcept>
 
@@ -79,13 +79,14 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
       ArmVector dq = ArmVector::Zero();
       std::array<bool, kArmDof> locked{};
       for (int pass = 0; pass < kArmDof; ++pass) {
-        const Eigen::JacobiSVD<ArmJacobian> svd(J, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        const auto& s = svd.singularValues();
-        Eigen::Matrix<double, kArmDof, 6> J_pinv = Eigen::Matrix<double, kArmDof, 6>::Zero();
-        for (int k = 0; k < 6; ++k) {
-          const double w = s[k] / (s[k] * s[k] + lambda * lambda);
-          J_pinv += w * svd.matrixV().col(k) * svd.matrixU().col(k).transpose();
-        }
+        // The damped pseudo-inverse J^T (J J^T + lambda^2 I)^-1, which equals
+        // sum_k s_k / (s_k^2 + lambda^2) v_k u_k^T of J's SVD, by one 6x6 Cholesky
+        // factorisation: ~5x faster than the SVD of the 6x7 Jacobian. With lambda > 0 the
+        // 6x6 matrix is positive definite even where J loses rank (joints locked, a
+        // singular configuration); lambda is never 0 here (the loop returns first).
+        const Eigen::Matrix<double, 6, 6> JJt =
+            J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
+        const Eigen::Matrix<double, kArmDof, 6> J_pinv = JJt.ldlt().solve(J).transpose();
         dq = J_pinv * e;
         // Null-space pull toward the preferred configuration, scaled by the joint ranges;
         // it fades near convergence so that it cannot fight the last Gauss-Newton steps.

@@ -1,6 +1,6 @@
 #pragma once
-// The golden records of tests/data/golden (made at 395d517, before the engines were typed
-// records): reading them as schema 2, and comparing JSON with the timing fields, paths and
+// The golden records of tests/data/golden (tools/make_golden.sh; the first set, of 395d517,
+// was schema 1): reading them as schema 2, and comparing JSON with the timing fields, paths and
 // the keys schema 2 added left out.
 #include <gtest/gtest.h>
 

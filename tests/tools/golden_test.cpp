@@ -1,7 +1,7 @@
-// The redesign changes no result (issue 14): the engines, run on the golden records of
-// 395d517 (tests/data/golden), give their summaries and recovery reports again, and poses
-// processed live give their records again, apart from timing fields, paths and the keys
-// schema 2 added.
+// A redesign changes no result: the engines, run on the golden records (tests/data/golden,
+// made by tools/make_golden.sh; its README says when and why), give their summaries and
+// recovery reports again, and poses processed live give their records again, apart from
+// timing fields, paths and the keys schema 2 added.
 #include "tests/tools/golden.hpp"
 
 #include <gtest/gtest.h>
