@@ -561,25 +561,24 @@ FineRegistrationTarget& FineRegistrationTarget::operator=(FineRegistrationTarget
     default;
 const PointCloud& FineRegistrationTarget::cloud() const { return impl_->cloud; }
 
-RegistrationResult RegisterFine(const PointCloud& source, const FineRegistrationTarget& target,
-                                const Eigen::Isometry3d& initial_T_target_source,
-                                const FineRegistrationSettings& settings) {
-  CheckSettings(settings, "RegisterFine");
-  CheckInputCloud(source, "RegisterFine source");
-  if (!initial_T_target_source.matrix().allFinite()) {
-    throw std::invalid_argument("RegisterFine: initial_T_target_source is not finite");
-  }
+namespace {
+
+// One pass of RegisterFine. `source_normals` are the GICP source covariances' normals:
+// computed here when empty (and left for a further pass of the same source).
+RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarget& target,
+                            const Eigen::Isometry3d& initial_T_target_source,
+                            const FineRegistrationSettings& settings,
+                            std::vector<Eigen::Vector3f>& source_normals) {
   const auto& t = target.impl();
   RegistrationResult result;
 
   // Surface information the residual needs: target normals (once per target), source
-  // normals for the GICP covariances (per call).
+  // normals for the GICP covariances (once per source).
   if (NeedsNormals(settings.residual)) {
     const double ms = t.EnsureNormals(settings.num_threads);
     if (ms > 0.0) result.times.push_back({"normals", ms});
   }
-  std::vector<Eigen::Vector3f> source_normals;
-  if (settings.residual == FineResidual::kGeneralized) {
+  if (settings.residual == FineResidual::kGeneralized && source_normals.empty()) {
     const auto start = Clock::now();
     const KdTree source_tree(source.points);
     source_normals = PcaNormals(source_tree, settings.covariance_neighbors, settings.num_threads);
@@ -641,6 +640,49 @@ RegistrationResult RegisterFine(const PointCloud& source, const FineRegistration
         "max_correspondence_distance";
   }
   return result;
+}
+
+void CheckFineInputs(const PointCloud& source, const Eigen::Isometry3d& initial,
+                     const FineRegistrationSettings& settings, const char* what) {
+  CheckSettings(settings, what);
+  CheckInputCloud(source, (std::string(what) + " source").c_str());
+  if (!initial.matrix().allFinite()) {
+    throw std::invalid_argument(std::string(what) + ": initial_T_target_source is not finite");
+  }
+}
+
+}  // namespace
+
+RegistrationResult RegisterFine(const PointCloud& source, const FineRegistrationTarget& target,
+                                const Eigen::Isometry3d& initial_T_target_source,
+                                const FineRegistrationSettings& settings) {
+  CheckFineInputs(source, initial_T_target_source, settings, "RegisterFine");
+  std::vector<Eigen::Vector3f> source_normals;
+  return FinePass(source, target, initial_T_target_source, settings, source_normals);
+}
+
+RegistrationResult RegisterFineAndRefine(const PointCloud& source,
+                                         const FineRegistrationTarget& target,
+                                         const Eigen::Isometry3d& initial_T_target_source,
+                                         const FineRegistrationSettings& settings) {
+  CheckFineInputs(source, initial_T_target_source, settings, "RegisterFineAndRefine");
+  std::vector<Eigen::Vector3f> source_normals;
+  RegistrationResult fine =
+      FinePass(source, target, initial_T_target_source, settings, source_normals);
+  if (settings.refine_distance > 0.0 && fine.T_target_source.matrix().allFinite()) {
+    FineRegistrationSettings second = settings;
+    second.max_correspondence_distance = settings.refine_distance;
+    second.warm_up_points = 0;
+    // The same source: its covariances are the first pass's.
+    RegistrationResult refined =
+        FinePass(source, target, fine.T_target_source, second, source_normals);
+    if (refined.T_target_source.matrix().allFinite() && std::isfinite(refined.fitness)) {
+      refined.iterations += fine.iterations;
+      refined.times.insert(refined.times.begin(), fine.times.begin(), fine.times.end());
+      fine = std::move(refined);
+    }
+  }
+  return fine;
 }
 
 RegistrationResult RegisterFine(const PointCloud& source, const PointCloud& target,

@@ -41,7 +41,8 @@ struct FineRegistrationSettings {
   int warm_up_points = 1000;
   /// A second pass from the first one's result that pairs only points within this distance
   /// (m; 0 = none): it drops what the first pass took in but lies off the target, e.g. the
-  /// stereo's background band at the hand's silhouette.
+  /// stereo's background band at the hand's silhouette. Applied by RegisterFineAndRefine
+  /// (the registration pipeline); RegisterFine is one pass.
   double refine_distance = 0.0;
   int num_threads = 1;
 
@@ -84,6 +85,16 @@ class FineRegistrationTarget {
 RegistrationResult RegisterFine(const PointCloud& source, const FineRegistrationTarget& target,
                                 const Eigen::Isometry3d& initial_T_target_source,
                                 const FineRegistrationSettings& settings);
+
+/// RegisterFine, then, when settings.refine_distance > 0, a second pass from its result that
+/// pairs only points within refine_distance (no warm-up; the source's GICP covariances are
+/// the first pass's). The refined result replaces the first unless it is not finite; its
+/// iterations and stage times include the first pass's. RegisterFine itself ignores
+/// refine_distance.
+RegistrationResult RegisterFineAndRefine(const PointCloud& source,
+                                         const FineRegistrationTarget& target,
+                                         const Eigen::Isometry3d& initial_T_target_source,
+                                         const FineRegistrationSettings& settings);
 
 /// Convenience: prepares the target and registers.
 RegistrationResult RegisterFine(const PointCloud& source, const PointCloud& target,

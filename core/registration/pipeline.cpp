@@ -30,18 +30,7 @@ RegistrationResult RegisterWithMethod(RegistrationMethod method, const PointClou
   }
   // A coarse stage that failed leaves the fine stage the pre-guess, and says so.
   const Eigen::Isometry3d start = coarse.converged ? coarse.T_target_source : pre_guess;
-  RegistrationResult fine = RegisterFine(source, target, start, settings.fine);
-  if (settings.fine.refine_distance > 0.0 && fine.T_target_source.matrix().allFinite()) {
-    FineRegistrationSettings second = settings.fine;
-    second.max_correspondence_distance = settings.fine.refine_distance;
-    second.warm_up_points = 0;
-    RegistrationResult refined = RegisterFine(source, target, fine.T_target_source, second);
-    if (refined.T_target_source.matrix().allFinite() && std::isfinite(refined.fitness)) {
-      refined.iterations += fine.iterations;
-      refined.times.insert(refined.times.begin(), fine.times.begin(), fine.times.end());
-      fine = std::move(refined);
-    }
-  }
+  RegistrationResult fine = RegisterFineAndRefine(source, target, start, settings.fine);
   std::vector<StageTime> times = coarse.times;
   times.insert(times.end(), fine.times.begin(), fine.times.end());
   fine.times = std::move(times);
