@@ -27,19 +27,19 @@ cv::Mat HandMask(const mjModel* model, const cv::Mat& labels) {
 }
 
 namespace {
-RenderSettings SettingsFor(const Scenario& s, bool noise) {
+RenderSettings SettingsFor(const Scenario& s, bool noise, bool labels) {
   RenderSettings r = RenderSettingsFor(s);
   if (!noise) r.noise.read_sigma = r.noise.shot_gain = 0.0;
-  r.render_labels = true;
+  r.render_labels = labels;
   return r;
 }
 }  // namespace
 
-HandViewRenderer::HandViewRenderer(const Scenario& scenario, bool camera_noise)
+HandViewRenderer::HandViewRenderer(const Scenario& scenario, bool camera_noise, bool labels)
     : scenario_(scenario),
       twin_(MakeTwin(scenario)),
-      renderer_(
-          std::make_unique<StereoRenderer>(twin_.model(), SettingsFor(scenario, camera_noise))) {}
+      renderer_(std::make_unique<StereoRenderer>(twin_.model(),
+                                                 SettingsFor(scenario, camera_noise, labels))) {}
 
 HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, std::mt19937& rng,
                                          std::uint64_t noise_seed) {
@@ -48,7 +48,7 @@ HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, st
   v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed);
   v.camera = renderer_->intrinsics();
   v.baseline = twin_.true_kinematics().baseline;
-  v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
+  if (!v.frame.left_labels.empty()) v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
   return v;
 }
 

@@ -17,8 +17,10 @@ struct HandView {
   CameraIntrinsics camera;
   double baseline = 0.05;  ///< m, the true rig's
   StereoFrame frame;       ///< left / right RGB, depth, labels
-  cv::Mat hand_mask;       ///< CV_8UC1, 255 where the left label is the hand (palm or finger)
-  HeldPose held;           ///< joint data, true and FK poses
+  /// CV_8UC1, 255 where the left label is the hand (palm or finger); empty when rendered
+  /// without labels.
+  cv::Mat hand_mask;
+  HeldPose held;  ///< joint data, true and FK poses
   /// A rectified real pair (a replayed dataset): `camera`, `baseline` and the images are the
   /// rectified pair's, whose left frame is the sensor frame turned by this
   /// (p_rect = R_rect_sensor p_sensor). The twin's cameras are rectified already: identity.
@@ -31,8 +33,10 @@ cv::Mat HandMask(const mjModel* model, const cv::Mat& labels);
 /// Holds one twin and one renderer for many views of the same scenario.
 class HandViewRenderer {
  public:
-  /// camera_noise = false renders noise-free images (exact test data).
-  HandViewRenderer(const Scenario& scenario, bool camera_noise = true);
+  /// camera_noise = false renders noise-free images (exact test data). labels = false skips
+  /// the label pass (two of the four render passes per frame): no labels and no hand mask,
+  /// for users that only need the images (the campaign).
+  HandViewRenderer(const Scenario& scenario, bool camera_noise = true, bool labels = true);
   /// Renders scenario pose `pose_index`; for a TCP-target pose the target is first turned
   /// by `tcp_z_rotation_deg` about its own z (joint-angle poses ignore the rotation and
   /// throw std::invalid_argument if it is non-zero). Deterministic in (pose, angle, seed).

@@ -83,7 +83,8 @@ class TwinSource : public PoseSource {
  public:
   explicit TwinSource(const CampaignContext& c)
       : c_(c),
-        renderer_(c.settings.scenario, /*camera_noise=*/true),
+        // The campaign reads the images only: no label pass.
+        renderer_(c.settings.scenario, /*camera_noise=*/true, /*labels=*/false),
         nominal_(renderer_.twin().nominal()) {
     if (c.tracker || c.tracker_pending.valid()) {
       tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
