@@ -1,6 +1,9 @@
 #include "core/perception/hand_cloud.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -12,6 +15,47 @@ double MsSince(std::chrono::steady_clock::time_point t0) {
 }
 
 }  // namespace
+
+const char* StereoRegionName(StereoRegion region) {
+  return region == StereoRegion::kHandBox ? "hand-box" : "image";
+}
+
+cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
+                          const Eigen::Isometry3d& T_sensor_tcp_fk,
+                          const HandCloudSettings& settings) {
+  const cv::Rect image(0, 0, camera.width, camera.height);
+  if (settings.stereo_region == StereoRegion::kImage || !T_sensor_tcp_fk.matrix().allFinite()) {
+    return image;
+  }
+  const Eigen::Vector3d& lo = settings.segmentation.box_min;
+  const Eigen::Vector3d& hi = settings.segmentation.box_max;
+  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0;
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
+                                 i & 4 ? hi.z() : lo.z());
+    const Eigen::Vector3d p = T_sensor_tcp_fk * corner;
+    if (!(p.z() > 1e-3)) return image;  // behind the camera: its projection is unbounded
+    const double u = camera.fx * p.x() / p.z() + camera.cx;  // Eq. 2.2
+    u0 = std::min(u0, u), u1 = std::max(u1, u);
+  }
+  const StereoMatcherSettings& st = settings.stereo;
+  const int margin = settings.stereo_region_margin + st.block_size / 2 + st.subpixel_radius +
+                     (st.discontinuity_jump > 0.0 ? st.discontinuity_radius : 0);
+  const int reach = DisparityReach(camera, baseline, st);
+  // Whole pixels only, so that the region's camera keeps the image's exact geometry. Columns
+  // only: OpenCV's 3-way SGBM cuts the image into row stripes, each with its own top-down
+  // paths, at seams set by the image's height; a region with fewer rows would move them
+  // (measured: 0.4 % of the box's points changed and registrations moved by up to 0.1 mm,
+  // against 0.002 % with whole columns).
+  const double big = 1e6;  // projections far outside the image clip to it
+  const int x0 = static_cast<int>(std::floor(std::clamp(u0, -big, big))) - margin - reach;
+  const int x1 = static_cast<int>(std::ceil(std::clamp(u1, -big, big))) + margin + 1;
+  const cv::Rect region = cv::Rect(x0, 0, x1 - x0, camera.height) & image;
+  // Too narrow to hold a match (the box is off the image's side): the whole image, whose
+  // cloud then has no point in the box.
+  if (region.width <= reach + 1) return image;
+  return region;
+}
 
 HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                                  const PinholeCamera& camera, double baseline,
@@ -25,9 +69,30 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
     throw std::invalid_argument("ExtractHandCloud: outliers.k must be >= 1, got " +
                                 std::to_string(settings.outliers.k));
   }
+  for (const cv::Mat* image : {&left_rgb, &right_rgb}) {
+    if (image->cols != camera.width || image->rows != camera.height) {
+      throw std::invalid_argument(
+          std::string("ExtractHandCloud: ") + (image == &left_rgb ? "left" : "right") +
+          " image is " + std::to_string(image->cols) + "x" + std::to_string(image->rows) +
+          ", the camera " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
+    }
+  }
   HandCloudResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  r.stereo = StereoCloud(left_rgb, right_rgb, camera, baseline, settings.stereo);
+  r.region = HandStereoRegion(camera, baseline, T_sensor_tcp_fk, settings);
+  // The region's camera: the image's, its principal point moved with the crop (whole
+  // pixels, so every back-projected point is the one the whole image would give).
+  PinholeCamera crop = camera;
+  crop.width = r.region.width;
+  crop.height = r.region.height;
+  crop.cx -= r.region.x;
+  crop.cy -= r.region.y;
+  r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, settings.stereo);
+  if (r.region.size() != cv::Size(camera.width, camera.height)) {
+    for (int& pixel : r.stereo.cloud.pixels) {
+      pixel = (pixel / crop.width + r.region.y) * camera.width + pixel % crop.width + r.region.x;
+    }
+  }
   r.stereo_ms = MsSince(t0);
   r.valid = r.stereo.cloud.size();
 

@@ -18,8 +18,23 @@
 
 namespace twinbench {
 
+/// Where the stereo matcher runs: on the columns of the pair the FK hand box can project into
+/// (widened by a margin and, to their left, by the disparity search), or on the whole image.
+enum class StereoRegion { kHandBox, kImage };
+constexpr StereoRegion kStereoRegions[] = {StereoRegion::kHandBox, StereoRegion::kImage};
+/// "hand-box" or "image", as written in scenarios.
+const char* StereoRegionName(StereoRegion region);
+
 struct HandCloudSettings {
   StereoMatcherSettings stereo;
+  /// Only the box's points are kept, and every point in the box comes from a pixel inside
+  /// the box's projection (a convex box in front of the camera projects into the hull of its
+  /// corners), so matching the rest of the image is wasted. The margin lets the SGM paths,
+  /// which start afresh at the region's border, settle before they reach the box. The
+  /// default is the whole image until the fine registration's end point no longer depends
+  /// on a handful of points (scenarios/README.md).
+  StereoRegion stereo_region = StereoRegion::kImage;
+  int stereo_region_margin = 16;  ///< px around the box's projection
   PassThroughSettings pass_through;
   HandSegmentationSettings segmentation;
   double voxel_leaf = 0.002;    ///< m, 0 = no voxel grid (2 mm: the thesis's, Sec. 6.4)
@@ -30,6 +45,8 @@ struct HandCloudSettings {
   template <class Fields>
   void VisitFields(Fields& f) {
     f.Map("stereo", stereo);
+    f.Name("stereo_region", stereo_region, kStereoRegions, &StereoRegionName);
+    f.Int("stereo_region_margin_px", stereo_region_margin, 0, 1000);
     f.Number("pass_through_max_m", pass_through.max, OpenClosed(0, 10));
     f.Number("voxel_leaf_m", voxel_leaf, ZeroOr(Closed(1e-4, 0.05)));
     f.Map("outlier_removal", [this](auto& g) {
@@ -43,14 +60,29 @@ struct HandCloudSettings {
 };
 
 struct HandCloudResult {
-  PointCloud cloud;          ///< the hand's points, sensor frame, colours and pixels kept
-  StereoCloudResult stereo;  ///< disparity, depth and the whole cloud
+  PointCloud cloud;  ///< the hand's points, sensor frame, colours and pixels kept
+  /// The part of the left image matched (`stereo_region`); the right image is cut alike.
+  cv::Rect region;
+  /// Disparity and depth of the region (region-sized images); the cloud of every valid
+  /// pixel of the region, its pixel indices those of the whole image.
+  StereoCloudResult stereo;
   /// Points after each stage: valid stereo pixels, pass-through, in the box, voxels,
   /// after outlier removal, in the hand's clusters.
   std::size_t valid = 0, near = 0, in_box = 0, voxels = 0, inliers = 0, hand = 0;
   double stereo_ms = 0.0;   ///< matching, depth and cloud
   double filters_ms = 0.0;  ///< everything after it
 };
+
+/// The rectangle of the left image (and the right) that ExtractHandCloud matches: every row,
+/// and the columns of the FK hand box's projected corners widened by stereo_region_margin
+/// plus the matcher's windows (block, sub-pixel and discontinuity radii), and to the left by
+/// the disparity reach (DisparityReach), clipped to the image. (Whole columns keep the
+/// matcher's row stripes where the whole image has them.) The whole image for
+/// StereoRegion::kImage, a box reaching behind the camera or a non-finite pose (which the
+/// segmentation then reports).
+cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
+                          const Eigen::Isometry3d& T_sensor_tcp_fk,
+                          const HandCloudSettings& settings = {});
 
 /// Runs the chain. Images and camera as for StereoCloud; T_sensor_tcp_fk as for
 /// SegmentHand. An empty hand is reported (cloud empty), not thrown; outlier removal is

@@ -113,13 +113,19 @@ struct DisparityRange {
 
 // d = f b / z (Eq. 2.6) at both ends of the depth range, rounded outward to whole pixels,
 // the count rounded up to a multiple of 16 (OpenCV's requirement, kept for every mode).
-DisparityRange RangeFor(const PinholeCamera& camera, double baseline,
-                        const StereoMatcherSettings& s) {
+DisparityRange UncheckedRangeFor(const PinholeCamera& camera, double baseline,
+                                 const StereoMatcherSettings& s) {
   const double fb = camera.fx * baseline;
   DisparityRange r;
   r.min = static_cast<int>(std::floor(fb / s.max_depth));
   const int max = static_cast<int>(std::ceil(fb / s.min_depth));
   r.num = (max - r.min + 1 + 15) / 16 * 16;
+  return r;
+}
+
+DisparityRange RangeFor(const PinholeCamera& camera, double baseline,
+                        const StereoMatcherSettings& s) {
+  const DisparityRange r = UncheckedRangeFor(camera, baseline, s);
   if (r.min + r.num >= camera.width) {
     Invalid("the depth range " + std::to_string(s.min_depth) + "-" + std::to_string(s.max_depth) +
             " m needs disparities up to " + std::to_string(r.min + r.num) +
@@ -623,6 +629,16 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
   }
   result.ms = MsSince(t0);
   return result;
+}
+
+int DisparityReach(const PinholeCamera& camera, double baseline,
+                   const StereoMatcherSettings& settings) {
+  if (!(baseline > 0.0) || !(camera.fx > 0.0) || !(settings.max_depth > settings.min_depth) ||
+      !(settings.min_depth > 0.0)) {
+    Invalid("DisparityReach needs baseline, fx and min_depth > 0 and max_depth > min_depth");
+  }
+  const DisparityRange r = UncheckedRangeFor(camera, baseline, settings);
+  return r.min + r.num;
 }
 
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline) {

@@ -104,6 +104,12 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
                               const StereoMatcherSettings& settings = {});
 
+/// How far left of a left-image column the matcher looks for its match: the largest
+/// disparity searched plus one (px). The leftmost this many columns have no match; a crop
+/// of the pair that should match columns [x0, x1) must start this far left of x0.
+int DisparityReach(const PinholeCamera& camera, double baseline,
+                   const StereoMatcherSettings& settings = {});
+
 /// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);
 

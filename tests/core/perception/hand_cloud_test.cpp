@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <map>
 #include <random>
 #include <stdexcept>
 
@@ -104,6 +106,82 @@ TEST(ExtractHandCloud, BadSettingsAreErrorsNamingTheField) {
                std::invalid_argument);
   EXPECT_THROW(ExtractHandCloud(cv::Mat(), h.right_rgb, h.camera, h.baseline, h.T_sensor_tcp),
                std::invalid_argument);
+}
+
+// The matcher runs on the FK hand box's part of the pair: every exact hand point in the box
+// projects into it, it is a fraction of the image, and the hand's points match the whole
+// image's (the SGM paths start afresh at the region's border; the margin lets them settle).
+TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const Eigen::Isometry3d T = FkGuess(h.T_sensor_tcp);
+  HandCloudSettings settings;
+  EXPECT_EQ(settings.stereo_region, StereoRegion::kImage);  // the default (README.md)
+  settings.stereo_region = StereoRegion::kHandBox;
+  const cv::Rect region = HandStereoRegion(h.camera, h.baseline, T, settings);
+  const cv::Rect image(0, 0, h.camera.width, h.camera.height);
+  EXPECT_EQ(region & image, region);
+  EXPECT_LT(region.area(), image.area()) << region;
+  const PointCloud& exact = h.hand_cloud_sensor;
+  const std::vector<int> in_box = InHandBox(exact, T, settings.segmentation);
+  ASSERT_GT(in_box.size(), 1000u);
+  const int reach = DisparityReach(h.camera, h.baseline, settings.stereo);
+  for (int i : in_box) {
+    const Eigen::Vector3f& p = exact.points[i];
+    const double u = h.camera.fx * p.x() / p.z() + h.camera.cx;
+    const double v = h.camera.fy * p.y() / p.z() + h.camera.cy;
+    // Inside by the margin, or the region reaches the image's edge there.
+    const int m = settings.stereo_region_margin;
+    ASSERT_GE(u, region.x + reach + (region.x > 0 ? m : 0));
+    ASSERT_LT(u, region.br().x - (region.br().x < image.width ? m : 0));
+    ASSERT_GE(v, region.y + (region.y > 0 ? m : 0));
+    ASSERT_LT(v, region.br().y - (region.br().y < image.height ? m : 0));
+  }
+
+  HandCloudSettings whole = settings;
+  whole.stereo_region = StereoRegion::kImage;
+  EXPECT_EQ(HandStereoRegion(h.camera, h.baseline, T, whole), image);
+  const HandCloudResult a =
+      ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, T, settings);
+  const HandCloudResult b =
+      ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, T, whole);
+  EXPECT_EQ(a.region, region);
+  EXPECT_EQ(a.stereo.depth.size(), region.size());
+  EXPECT_EQ(b.region, image);
+  // The region's points carry the whole image's pixel indices: each projects onto its pixel.
+  for (std::size_t i = 0; i < a.stereo.cloud.size(); ++i) {
+    const Eigen::Vector3f& p = a.stereo.cloud.points[i];
+    const int px = a.stereo.cloud.pixels[i];
+    ASSERT_NEAR(h.camera.fx * p.x() / p.z() + h.camera.cx, px % h.camera.width, 1e-3);
+    ASSERT_NEAR(h.camera.fy * p.y() / p.z() + h.camera.cy, px / h.camera.width, 1e-3);
+  }
+  // The box's points of both, pixel by pixel.
+  std::map<int, float> depth_b;
+  for (std::size_t i = 0; i < b.stereo.cloud.size(); ++i) {
+    depth_b[b.stereo.cloud.pixels[i]] = b.stereo.cloud.points[i].z();
+  }
+  const std::vector<int> box_a = InHandBox(a.stereo.cloud, T, settings.segmentation);
+  std::size_t same = 0, missing = 0;
+  double worst = 0.0;
+  for (int i : box_a) {
+    const auto it = depth_b.find(a.stereo.cloud.pixels[i]);
+    if (it == depth_b.end()) {
+      ++missing;
+      continue;
+    }
+    const double dz = std::abs(it->second - a.stereo.cloud.points[i].z());
+    same += dz == 0.0 ? 1 : 0;
+    worst = std::max(worst, dz);
+  }
+  std::printf(
+      "hand box region %dx%d of %dx%d: %zu box points, %zu identical, %zu not in the "
+      "whole image's, worst depth difference %.3g mm; hand %zu vs %zu points\n",
+      region.width, region.height, image.width, image.height, box_a.size(), same, missing,
+      worst * 1e3, a.hand, b.hand);
+  EXPECT_NEAR(double(a.in_box), double(b.in_box), 0.01 * b.in_box);
+  EXPECT_EQ(region.height, image.height);
+  EXPECT_GT(double(same), 0.999 * box_a.size());
+  EXPECT_LT(double(missing), 0.001 * box_a.size());
+  EXPECT_NEAR(double(a.hand), double(b.hand), 0.002 * b.hand);
 }
 
 }  // namespace
