@@ -39,7 +39,11 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   RegistrationPipelineSettings reg = settings.scenario.registration;
   reg.fine.num_threads = reg.sift.num_threads = 1;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
-  std::vector<double> acquire, stereo, filters, pose_total;
+  std::vector<double> acquire, stereo, filters, pose_total, other_stereo, other_filters;
+  // The other stereo region beside the scenario's (perception.stereo_region).
+  HandCloudSettings other = settings.scenario.perception;
+  other.stereo_region =
+      other.stereo_region == StereoRegion::kImage ? StereoRegion::kHandBox : StereoRegion::kImage;
   std::map<RegistrationMethod, std::vector<double>> registration;
   for (int pose : poses) {
     int misses = 0;
@@ -56,6 +60,15 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     }
     stereo.push_back(s);
     filters.push_back(f);
+    double so = 0.0, fo = 0.0;
+    for (const HandView& v : a.frames) {
+      const HandCloudResult h = ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera,
+                                                 v.baseline, v.held.T_sensor_tcp_fk, other);
+      so += h.stereo_ms;
+      fo += h.filters_ms;
+    }
+    other_stereo.push_back(so);
+    other_filters.push_back(fo);
     const PoseRecord r = MeasureAcquisition(a, source->Nominal(), settings, *context.target, reg);
     double total = acquire.back() + r.perception_ms;
     for (const MethodRecord& m : r.methods) {
@@ -89,8 +102,14 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   std::printf("\n%d poses of %s, %d frame(s) each; stages on one thread (median ms per pose)\n",
               o.poses, settings.scenario.path.c_str(), vc.frames_per_pose);
   std::printf("  %-44s %9.1f\n", "acquisition (hold, render the pair, tracker)", Median(acquire));
-  std::printf("  %-44s %9.1f\n", "stereo (matching, depth, cloud)", Median(stereo));
+  std::printf("  %-44s %9.1f   (stereo_region %s)\n", "stereo (matching, depth, cloud)",
+              Median(stereo), StereoRegionName(settings.scenario.perception.stereo_region));
   std::printf("  %-44s %9.1f\n", "filters and segmentation", Median(filters));
+  std::printf(
+      "  %-44s %9.1f / %.1f\n",
+      (std::string("  stereo / filters on stereo_region ") + StereoRegionName(other.stereo_region))
+          .c_str(),
+      Median(other_stereo), Median(other_filters));
   for (const auto& [m, v] : registration) {
     std::printf("  %-44s %9.1f\n", (std::string("registration ") + MethodName(m)).c_str(),
                 Median(v));
