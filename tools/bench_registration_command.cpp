@@ -1,8 +1,10 @@
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "core/math/pose.hpp"
@@ -134,6 +136,44 @@ void ErrorSources(const Scenario& scenario, const RegistrationBenchData& data) {
   }
 }
 
+// How far the fine stage's end point moves when a few points of its source go: the source
+// (as segmented, and the exact hand) registered whole and with 1 % of its points dropped
+// (8 seeded draws), the scenario's fine stage and refinement (RegisterFineAndRefine). A
+// stage that converged to a minimum would move by about 1 % of its error; one that ends
+// where its damping stops it moves by more.
+void Repeatability(const Scenario& scenario, const RegistrationBenchData& data) {
+  std::printf(
+      "\n  repeatability (the scenario's fine stage; 1 %% of the source dropped, 8 draws):\n");
+  std::printf("  %-26s %7s  %13s  %13s  %13s\n", "source", "points", "whole: e_t", "moved: rms",
+              "max");
+  const FineRegistrationSettings& f = scenario.registration.fine;
+  const FineRegistrationTarget t(data.model_tcp, f);
+  const std::pair<const char*, const PointCloud*> sources[] = {
+      {"as segmented", &data.source_sensor}, {"exact depth, hand only", &data.source_exact}};
+  for (const auto& [what, cloud] : sources) {
+    const RegistrationResult whole = RegisterFineAndRefine(*cloud, t, data.H_fk, f);
+    const PoseError e = ComputePoseError(whole.T_target_source, data.T_tcp_sensor_true);
+    double sum_t = 0.0, sum_r = 0.0, max_t = 0.0, max_r = 0.0;
+    const int draws = 8;
+    for (int k = 0; k < draws; ++k) {
+      std::mt19937 rng(1000 + k);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      std::vector<int> keep;
+      for (int i = 0; i < static_cast<int>(cloud->size()); ++i) {
+        if (u(rng) >= 0.01) keep.push_back(i);
+      }
+      const RegistrationResult r = RegisterFineAndRefine(Subset(*cloud, keep), t, data.H_fk, f);
+      const PoseError d = ComputePoseError(r.T_target_source, whole.T_target_source);
+      sum_t += d.e_t * d.e_t, sum_r += d.e_theta * d.e_theta;
+      max_t = std::max(max_t, d.e_t), max_r = std::max(max_r, d.e_theta);
+    }
+    const double deg = 180.0 / M_PI;
+    std::printf("  %-26s %7zu  %6.3f mm %6.4f deg  %6.3f mm %6.4f deg  %6.3f mm %6.4f deg\n", what,
+                cloud->size(), e.e_t * 1e3, e.e_theta * deg, std::sqrt(sum_t / draws) * 1e3,
+                std::sqrt(sum_r / draws) * deg, max_t * 1e3, max_r * deg);
+  }
+}
+
 // PCL's stock ICP / GICP and Open3D's, on the same data from the same start.
 void Peers(const RegistrationBenchData& data, const std::vector<int>& thread_counts) {
   std::printf("\n  peers (same data, same start):\n");
@@ -174,6 +214,7 @@ int RunRegistrationBench(const RegistrationBenchOptions& o) {
               "|e_t|", "e_theta", "cnv", "iter");
   for (const int threads : o.threads) BenchMethods(scenario, data, threads, o.repeats);
   ErrorSources(scenario, data);
+  Repeatability(scenario, data);
   if (o.peers) Peers(data, o.threads);
   std::printf(
       "\nerrors are of the registered pose against the twin's truth (model <- source);\n"
