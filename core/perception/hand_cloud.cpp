@@ -45,8 +45,8 @@ cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
   // Whole pixels only, so that the region's camera keeps the image's exact geometry. Columns
   // only: OpenCV's 3-way SGBM cuts the image into row stripes, each with its own top-down
   // paths, at seams set by the image's height; a region with fewer rows would move them
-  // (measured: 0.4 % of the box's points changed and registrations moved by up to 0.1 mm,
-  // against 0.002 % with whole columns).
+  // (measured on the default pose: 0.4 % of the box's stereo points changed, against 1 of
+  // 55728 with whole columns).
   const double big = 1e6;  // projections far outside the image clip to it
   const int x0 = static_cast<int>(std::floor(std::clamp(u0, -big, big))) - margin - reach;
   const int x1 = static_cast<int>(std::ceil(std::clamp(u1, -big, big))) + margin + 1;

@@ -635,7 +635,8 @@ int DisparityReach(const PinholeCamera& camera, double baseline,
                    const StereoMatcherSettings& settings) {
   if (!(baseline > 0.0) || !(camera.fx > 0.0) || !(settings.max_depth > settings.min_depth) ||
       !(settings.min_depth > 0.0)) {
-    Invalid("DisparityReach needs baseline, fx and min_depth > 0 and max_depth > min_depth");
+    throw std::invalid_argument(
+        "DisparityReach: needs baseline, fx and min_depth > 0 and max_depth > min_depth");
   }
   const DisparityRange r = UncheckedRangeFor(camera, baseline, settings);
   return r.min + r.num;

@@ -125,6 +125,10 @@ TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
   const std::vector<int> in_box = InHandBox(exact, T, settings.segmentation);
   ASSERT_GT(in_box.size(), 1000u);
   const int reach = DisparityReach(h.camera, h.baseline, settings.stereo);
+  EXPECT_EQ(reach, 48 + 80);  // minDisparity 48 and 80 disparities at 0.29-0.76 m
+  StereoMatcherSettings reversed;
+  reversed.min_depth = 0.8;
+  EXPECT_THROW(DisparityReach(h.camera, h.baseline, reversed), std::invalid_argument);
   for (int i : in_box) {
     const Eigen::Vector3f& p = exact.points[i];
     const double u = h.camera.fx * p.x() / p.z() + h.camera.cx;
