@@ -48,7 +48,8 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   for (int pose : poses) {
     int misses = 0;
     const auto ta = Clock::now();
-    const PoseAcquisition a = source->Acquire(pose, &misses);
+    PoseAcquisition a = source->Acquire(pose, &misses);
+    CompleteTracker(context, a, source->Nominal());
     acquire.push_back(Ms(ta, Clock::now()));
     double s = 0.0, f = 0.0;
     for (const HandView& v : a.frames) {

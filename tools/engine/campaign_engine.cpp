@@ -146,12 +146,7 @@ PoseAcquisition TwinSource::Acquire(int i, int* misses) {
     long frame = 1000L * i;
     a.tracker =
         MeasureTrackerAtPose(renderer_.twin(), *tracker_, first->held.commanded, 10, rng, &frame);
-    if (c_.tracker) {
-      a.tracker = TcpErrorOfMeasured(*a.tracker, c_.tracker->T_headtarget_J,
-                                     c_.tracker->T_handtarget_tcp, nominal);
-    } else {
-      a.tracker_pending = true;  // the calibration is still running alongside
-    }
+    a.tracker_pending = true;  // CompleteTracker applies the calibration
   }
   return a;
 }
@@ -349,6 +344,23 @@ PoseRecord MeasureAcquisition(const PoseAcquisition& a, const RobotKinematics& n
   return r;
 }
 
+void CompleteTracker(const CampaignContext& c, PoseAcquisition& a, const RobotKinematics& nominal) {
+  if (!a.tracker || !a.tracker_pending) return;
+  // The calibration made first, or the one running alongside (waited for); none when it
+  // failed: the campaign goes on without the tracker.
+  const Calibrations* cal = c.tracker ? &*c.tracker : nullptr;
+  if (!cal && c.tracker_pending.valid()) {
+    const TrackerCalibrationOutcome& o = c.tracker_pending.get();
+    if (o.calibrations) cal = &*o.calibrations;
+  }
+  if (cal) {
+    a.tracker = TcpErrorOfMeasured(*a.tracker, cal->T_headtarget_J, cal->T_handtarget_tcp, nominal);
+  } else {
+    a.tracker.reset();
+  }
+  a.tracker_pending = false;
+}
+
 void FinishTrackerCalibration(CampaignContext& c) {
   if (!c.tracker_pending.valid()) return;
   const TrackerCalibrationOutcome& o = c.tracker_pending.get();
@@ -378,19 +390,9 @@ PoseRunStats RunCampaignPoses(
   PoseRunStats stats = RunPool(
       poses, threads, sources,
       [&](PoseSource& source, int pose, int* misses) {
-        const PoseAcquisition a = source.Acquire(pose, misses);
-        PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
-        if (a.tracker_pending) {
-          // Measured while the calibration ran alongside: completed with it now (none when
-          // it failed: the campaign goes on without the tracker, as when calibrated first).
-          const TrackerCalibrationOutcome& o = c.tracker_pending.get();
-          if (o.calibrations) {
-            r.tracker = TrackerRecordOf(
-                TcpErrorOfMeasured(*a.tracker, o.calibrations->T_headtarget_J,
-                                   o.calibrations->T_handtarget_tcp, source.Nominal()),
-                source.Nominal());
-          }
-        }
+        PoseAcquisition a = source.Acquire(pose, misses);
+        CompleteTracker(c, a, source.Nominal());
+        const PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;
@@ -407,17 +409,14 @@ PoseRunStats RunCampaignPoses(
 PoseRunStats AcquireCampaignPoses(
     const CampaignContext& c, const std::vector<int>& poses, int threads,
     const std::function<void(const PoseAcquisition&, const PoseProgress&)>& on_acquired) {
-  if (c.tracker_pending.valid()) {
-    throw std::logic_error(
-        "AcquireCampaignPoses: the tracker calibration must be made first (not alongside)");
-  }
   std::mutex mu;
   int processed = 0, unreachable = 0;
   const auto t0 = std::chrono::steady_clock::now();
   PoseRunStats stats = RunPool(
       poses, threads, TwinSources(c),
       [&](PoseSource& source, int pose, int* misses) {
-        const PoseAcquisition a = source.Acquire(pose, misses);
+        PoseAcquisition a = source.Acquire(pose, misses);
+        CompleteTracker(c, a, source.Nominal());
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;

@@ -51,7 +51,8 @@ struct CampaignContext {
   double tracker_seconds = 0.0;
   /// The calibration running on a thread of its own beside the poses (PrepareCampaign's
   /// `alongside`): RunCampaignPoses completes each pose's tracker measurement with it once it
-  /// is there, and FinishTrackerCalibration moves it into the three fields above.
+  /// is there (CompleteTracker), and FinishTrackerCalibration moves it into the three fields
+  /// above.
   std::shared_future<TrackerCalibrationOutcome> tracker_pending;
   /// Designed poses by campaign index (verification.pose_design), and what the design
   /// predicted.
@@ -89,12 +90,18 @@ struct PoseAcquisition {
   double payload = 0.0;
   std::vector<HandView> frames;
   std::optional<TrackerErrorSample> tracker;  ///< when the campaign uses the tracker
-  /// `tracker` holds the targets measured before the calibration was there
-  /// (MeasureTrackerAtPose): RunCampaignPoses completes it.
+  /// `tracker` holds the targets as measured (MeasureTrackerAtPose), not yet compared with
+  /// FK through the calibration: CompleteTracker does that (RunCampaignPoses and
+  /// AcquireCampaignPoses call it). MeasureAcquisition records no tracker while it is set.
   bool tracker_pending = false;
   /// The frames' `held` has the truth (the twin, or a recording with truth.json).
   bool truth = true;
 };
+
+/// Completes a pose's tracker measurement with the campaign's calibration, made first or
+/// running alongside (then waits for it); drops it when the calibration failed.
+void CompleteTracker(const CampaignContext& context, PoseAcquisition& acquisition,
+                     const RobotKinematics& nominal);
 
 /// Where a worker's acquisitions come from: the twin (rendered, with its own renderer and
 /// tracker) or a dataset. Nominal(): the robot's nominal kinematics.
