@@ -27,6 +27,7 @@ perception:
   stereo:
     subpixel_radius_px: 5
     subpixel_iterations: 3
+    subpixel_method: coupled
 
 # 45 poses: every third is held out, so 30 are fitted.
 verification:

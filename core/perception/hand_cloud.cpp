@@ -87,7 +87,24 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   crop.height = r.region.height;
   crop.cx -= r.region.x;
   crop.cy -= r.region.y;
-  r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, settings.stereo);
+  // The window refinement is per pixel: only the pixels whose points fall in the FK box are
+  // refined (a fifth of the image's on the default pose), then their points computed anew.
+  const StereoMatcherSettings& st = settings.stereo;
+  const bool refine_box = st.subpixel_radius > 0 && st.subpixel_method == SubpixelMethod::kWindow;
+  StereoMatcherSettings matcher = st;
+  if (refine_box) matcher.subpixel_radius = 0;
+  r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, matcher);
+  if (refine_box) {
+    const PointCloud near = PassThrough(r.stereo.cloud, settings.pass_through);
+    cv::Mat mask(crop.height, crop.width, CV_8UC1, cv::Scalar(0));
+    for (const int i : InHandBox(near, T_sensor_tcp_fk, settings.segmentation)) {
+      mask.data[near.pixels[i]] = 255;
+    }
+    RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region),
+                           mask, st.subpixel_radius, st.subpixel_iterations);
+    r.stereo.depth = DepthFromDisparity(r.stereo.stereo.disparity, crop, baseline);
+    r.stereo.cloud = CloudFromDepth(r.stereo.depth, left_rgb(r.region), crop);
+  }
   if (r.region.size() != cv::Size(camera.width, camera.height)) {
     for (int& pixel : r.stereo.cloud.pixels) {
       pixel = (pixel / crop.width + r.region.y) * camera.width + pixel % crop.width + r.region.x;

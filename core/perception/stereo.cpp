@@ -27,6 +27,10 @@ const char* StereoModeName(StereoMode mode) {
   return "unknown";
 }
 
+const char* SubpixelMethodName(SubpixelMethod method) {
+  return method == SubpixelMethod::kCoupled ? "coupled" : "window";
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -588,7 +592,105 @@ void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& 
   }
 }
 
+
+// Cubic convolution (Keys, a = -1/2: Catmull-Rom) of one image row at x, with its derivative
+// d/dx from the same kernel; the row's ends are repeated.
+inline void CubicAt(const float* row, int cols, double x, double* value, double* derivative) {
+  const int i = static_cast<int>(std::floor(x));
+  const double t = x - i;
+  auto at = [&](int k) { return static_cast<double>(row[std::clamp(k, 0, cols - 1)]); };
+  const double pm = at(i - 1), p0 = at(i), p1 = at(i + 1), p2 = at(i + 2);
+  const double a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
+  const double c = p1 - pm;
+  *value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
+  *derivative = 0.5 * (c + t * (2.0 * b + t * 3.0 * a));
+}
+
+// Window pixels farther than this from the centre's plane belong to another surface (px).
+constexpr double kWindowGate = 0.75;
+// Steps below this end a pixel's iterations (px).
+constexpr double kWindowStepTolerance = 1e-3;
+// Threads of the refinement (pixels are independent: any count gives the same result).
+constexpr int kWindowThreads = 2;
+
 }  // namespace
+
+void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                            const cv::Mat& mask, int radius, int iterations) {
+  const char* what = "RefineDisparityWindows";
+  if (disparity.type() != CV_32FC1 || left_rgb.type() != CV_8UC3 || right_rgb.type() != CV_8UC3 ||
+      left_rgb.size() != disparity.size() || right_rgb.size() != disparity.size() ||
+      (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != disparity.size()))) {
+    throw std::invalid_argument(std::string(what) +
+                                ": needs a CV_32FC1 disparity, CV_8UC3 images and a CV_8UC1 mask "
+                                "(or none) of the same size");
+  }
+  if (radius < 1 || radius > 10 || iterations < 1) {
+    throw std::invalid_argument(std::string(what) + ": radius " + std::to_string(radius) +
+                                " and iterations " + std::to_string(iterations) +
+                                ", expected 1-10 px and >= 1");
+  }
+  // Work on the bounding box of the pixels to refine, grown by what the windows and the
+  // smoothing read.
+  const double sigma = std::max(1.0, radius / 1.5);
+  const int grow = radius + static_cast<int>(std::ceil(3.0 * sigma)) + 2;
+  cv::Rect box(0, 0, disparity.cols, disparity.rows);
+  if (!mask.empty()) {
+    box = cv::boundingRect(mask);
+    if (box.empty()) return;
+    box = cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow) &
+          cv::Rect(0, 0, disparity.cols, disparity.rows);
+  }
+  cv::Mat grey_l, grey_r, L, R;
+  cv::cvtColor(left_rgb(box), grey_l, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(right_rgb, grey_r, cv::COLOR_RGB2GRAY);  // matches lie left of the box too
+  grey_l.convertTo(L, CV_32F);
+  grey_r.convertTo(R, CV_32F);
+  const cv::Mat matched = disparity(box).clone();
+  // The slope: of the matched disparities smoothed over the valid ones (normalized Gaussian).
+  cv::Mat valid, smooth_d, smooth_w;
+  cv::Mat(matched > 0.0f).convertTo(valid, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(matched.mul(valid), smooth_d, cv::Size(0, 0), sigma);
+  cv::GaussianBlur(valid, smooth_w, cv::Size(0, 0), sigma);
+  const cv::Mat smooth = smooth_d / (smooth_w + 1e-6f);
+  const int rows = box.height, cols = box.width, width = disparity.cols;
+  cv::Mat out = matched.clone();
+#pragma omp parallel for num_threads(kWindowThreads) schedule(dynamic, 4)
+  for (int y = radius; y < rows - radius; ++y) {
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(box.y + y) + box.x;
+    for (int x = radius; x < cols - radius; ++x) {
+      const float d0 = matched.at<float>(y, x);
+      if (!(d0 > 0.0f) || (m && !m[x])) continue;
+      const double sx = 0.5 * (smooth.at<float>(y, x + 1) - smooth.at<float>(y, x - 1));
+      const double sy = 0.5 * (smooth.at<float>(y + 1, x) - smooth.at<float>(y - 1, x));
+      double d = d0;
+      for (int it = 0; it < iterations; ++it) {
+        double JtJ = 0.0, Jte = 0.0;
+        for (int v = -radius; v <= radius; ++v) {
+          const float* l = L.ptr<float>(y + v);
+          const float* r = R.ptr<float>(box.y + y + v);
+          const float* dm = matched.ptr<float>(y + v);
+          for (int u = -radius; u <= radius; ++u) {
+            const double plane = d + sx * u + sy * v;
+            if (!(dm[x + u] > 0.0f) || std::abs(dm[x + u] - plane) > kWindowGate) continue;
+            double value, slope;
+            CubicAt(r, width, box.x + x + u - plane, &value, &slope);
+            // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
+            const double e = l[x + u] - value;
+            JtJ += slope * slope;
+            Jte += slope * e;
+          }
+        }
+        if (!(JtJ > 1e-3)) break;
+        const double step = std::clamp(-Jte / JtJ, -0.5, 0.5);
+        d += step;
+        if (std::abs(step) < kWindowStepTolerance) break;
+      }
+      if (std::abs(d - d0) <= 1.0) out.at<float>(y, x) = static_cast<float>(d);
+    }
+  }
+  out.copyTo(disparity(box));
+}
 
 StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
@@ -619,9 +721,12 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
   result.disparity = settings.mode == StereoMode::kCensusSgm
                          ? CensusSgmDisparity(left_rgb, right_rgb, range, settings)
                          : SgbmDisparity(left_rgb, right_rgb, range, settings);
-  if (settings.subpixel_radius > 0 && settings.subpixel_iterations > 0) {
+  if (settings.subpixel_radius > 0 && settings.subpixel_method == SubpixelMethod::kCoupled) {
     RefineSubpixel(result.disparity, left_rgb, right_rgb, settings.subpixel_radius,
                    settings.subpixel_iterations);
+  } else if (settings.subpixel_radius > 0) {
+    RefineDisparityWindows(result.disparity, left_rgb, right_rgb, cv::Mat(),
+                           settings.subpixel_radius, settings.subpixel_iterations);
   }
   if (settings.discontinuity_jump > 0.0) {
     RemoveDiscontinuities(result.disparity, settings.discontinuity_jump,

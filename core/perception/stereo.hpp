@@ -25,6 +25,21 @@ constexpr StereoMode kStereoModes[] = {StereoMode::kSgbm3Way, StereoMode::kSgbm,
                                        StereoMode::kCensusSgm};
 const char* StereoModeName(StereoMode mode);
 
+/// Sub-pixel refinement after matching (StereoMatcherSettings::subpixel_radius > 0).
+enum class SubpixelMethod {
+  /// Each pixel's own window, one shift for the window on the plane the smoothed matched
+  /// disparities slope along, the right image resampled by cubic convolution
+  /// (RefineDisparityWindows). Takes out SGM's pixel locking (core/perception/README.md).
+  kWindow,
+  /// Every window pixel resampled at its own current disparity, each pixel moved by its
+  /// window's mean step: the windows are coupled, and more iterations drift toward a
+  /// per-pixel match (kept to compare; the recover scenarios used it before kWindow).
+  kCoupled,
+};
+constexpr SubpixelMethod kSubpixelMethods[] = {SubpixelMethod::kWindow, SubpixelMethod::kCoupled};
+/// "window" or "coupled", as written in scenarios.
+const char* SubpixelMethodName(SubpixelMethod method);
+
 struct StereoMatcherSettings {
   /// Depth range to match (m): the disparity range is [f b / max_depth, f b / min_depth]
   /// rounded outward, its width a multiple of 16. 0.29-0.76 m gives minDisparity 48,
@@ -51,12 +66,11 @@ struct StereoMatcherSettings {
   int discontinuity_radius = 2;  ///< px
   /// Sub-pixel refinement of every valid disparity after matching: > 0 is the half-side
   /// (px) of the window over which the grey-level difference between the left image and
-  /// the right image resampled at each pixel's own disparity is minimised by Gauss-Newton
-  /// in a common shift of the window's disparities (at most 1 px from the match). On the
-  /// twin's hand it lowers the median depth error, on a fronto-parallel plane it
-  /// over-corrects (core/perception/README.md). 0: off.
+  /// the resampled right image is minimised by Gauss-Newton (at most 1 px from the match);
+  /// subpixel_method says how. 0: off.
   int subpixel_radius = 0;
-  int subpixel_iterations = 3;  ///< Gauss-Newton steps of the refinement
+  int subpixel_iterations = 3;  ///< Gauss-Newton steps (kWindow: at most, per pixel)
+  SubpixelMethod subpixel_method = SubpixelMethod::kWindow;
   /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
   /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.
   int census_aggregation = 5;
@@ -81,6 +95,7 @@ struct StereoMatcherSettings {
     f.Int("discontinuity_radius_px", discontinuity_radius, 1, 20);
     f.Int("subpixel_radius_px", subpixel_radius, 0, 10);
     f.Int("subpixel_iterations", subpixel_iterations, 1, 20);
+    f.Name("subpixel_method", subpixel_method, kSubpixelMethods, &SubpixelMethodName);
     f.OddInt("census_aggregation", census_aggregation, 1, 21);
   }
 };
@@ -109,6 +124,20 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
 /// of the pair that should match columns [x0, x1) must start this far left of x0.
 int DisparityReach(const PinholeCamera& camera, double baseline,
                    const StereoMatcherSettings& settings = {});
+
+/// The kWindow sub-pixel refinement (SubpixelMethod) of the valid disparities where `mask`
+/// (CV_8UC1 of the disparity's size; empty: everywhere) is set, in place. Per pixel c: the
+/// window of half-side `radius` is taken to lie on the plane D(c) + s . (x - c), the slope s
+/// that of the matched disparities smoothed (a normalized Gaussian); window pixels whose
+/// matched disparity is more than 0.75 px off that plane (another surface, e.g. behind a
+/// silhouette) and invalid ones weigh nothing; D(c) takes Gauss-Newton steps (at most
+/// `iterations`, each clamped to 0.5 px, until one is below 1e-3 px) on
+/// sum_w (L(x) - R(x - D(x)))^2, R resampled along its row by cubic convolution
+/// (Catmull-Rom) and its derivative from the same kernel. A pixel whose result is more than
+/// 1 px from its match keeps the match. Images as for ComputeDisparity; the result does not
+/// depend on the thread count. Throws std::invalid_argument on mismatched sizes or types.
+void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
+                            const cv::Mat& mask, int radius, int iterations);
 
 /// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);
