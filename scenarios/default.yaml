@@ -43,6 +43,16 @@ poses:
       xyz_m: [0.0, 0.03, 0.45]
       rpy_deg: [30, -70, 0]
 
+# Stereo: SGBM as the thesis, then each disparity refined to sub-pixel on its own 5x5
+# window (the window method): SGBM's disparities lock toward whole pixels (on the hand
+# -0.07 to +0.12 px by the fractional disparity, stripes across the palm), which put
+# systematic errors into every registration (this campaign's RMS per TCP axis 0.125 /
+# 0.340 / 0.265 mm and 0.148 / 0.101 / 0.133 deg without it, 0.015 / 0.086 / 0.132 mm and
+# 0.063 / 0.021 / 0.052 deg with it; the hand model's origin 0.41 -> 0.09 mm off).
+perception:
+  stereo:
+    subpixel_radius_px: 2
+
 # Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast (the
 # twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine
 # stage: GICP, which the ~15 % forearm points the segmentation keeps do not pull off (on the

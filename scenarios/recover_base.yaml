@@ -17,17 +17,14 @@ errors:
   stiffness_true: [20000, 20000, 12000, 12000, 6000, 5000, 5000]
   lateral_stiffness: [0, 0, 0, 0, 0, 0, 0]
 
-# Stereo with sub-pixel refinement, registered to the hand's design geometry (the model's
-# folder holds it): the built model's own shape errors and the matchers' pixel locking put
-# systematic, view-dependent errors into the registered TCPs that the joint offsets took up
-# (joint 1 -0.013 to -0.030 deg, joint 5 up to 0.05 deg off over seeds 42, 1, 2); with
-# both, every offset came within 0.02 deg and the held-out error fell from 0.16-0.23 to
-# 0.02-0.03 mm.
-perception:
-  stereo:
-    subpixel_radius_px: 5
-    subpixel_iterations: 3
-    subpixel_method: coupled
+# Registered to the hand's design geometry (the model's folder holds it): the built model's
+# own shape errors and the matchers' pixel locking put systematic, view-dependent errors
+# into the registered TCPs that the joint offsets took up (joint 1 -0.013 to -0.030 deg,
+# joint 5 up to 0.05 deg off over seeds 42, 1, 2); with the design target and sub-pixel
+# refinement every offset came within 0.02 deg and the held-out error fell from 0.16-0.23
+# to 0.02-0.03 mm. The stereo is the default's (window sub-pixel refinement, 5x5): until
+# issue 19 these scenarios used the coupled refinement on 11x11 windows
+# (`subpixel_method: coupled`, `subpixel_radius_px: 5`, `subpixel_iterations: 3`).
 
 # 45 poses: every third is held out, so 30 are fitted.
 verification:

@@ -82,8 +82,8 @@ StereoRectification MakeStereoRectification(const CalibratedCamera& left,
 
 void Rectify(const StereoRectification& r, const cv::Mat& left, const cv::Mat& right,
              cv::Mat* left_rect, cv::Mat* right_rect) {
-  cv::remap(left, *left_rect, r.left_x, r.left_y, cv::INTER_CUBIC, cv::BORDER_CONSTANT);
-  cv::remap(right, *right_rect, r.right_x, r.right_y, cv::INTER_CUBIC, cv::BORDER_CONSTANT);
+  cv::remap(left, *left_rect, r.left_x, r.left_y, cv::INTER_LANCZOS4, cv::BORDER_CONSTANT);
+  cv::remap(right, *right_rect, r.right_x, r.right_y, cv::INTER_LANCZOS4, cv::BORDER_CONSTANT);
 }
 
 RectificationError MeasureRectification(const cv::Mat& left_rect, const cv::Mat& right_rect) {
@@ -149,7 +149,7 @@ DistortionMap MakeDistortionMap(const PinholeCamera& ideal, const CalibratedCame
 
 cv::Mat DistortImage(const cv::Mat& image, const DistortionMap& map) {
   cv::Mat out;
-  cv::remap(image, out, map.x, map.y, cv::INTER_CUBIC, cv::BORDER_CONSTANT);
+  cv::remap(image, out, map.x, map.y, cv::INTER_LANCZOS4, cv::BORDER_CONSTANT);
   return out;
 }
 

@@ -37,7 +37,7 @@ StereoRectification MakeStereoRectification(const CalibratedCamera& left,
                                             const CalibratedCamera& right,
                                             const Eigen::Isometry3d& T_left_right);
 
-/// Both images undistorted and rectified (bilinear).
+/// Both images undistorted and rectified (Lanczos-4).
 void Rectify(const StereoRectification& r, const cv::Mat& left, const cv::Mat& right,
              cv::Mat* left_rect, cv::Mat* right_rect);
 
@@ -59,7 +59,7 @@ struct DistortionMap {
 DistortionMap MakeDistortionMap(const PinholeCamera& ideal, const CalibratedCamera& raw,
                                 const Eigen::Matrix3d& R_ideal_raw);
 
-/// The raw camera's image of an ideal one (bicubic); pixels outside it are black.
+/// The raw camera's image of an ideal one (Lanczos-4); pixels outside it are black.
 cv::Mat DistortImage(const cv::Mat& image, const DistortionMap& map);
 
 }  // namespace twinbench

@@ -68,8 +68,13 @@ struct StereoMatcherSettings {
   /// (px) of the window over which the grey-level difference between the left image and
   /// the resampled right image is minimised by Gauss-Newton (at most 1 px from the match);
   /// subpixel_method says how. 0: off.
+  /// The thesis matched without it; default.yaml uses 2 (5x5 windows, kWindow): on the
+  /// recover_base campaign the registration error fell from 0.018 / 0.131 / 0.154 mm and
+  /// 0.121 / 0.032 / 0.039 deg RMS per axis (kCoupled, 11x11) to 0.013 / 0.043 / 0.101 mm
+  /// and 0.047 / 0.018 / 0.028 deg; larger windows put the curved fingers' disparities on
+  /// their tangent planes (11x11: 0.27 mm of bias along the TCP z).
   int subpixel_radius = 0;
-  int subpixel_iterations = 3;  ///< Gauss-Newton steps (kWindow: at most, per pixel)
+  int subpixel_iterations = 5;  ///< Gauss-Newton steps (kWindow: at most, per pixel)
   SubpixelMethod subpixel_method = SubpixelMethod::kWindow;
   /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
   /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.

@@ -92,7 +92,20 @@ TEST(Reports, RecoverReportAndAttributionFromTheTypedResult) {
   // Every parameter of the three sources' tables, the held-out and attribution plots.
   EXPECT_EQ(Count(html, "<td>joint_offset_4</td>"), 3);
   EXPECT_EQ(Count(html, "<svg"), 2);
-  EXPECT_NE(html.find("dropped as gross outliers: pose 13"), std::string::npos);
+  // Since the window sub-pixel refinement recover_all_offsets has no gross outlier (pose 13
+  // was one); recover_stiffness has one.
+  EXPECT_EQ(html.find("dropped as gross outliers"), std::string::npos);
+  {
+    const Scenario stiff = LoadScenario(test::SourcePath("scenarios/recover_stiffness.yaml"));
+    const RecoverResult rs =
+        Recover(test::GoldenRecords("recover_stiffness"),
+                CampaignResultFromJson(test::GoldenJson("recover_stiffness", "summary.json"),
+                                       "summary.json"),
+                stiff, "golden");
+    WriteRecoverReport(out, rs, stiff);
+    EXPECT_NE(Read(out / "report.html").find("dropped as gross outliers: pose 3"),
+              std::string::npos);
+  }
   // Two sources (registration, truth) of seven joints, and the header.
   EXPECT_EQ(Lines(out / "attribution.csv").size(), 1u + 2 * 7);
 }

@@ -95,6 +95,21 @@ TEST(Rectification, ADistortedTurnedPairOfTheTwinRectifiesBackToItsDepth) {
   RecordProperty("dy_after_px",
                  std::to_string(after.median_dy) + " / " + std::to_string(after.p95_dy));
   EXPECT_LT(rectified_error, 1.1 * ideal_error) << ideal_error << " " << rectified_error;
+  // With the window sub-pixel refinement (default.yaml's) both are far better, and the
+  // rectified pair, resampled twice (the lens here, the rectification), loses more of its
+  // precision (measured: 0.255 mm ideal, 0.294 rectified with Lanczos resampling, 0.314 with
+  // cubic; unrefined 0.582 / 0.594).
+  StereoMatcherSettings refine;
+  refine.subpixel_radius = 2;
+  const double ideal_refined =
+      MedianDepthError(StereoCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, refine).cloud, h);
+  const double rectified_refined = MedianDepthError(
+      Transformed(StereoCloud(left, right, r.camera, r.baseline, refine).cloud, T_sensor_rect), h);
+  RecordProperty("ideal_refined_median_mm", std::to_string(ideal_refined * 1e3));
+  RecordProperty("rectified_refined_median_mm", std::to_string(rectified_refined * 1e3));
+  EXPECT_LT(ideal_refined, 0.6 * ideal_error);
+  EXPECT_LT(rectified_refined, 0.6 * rectified_error);
+  EXPECT_LT(rectified_refined, 1.2 * ideal_refined);
   // Without the rectification the depth is far worse (or the hand is not matched at all).
   const std::size_t n_unrect = unrectified.cloud.size();
   RecordProperty("unrectified_points", std::to_string(n_unrect));

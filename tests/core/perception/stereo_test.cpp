@@ -345,10 +345,10 @@ INSTANTIATE_TEST_SUITE_P(Modes, StereoHand,
                                                   : "Sgbm3Way");
                          });
 
-// Sub-pixel refinement on the twin's hand view (SGBM): the median depth error falls
-// (measured 0.58 -> 0.45 mm, +31 ms), no pixel moves by more than 1 px from its match and none
-// gains or loses validity; off, the disparity is the matcher's. On the rendered plane it
-// over-corrects instead (0.76 mm too far -> 0.68 mm too near, residual 0.30 -> 1.0 mm): it
+// The coupled sub-pixel refinement (11x11, 3 steps) on the twin's hand view (SGBM): the median
+// depth error falls (measured 0.58 -> 0.45 mm, +31 ms), no pixel moves by more than 1 px from its
+// match and none gains or loses validity; off, the disparity is the matcher's. On the rendered
+// plane it over-corrects instead (0.76 mm too far -> 0.68 mm too near, residual 0.30 -> 1.0 mm): it
 // is a choice of the recover scenarios, not a default (scenarios/README.md).
 TEST(Stereo, SubpixelRefinementOnTheHand) {
   const test::RenderedHand& h = test::RenderDefaultHand();
@@ -356,6 +356,8 @@ TEST(Stereo, SubpixelRefinementOnTheHand) {
   const StereoResult matched =
       ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
   settings.subpixel_radius = 5;
+  settings.subpixel_iterations = 3;  // more drift (Stereo.WindowRefinementTakesOutPixelLocking)
+  settings.subpixel_method = SubpixelMethod::kCoupled;
   const StereoResult refined =
       ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
   auto median = [&](const StereoResult& r) {
@@ -377,6 +379,91 @@ TEST(Stereo, SubpixelRefinementOnTheHand) {
   const StereoResult off =
       ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
   EXPECT_EQ(cv::countNonZero(off.disparity != matched.disparity), 0);
+}
+
+// The window refinement (SubpixelMethod::kWindow, 5x5 as default.yaml) against SGBM's pixel
+// locking: on the hand the mean disparity error by fractional true disparity (10 bins)
+// spans -0.07..+0.12 px as matched (stripes across the palm) and is flat after it; the RMS
+// does not grow with more iterations (the coupled refinement's does: 0.25 -> 0.30 px at 3,
+// 0.46 at 10); on the fronto-parallel plane the distance bias (a disparity bias, as locking
+// is constant on it) falls.
+TEST(Stereo, WindowRefinementTakesOutPixelLocking) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const double fb = h.camera.fx * h.baseline;
+  struct Stats {
+    double spread = 0.0, rms = 0.0;
+  };
+  auto stats = [&](const cv::Mat& disparity) {
+    std::vector<double> sum(10, 0.0), count(10, 0.0);
+    double sq = 0.0, n = 0.0;
+    for (int v = 0; v < disparity.rows; ++v) {
+      for (int u = 0; u < disparity.cols; ++u) {
+        const float d = disparity.at<float>(v, u), z = h.left_depth.at<float>(v, u);
+        if (!h.hand_mask.at<std::uint8_t>(v, u) || !(d > 0.0f) || !(z > 0.0f)) continue;
+        const double truth = fb / z, e = d - truth;
+        if (std::abs(e) > 2.0) continue;  // false matches
+        const int bin = std::min(9, static_cast<int>((truth - std::floor(truth)) * 10.0));
+        sum[bin] += e, count[bin] += 1.0, sq += e * e, n += 1.0;
+      }
+    }
+    double lo = 1e9, hi = -1e9;
+    for (int b = 0; b < 10; ++b) {
+      EXPECT_GT(count[b], 500.0);
+      lo = std::min(lo, sum[b] / count[b]), hi = std::max(hi, sum[b] / count[b]);
+    }
+    return Stats{hi - lo, std::sqrt(sq / n)};
+  };
+  StereoMatcherSettings settings;
+  const Stats matched =
+      stats(ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings).disparity);
+  settings.subpixel_radius = 2;
+  settings.subpixel_iterations = 5;
+  const StereoResult refined =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  const Stats window = stats(refined.disparity);
+  settings.subpixel_iterations = 20;
+  const Stats longer =
+      stats(ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings).disparity);
+  std::printf(
+      "hand: locking spread %.3f -> %.3f px, RMS %.3f -> %.3f px (20 steps: %.3f), %.1f ms\n",
+      matched.spread, window.spread, matched.rms, window.rms, longer.rms, refined.ms);
+  EXPECT_GT(matched.spread, 0.12);
+  EXPECT_LT(window.spread, 0.05);
+  EXPECT_LT(window.rms, matched.rms);
+  EXPECT_LT(longer.rms, window.rms + 0.005);
+
+  // The plane: its fitted distance, matched and refined.
+  const RenderedPlane& p = RenderPlane();
+  auto distance_off = [&](const StereoMatcherSettings& st) {
+    const StereoCloudResult s =
+        StereoCloud(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, st);
+    cv::Mat depth_on_face(s.depth.size(), CV_32FC1, cv::Scalar(0));
+    s.depth.copyTo(depth_on_face, p.face);
+    return FitPlane(CloudFromDepth(depth_on_face, cv::Mat(), p.camera)).distance - 0.5;
+  };
+  StereoMatcherSettings plain;
+  settings.subpixel_iterations = 5;
+  const double off_matched = distance_off(plain), off_refined = distance_off(settings);
+  std::printf("plane at 0.5 m: %.3f -> %.3f mm off\n", off_matched * 1e3, off_refined * 1e3);
+  EXPECT_LT(std::abs(off_refined), 0.5 * std::abs(off_matched));
+  // The mask limits the work: nothing outside it moves.
+  cv::Mat disparity =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, plain).disparity;
+  const cv::Mat before = disparity.clone();
+  cv::Mat mask(disparity.size(), CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(300, 200, 100, 80)).setTo(255);
+  RefineDisparityWindows(disparity, h.left_rgb, h.right_rgb, mask, 2, 5);
+  const cv::Mat moved = disparity != before;
+  EXPECT_GT(cv::countNonZero(moved(cv::Rect(300, 200, 100, 80))), 1000);
+  EXPECT_EQ(cv::countNonZero(moved) - cv::countNonZero(moved(cv::Rect(300, 200, 100, 80))), 0);
+  // And the refined pixels of the mask are those of refining everywhere.
+  const cv::Mat all = refined.disparity(cv::Rect(300, 200, 100, 80));
+  EXPECT_EQ(cv::countNonZero(all != disparity(cv::Rect(300, 200, 100, 80))), 0);
+  EXPECT_THROW(RefineDisparityWindows(disparity, h.left_rgb, h.right_rgb, mask, 0, 5),
+               std::invalid_argument);
+  EXPECT_THROW(
+      RefineDisparityWindows(disparity, h.left_rgb, h.right_rgb, cv::Mat(10, 10, CV_8UC1), 2, 5),
+      std::invalid_argument);
 }
 
 TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
