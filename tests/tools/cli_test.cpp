@@ -443,7 +443,7 @@ TEST(Cli, RecoverScenariosMeetTheTargets) {
       offsets += n.rfind("joint_offset_", 0) == 0;
       stiffness += n.rfind("stiffness_", 0) == 0;
       if (n == "stiffness_7") {
-        // Determined since the window sub-pixel refinement (standard error 3.1 %, was 6.0 %)
+        // Determined since the window sub-pixel refinement (standard error 3.1 %, was 7.0 %)
         // but +9.7 % off (was +16 %): the payload's torque about joint 7 turns the hand about
         // its TCP z, the registration's weakest rotation, and its view-dependent errors there
         // correlate with that load; issue 19's target is joints 1-6.
