@@ -56,7 +56,7 @@ perception:
 # Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast (the
 # twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine
 # stage: GICP, which the ~15 % forearm points the segmentation keeps do not pull off (on the
-# default pose 0.41 mm from the truth where point-to-point ICP lands 4.95 mm off;
+# default pose 0.40 mm from the truth where point-to-point ICP lands 7.59 mm off;
 # `twinbench bench registration` shows both), followed by a refinement pass that pairs only
 # points within 2 mm of the model: it drops the stereo's background band at the hand's
 # silhouette (10-20 % of the cloud), which in cluttered views pulled registrations mm off
