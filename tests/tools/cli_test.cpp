@@ -404,15 +404,30 @@ TEST(Cli, RecoverScenariosMeetTheTargets) {
   ASSERT_EQ(RunTwinbench("build-model " + twinbench::test::SourcePath("scenarios/default.yaml") +
                          " --out " + model.string()),
             0);
-  // A design needs at least as many candidates as poses to fit.
+  // A design needs at least as many candidates as poses to fit. A scenario extends only one
+  // of its own folder: the chain is copied beside it, with the models where it looks.
   {
-    const std::filesystem::path few = tmp / "cli_targets_few.yaml";
-    std::ofstream(few) << "extends: "
-                       << twinbench::test::SourcePath("scenarios/recover_stiffness.yaml")
-                       << "\nverification:\n  pose_design:\n    candidates: 5\n";
+    const std::filesystem::path folder = tmp / "cli_targets_few";
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder / "scenarios");
+    for (const char* chain : {"default", "recover_base", "recover_stiffness"}) {
+      std::filesystem::copy_file(
+          twinbench::test::SourcePath(std::string("scenarios/") + chain + ".yaml"),
+          folder / "scenarios" / (std::string(chain) + ".yaml"));
+    }
+    std::filesystem::create_directory_symlink(twinbench::test::SourcePath("models"),
+                                              folder / "models");
+    const std::filesystem::path few = folder / "scenarios" / "few.yaml";
+    std::ofstream(few) << "extends: recover_stiffness.yaml\n"
+                       << "verification:\n  pose_design:\n    candidates: 5\n";
+    std::string printed;
     EXPECT_EQ(RunTwinbench("campaign " + few.string() + " --model " + model.string() +
-                           " --poses 12 --out " + (tmp / "cli_targets_few").string()),
+                               " --poses 12 --out " + (folder / "out").string(),
+                           &printed),
               2);
+    EXPECT_NE(printed.find("verification.pose_design.candidates: 5 candidates for"),
+              std::string::npos)
+        << printed;
   }
   for (const std::string name : {"recover_all_offsets", "recover_stiffness"}) {
     SCOPED_TRACE(name);
