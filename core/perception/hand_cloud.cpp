@@ -89,6 +89,8 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   crop.cy -= r.region.y;
   // The window refinement is per pixel: only the pixels whose points fall in the FK box are
   // refined (a fifth of the image's on the default pose), then their points computed anew.
+  // It runs after the discontinuity filter here (before it in ComputeDisparity), so that the
+  // filtered phantom pixels weigh nothing in the windows.
   const StereoMatcherSettings& st = settings.stereo;
   const bool refine_box = st.subpixel_radius > 0 && st.subpixel_method == SubpixelMethod::kWindow;
   StereoMatcherSettings matcher = st;

@@ -592,7 +592,6 @@ void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& 
   }
 }
 
-
 // Cubic convolution (Keys, a = -1/2: Catmull-Rom) of one image row at x, with its derivative
 // d/dx from the same kernel; the row's ends are repeated.
 inline void CubicAt(const float* row, int cols, double x, double* value, double* derivative) {
