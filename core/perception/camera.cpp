@@ -6,6 +6,13 @@
 
 namespace twinbench {
 
+Eigen::Vector3f BackProject(const PinholeCamera& camera, int col, int row, double z) {
+  const double u = (col - camera.cx) * (1.0 / camera.fx);  // Eq. 2.8
+  const double v = (row - camera.cy) * (1.0 / camera.fy);  // Eq. 2.9
+  return Eigen::Vector3f(static_cast<float>(z * u), static_cast<float>(z * v),
+                         static_cast<float>(z));  // Eq. 2.10
+}
+
 PointCloud CloudFromDepth(const cv::Mat& depth, const cv::Mat& rgb, const PinholeCamera& camera,
                           double min_depth, double max_depth) {
   if (depth.type() != CV_32FC1) {
@@ -20,17 +27,13 @@ PointCloud CloudFromDepth(const cv::Mat& depth, const cv::Mat& rgb, const Pinhol
     throw std::invalid_argument("CloudFromDepth: rgb must be CV_8UC3 of the depth's size");
   }
   PointCloud cloud;
-  const double ifx = 1.0 / camera.fx, ify = 1.0 / camera.fy;
   for (int r = 0; r < depth.rows; ++r) {
     const float* z = depth.ptr<float>(r);
     const cv::Vec3b* c = rgb.empty() ? nullptr : rgb.ptr<cv::Vec3b>(r);
-    const double v = (r - camera.cy) * ify;  // Eq. 2.9
     for (int col = 0; col < depth.cols; ++col) {
       const double zz = z[col];
       if (!std::isfinite(zz) || zz <= 0.0 || zz < min_depth || zz > max_depth) continue;
-      const double u = (col - camera.cx) * ifx;  // Eq. 2.8
-      cloud.points.emplace_back(static_cast<float>(zz * u), static_cast<float>(zz * v),
-                                static_cast<float>(zz));  // Eq. 2.10
+      cloud.points.push_back(BackProject(camera, col, r, zz));
       if (c) cloud.colors.emplace_back(c[col][0], c[col][1], c[col][2]);
       cloud.pixels.push_back(r * depth.cols + col);
     }

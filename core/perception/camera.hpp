@@ -16,6 +16,10 @@ struct PinholeCamera {
   double cx = 389.5, cy = 289.5;
 };
 
+/// The point of pixel (col, row) at depth z (m): (z (col - cx) / fx, z (row - cy) / fy, z)
+/// (Eq. 2.8-2.10), as CloudFromDepth computes it.
+Eigen::Vector3f BackProject(const PinholeCamera& camera, int col, int row, double z);
+
 /// Back-projects every pixel with a depth in [min_depth, max_depth] (m) to
 /// p = (z (u - cx) / fx, z (v - cy) / fy, z) in the camera's optical frame (Eq. 2.8-2.10),
 /// with its RGB colour (CV_8UC3, RGB order, may be empty) and pixel index. `depth` is

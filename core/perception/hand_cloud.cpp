@@ -102,10 +102,18 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
     for (const int i : InHandBox(near, T_sensor_tcp_fk, settings.segmentation)) {
       mask.data[near.pixels[i]] = 255;
     }
-    RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region),
-                           mask, st.subpixel_radius, st.subpixel_iterations);
+    RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region), mask,
+                           st.subpixel_radius, st.subpixel_iterations);
+    // Only the masked pixels moved (and stay valid): their depth and points, in place.
     r.stereo.depth = DepthFromDisparity(r.stereo.stereo.disparity, crop, baseline);
-    r.stereo.cloud = CloudFromDepth(r.stereo.depth, left_rgb(r.region), crop);
+    PointCloud& cloud = r.stereo.cloud;
+    for (std::size_t k = 0; k < cloud.size(); ++k) {
+      const int pixel = cloud.pixels[k];
+      if (!mask.data[pixel]) continue;
+      cloud.points[k] =
+          BackProject(crop, pixel % crop.width, pixel / crop.width,
+                      r.stereo.depth.at<float>(pixel / crop.width, pixel % crop.width));
+    }
   }
   if (r.region.size() != cv::Size(camera.width, camera.height)) {
     for (int& pixel : r.stereo.cloud.pixels) {

@@ -642,7 +642,8 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   }
   cv::Mat grey_l, grey_r, L, R;
   cv::cvtColor(left_rgb(box), grey_l, cv::COLOR_RGB2GRAY);
-  cv::cvtColor(right_rgb, grey_r, cv::COLOR_RGB2GRAY);  // matches lie left of the box too
+  // Whole rows of the right image: matches lie left of the box too.
+  cv::cvtColor(right_rgb.rowRange(box.y, box.y + box.height), grey_r, cv::COLOR_RGB2GRAY);
   grey_l.convertTo(L, CV_32F);
   grey_r.convertTo(R, CV_32F);
   const cv::Mat matched = disparity(box).clone();
@@ -667,7 +668,7 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
         double JtJ = 0.0, Jte = 0.0;
         for (int v = -radius; v <= radius; ++v) {
           const float* l = L.ptr<float>(y + v);
-          const float* r = R.ptr<float>(box.y + y + v);
+          const float* r = R.ptr<float>(y + v);
           const float* dm = matched.ptr<float>(y + v);
           for (int u = -radius; u <= radius; ++u) {
             const double plane = d + sx * u + sy * v;

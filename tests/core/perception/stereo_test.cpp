@@ -232,6 +232,13 @@ TEST(Stereo, Eq2_7ReproducesTable2_1) {
 // ---------------------------------------------------------------------------------------
 // A rendered plane at 0.5 m: plane fit residual and distance within Eq. 2.7 (3.3 mm).
 // ---------------------------------------------------------------------------------------
+// The face's pixels with a match, as a cloud.
+PointCloud FaceCloud(const StereoCloudResult& s, const RenderedPlane& p) {
+  cv::Mat depth_on_face(s.depth.size(), CV_32FC1, cv::Scalar(0));
+  s.depth.copyTo(depth_on_face, p.face);
+  return CloudFromDepth(depth_on_face, cv::Mat(), p.camera);
+}
+
 class StereoPlane : public ::testing::TestWithParam<StereoMode> {};
 
 TEST_P(StereoPlane, RecoversThePlaneWithinEq2_7) {
@@ -240,10 +247,7 @@ TEST_P(StereoPlane, RecoversThePlaneWithinEq2_7) {
   settings.mode = GetParam();
   const StereoCloudResult s =
       StereoCloud(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, settings);
-  // The face's pixels with a match, as a cloud.
-  cv::Mat depth_on_face(s.depth.size(), CV_32FC1, cv::Scalar(0));
-  s.depth.copyTo(depth_on_face, p.face);
-  const PointCloud face = CloudFromDepth(depth_on_face, cv::Mat(), p.camera);
+  const PointCloud face = FaceCloud(s, p);
   // Columns left of min + num disparities cannot match; the rest of the face must.
   cv::Mat matchable = p.face.clone();
   matchable.colRange(0, s.stereo.min_disparity + s.stereo.num_disparities).setTo(0);
@@ -437,9 +441,7 @@ TEST(Stereo, WindowRefinementTakesOutPixelLocking) {
   auto distance_off = [&](const StereoMatcherSettings& st) {
     const StereoCloudResult s =
         StereoCloud(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, st);
-    cv::Mat depth_on_face(s.depth.size(), CV_32FC1, cv::Scalar(0));
-    s.depth.copyTo(depth_on_face, p.face);
-    return FitPlane(CloudFromDepth(depth_on_face, cv::Mat(), p.camera)).distance - 0.5;
+    return FitPlane(FaceCloud(s, p)).distance - 0.5;
   };
   StereoMatcherSettings plain;
   settings.subpixel_iterations = 5;
