@@ -62,9 +62,19 @@ perception:
 # silhouette (10-20 % of the cloud), which in cluttered views pulled registrations mm off
 # (Table 6.2 environments 2-5: kept registrations more than 1 mm off 3/8/8/2 -> 0/1/1/1 of
 # 30, the worst 1.3-3.8 -> 0.95-1.06 mm; 80 -> 140 ms per registration).
+#
+# GICP's pairs weigh by a Cauchy loss of scale 0.3 mm (`gicp_robust_scale_m`; the thesis's
+# least squares: 0): with GICP's covariances a pair 1.5 mm off along the normals counts as
+# much as ~50 pairs at the stereo's 0.2 mm, so a few such pairs steered each registration
+# (dropping 1 % of the default pose's cloud moved it 0.031 mm RMS, with the loss 0.011 mm).
+# RMS per TCP axis on this campaign 0.015 / 0.085 / 0.126 mm, 0.063 / 0.022 / 0.053 deg ->
+# 0.014 / 0.080 / 0.116 mm, 0.054 / 0.023 / 0.054 deg; Table 6.2 environments 2-4 median
+# 0.168 / 0.155 / 0.152 -> 0.133 / 0.137 / 0.146 mm, worst 0.556 / 0.385 / 0.534 ->
+# 0.348 / 0.392 / 0.448 mm.
 registration:
   fine:
     residual: gicp
     refine_distance_m: 0.002
+    gicp_robust_scale_m: 0.0003
   sift:
     min_contrast: 1.0

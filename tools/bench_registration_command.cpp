@@ -138,9 +138,10 @@ void ErrorSources(const Scenario& scenario, const RegistrationBenchData& data) {
 
 // How far the fine stage's end point moves when a few points of its source go: the source
 // (as segmented, and the exact hand) registered whole and with 1 % of its points dropped
-// (8 seeded draws), the scenario's fine stage and refinement (RegisterFineAndRefine). A
-// stage that converged to a minimum would move by about 1 % of its error; one that ends
-// where its damping stops it moves by more.
+// (8 seeded draws), the scenario's fine stage and refinement (RegisterFineAndRefine). The
+// stage ends at a stationary point of its cost, so this is the cost's own sensitivity: with
+// least squares a few heavy pairs (GICP's normal weights, the silhouette's band) steer it,
+// and the robust loss (gicp_robust_scale) takes them down.
 void Repeatability(const Scenario& scenario, const RegistrationBenchData& data) {
   std::printf(
       "\n  repeatability (the scenario's fine stage; 1 %% of the source dropped, 8 draws):\n");

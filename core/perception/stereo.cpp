@@ -597,8 +597,13 @@ void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& 
 inline void CubicAt(const float* row, int cols, double x, double* value, double* derivative) {
   const int i = static_cast<int>(std::floor(x));
   const double t = x - i;
-  auto at = [&](int k) { return static_cast<double>(row[std::clamp(k, 0, cols - 1)]); };
-  const double pm = at(i - 1), p0 = at(i), p1 = at(i + 1), p2 = at(i + 2);
+  double pm, p0, p1, p2;
+  if (i >= 1 && i + 2 < cols) {  // inside: no clamping (the usual case)
+    pm = row[i - 1], p0 = row[i], p1 = row[i + 1], p2 = row[i + 2];
+  } else {
+    auto at = [&](int k) { return static_cast<double>(row[std::clamp(k, 0, cols - 1)]); };
+    pm = at(i - 1), p0 = at(i), p1 = at(i + 1), p2 = at(i + 2);
+  }
   const double a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
   const double c = p1 - pm;
   *value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
@@ -658,25 +663,31 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
 #pragma omp parallel for num_threads(kWindowThreads) schedule(dynamic, 4)
   for (int y = radius; y < rows - radius; ++y) {
     const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(box.y + y) + box.x;
+    const float* s_up = smooth.ptr<float>(y - 1);
+    const float* s_row = smooth.ptr<float>(y);
+    const float* s_down = smooth.ptr<float>(y + 1);
+    const float* d_row = matched.ptr<float>(y);
+    float* o_row = out.ptr<float>(y);
     for (int x = radius; x < cols - radius; ++x) {
-      const float d0 = matched.at<float>(y, x);
+      const float d0 = d_row[x];
       if (!(d0 > 0.0f) || (m && !m[x])) continue;
-      const double sx = 0.5 * (smooth.at<float>(y, x + 1) - smooth.at<float>(y, x - 1));
-      const double sy = 0.5 * (smooth.at<float>(y + 1, x) - smooth.at<float>(y - 1, x));
+      const double sx = 0.5 * (s_row[x + 1] - s_row[x - 1]);
+      const double sy = 0.5 * (s_down[x] - s_up[x]);
       double d = d0;
       for (int it = 0; it < iterations; ++it) {
         double JtJ = 0.0, Jte = 0.0;
         for (int v = -radius; v <= radius; ++v) {
-          const float* l = L.ptr<float>(y + v);
+          const float* l = L.ptr<float>(y + v) + x;
           const float* r = R.ptr<float>(y + v);
-          const float* dm = matched.ptr<float>(y + v);
+          const float* dm = matched.ptr<float>(y + v) + x;
+          const double syv = sy * v;
           for (int u = -radius; u <= radius; ++u) {
-            const double plane = d + sx * u + sy * v;
-            if (!(dm[x + u] > 0.0f) || std::abs(dm[x + u] - plane) > kWindowGate) continue;
+            const double plane = d + sx * u + syv;
+            if (!(dm[u] > 0.0f) || std::abs(dm[u] - plane) > kWindowGate) continue;
             double value, slope;
             CubicAt(r, width, box.x + x + u - plane, &value, &slope);
             // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
-            const double e = l[x + u] - value;
+            const double e = l[u] - value;
             JtJ += slope * slope;
             Jte += slope * e;
           }
@@ -686,7 +697,7 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
         d += step;
         if (std::abs(step) < kWindowStepTolerance) break;
       }
-      if (std::abs(d - d0) <= 1.0) out.at<float>(y, x) = static_cast<float>(d);
+      if (std::abs(d - d0) <= 1.0) o_row[x] = static_cast<float>(d);
     }
   }
   out.copyTo(disparity(box));

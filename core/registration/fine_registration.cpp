@@ -33,8 +33,9 @@ constexpr int kBlockSize = 256;
 
 // The warm-up stops at this multiple of the tolerances; the full source then converges.
 constexpr double kWarmUpToleranceScale = 10.0;
-// Below this multiple of the tolerances a step that raises the energy is damped.
-constexpr double kDampingStepScale = 1000.0;
+// Below this multiple of the tolerances a plain step that raises the energy ends the loop
+// (the polish follows).
+constexpr double kNearConvergenceScale = 1000.0;
 
 int NumBlocks(std::size_t n) { return static_cast<int>((n + kBlockSize - 1) / kBlockSize); }
 
@@ -54,6 +55,8 @@ void CheckSettings(const FineRegistrationSettings& s, const char* what) {
   if (!(s.rotation_tolerance >= 0.0)) fail("rotation_tolerance", s.rotation_tolerance, ">= 0 rad");
   if (!(s.gicp_epsilon > 0.0 && s.gicp_epsilon <= 1.0))
     fail("gicp_epsilon", s.gicp_epsilon, "in (0, 1]");
+  if (!(s.gicp_robust_scale >= 0.0 && s.gicp_robust_scale <= 1.0))
+    fail("gicp_robust_scale", s.gicp_robust_scale, "in [0, 1] m");
   if (s.covariance_neighbors < 3) fail("covariance_neighbors", s.covariance_neighbors, ">= 3");
   if (s.num_threads < 1) fail("num_threads", s.num_threads, ">= 1");
   if (s.anderson_depth < 0) fail("anderson_depth", s.anderson_depth, ">= 0");
@@ -184,42 +187,101 @@ struct PointToPlaneResidual {
 
 // Eq. 3.6-3.7: d^T (C_Q + R C_P R^T)^-1 d, d = q - T s, C = I - (1 - eps) n n^T; the
 // weight is held fixed while linearizing (Gauss-Newton, as Segal's GICP does).
+//
+// This runs for every inlier of every pass, so it is written out. With a = 1 - eps and the
+// unit normals u = n_q, v = R n_p, the combined covariance 2 I - a (u u^T + v v^T) is the
+// identity's multiple minus a rank-2 term, and Woodbury's identity inverts it in closed form:
+//   W = I / 2 + (alpha (u u^T + v v^T) + beta (u v^T + v u^T)) / 4,
+//   g = 1 / a - 1 / 2, c = u . v, det = g^2 - c^2 / 4, alpha = g / det, beta = c / (2 det)
+// (det >= eps / a^2 > 0: parallel normals are the worst case). With J = [-[l]x, I],
+//   J^T W J = [[-[l]x W [l]x, [l]x W], [-W [l]x, W]],  J^T W r = [l x (W r); W r],
+// so only W, [l]x W and the upper triangle of -[l]x W [l]x are summed (Finish mirrors it).
 struct GeneralizedResidual {
   static constexpr int kMinInliers = 3;
   const std::vector<Eigen::Vector3f>& target_normals;
   const std::vector<Eigen::Vector3f>& source_normals;
   double epsilon;
+  double robust_c2 = 0.0;  // c^2 of the Cauchy loss (0: least squares)
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
 
   void Begin(const Eigen::Isometry3d& T) { R = T.linear(); }
-  double OutlierCost(double max_distance) const {
-    return max_distance * max_distance / (2.0 * epsilon);
+  // The loss of a squared Mahalanobis residual.
+  double Loss(double m2) const {
+    return robust_c2 > 0.0 ? robust_c2 * std::log1p(m2 / robust_c2) : m2;
   }
-  static void Finish(Partial&) {}
-  void Linearize(int i, int j, const Eigen::Vector3d& r, const Eigen::Vector3d& lever,
+  double OutlierCost(double max_distance) const {
+    return Loss(max_distance * max_distance / (2.0 * epsilon));
+  }
+  // The weight W of one correspondence (Woodbury, above).
+  static Eigen::Matrix3d Weight(const Eigen::Vector3d& u, const Eigen::Vector3d& v, double a) {
+    if (!(a > 0.0)) return 0.5 * Eigen::Matrix3d::Identity();  // eps = 1: isotropic
+    const double g = 1.0 / a - 0.5, c = u.dot(v);
+    const double det = g * g - 0.25 * c * c;
+    const double alpha = 0.25 * g / det, beta = 0.125 * c / det;
+    Eigen::Matrix3d W = alpha * (u * u.transpose() + v * v.transpose()) +
+                        beta * (u * v.transpose() + v * u.transpose());
+    W.diagonal().array() += 0.5;
+    return W;
+  }
+  void Linearize(int i, int j, const Eigen::Vector3d& r, const Eigen::Vector3d& l,
                  Partial& acc) const {
-    const Eigen::Vector3d nq = target_normals[j].cast<double>();
-    const Eigen::Vector3d np = R * source_normals[i].cast<double>();
-    const Eigen::Matrix3d C = 2.0 * Eigen::Matrix3d::Identity() -
-                              (1.0 - epsilon) * (nq * nq.transpose() + np * np.transpose());
-    const Eigen::Matrix3d W = C.inverse();
-    Eigen::Matrix<double, 3, 6> J;
-    J << -Skew(lever), Eigen::Matrix3d::Identity();
-    const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
-    acc.H.noalias() += JtW * J;
-    acc.b.noalias() += JtW * r;
-    acc.cost += r.dot(W * r);
+    const Eigen::Vector3d u = target_normals[j].cast<double>();
+    const Eigen::Vector3d v = R * source_normals[i].cast<double>();
+    Eigen::Matrix3d W = Weight(u, v, 1.0 - epsilon);
+    Eigen::Vector3d w = W * r;
+    const double m2 = r.dot(w);
+    acc.cost += Loss(m2);
+    if (robust_c2 > 0.0) {  // reweighted: the loss's derivative at m2
+      const double weight = 1.0 / (1.0 + m2 / robust_c2);
+      W *= weight;
+      w *= weight;
+    }
+    // A = [l]x W: column k is l x W_k.
+    Eigen::Matrix3d A;
+    A.col(0) = l.cross(W.col(0));
+    A.col(1) = l.cross(W.col(1));
+    A.col(2) = l.cross(W.col(2));
+    // -[l]x W [l]x = A (-[l]x), and the columns of -[l]x are e_k x l:
+    // (0, -lz, ly), (lz, 0, -lx), (-ly, lx, 0).
+    const double lx = l.x(), ly = l.y(), lz = l.z();
+    auto top = [&](int m, int k) {
+      switch (k) {
+        case 0:
+          return -A(m, 1) * lz + A(m, 2) * ly;
+        case 1:
+          return A(m, 0) * lz - A(m, 2) * lx;
+        default:
+          return -A(m, 0) * ly + A(m, 1) * lx;
+      }
+    };
+    for (int m = 0; m < 3; ++m) {
+      for (int k = m; k < 3; ++k) {
+        acc.H(m, k) += top(m, k);
+        acc.H(3 + m, 3 + k) += W(m, k);
+      }
+    }
+    acc.H.topRightCorner<3, 3>() += A;
+    acc.b.head<3>() += l.cross(w);
+    acc.b.tail<3>() += w;
+  }
+  // The lower triangle from the upper one (J^T W J is symmetric).
+  static void Finish(Partial& total) {
+    total.H.triangularView<Eigen::StrictlyLower>() = total.H.transpose();
   }
 };
 
 // A source point's match and where it was searched from. Its nearest target point q0 was
 // at d0 and every other one at least d1 away, so while the point stays within
 // (d1 - d0) / 2 of `at` its nearest neighbour cannot change: the pass skips the search
-// (an exact early exit, which makes the many small steps near convergence cheap).
+// (an exact early exit, which makes the many small steps near convergence cheap). A point
+// with no target point within the search's bound B of `at` (index -1) has none within d_max
+// while it stays within B - d_max of `at`: it stays unmatched without a search (the
+// refinement pass's band of silhouette points). A match depends on the point's position
+// only, so a later pass of the same source from where this one ended starts with them.
 struct Match {
   int index = -1;
-  int second = -1;      // the second nearest then, -1 if none within d_max
-  float margin = 0.0f;  // m
+  int second = -1;      // the second nearest then, -1 if none within the search's bound
+  float margin = 0.0f;  // m (0: search next time)
   Eigen::Vector3f at = Eigen::Vector3f::Zero();
   Eigen::Vector3f q = Eigen::Vector3f::Zero();  // the nearest point (read sequentially)
 };
@@ -249,10 +311,11 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
         const Eigen::Vector3d p = T * source[i].cast<double>();
         const Eigen::Vector3f pf = p.cast<float>();
         Match& m = matches[i];
-        if (m.index < 0 || !((pf - m.at).squaredNorm() < m.margin * m.margin)) {
+        if (!((pf - m.at).squaredNorm() < m.margin * m.margin)) {
           // The last pass's two matches bound the new second-nearest distance: a much
-          // narrower search, with the same (exact) answer.
-          float bound = max_distance;
+          // narrower search, with the same (exact) answer. Without them the search reaches
+          // 2 d_max, so that a point found unmatched stays so for d_max without a search.
+          float bound = 2.0f * max_distance;
           if (m.second >= 0) {
             bound = std::min(bound,
                              1.0001f * std::sqrt(std::max((pf - target[m.index]).squaredNorm(),
@@ -267,6 +330,8 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
             // No second one within the bound: every other point is farther than the bound.
             const float d1 = nearest.size() > 1 ? std::sqrt(nearest[1].sq_distance) : bound;
             m.margin = 0.4999f * (d1 - std::sqrt(nearest[0].sq_distance));
+          } else {
+            m.margin = 0.9999f * (bound - max_distance);
           }
         }
         if (m.index < 0 || (pf - m.q).squaredNorm() > max_sq_distance) continue;
@@ -277,6 +342,52 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
       }
       partials[blk] = acc;
     }
+  }
+  Partial total;
+  for (const auto& part : partials) total.Add(part);
+  return total;
+}
+
+// The correspondences of the last pass at T: (source index, target index) of every source
+// point whose nearest target point lies within d_max (the pairs that pass summed).
+std::vector<std::pair<int, int>> Pairs(const std::vector<Eigen::Vector3f>& source,
+                                       const Eigen::Isometry3d& T, float max_distance,
+                                       const std::vector<Match>& matches) {
+  std::vector<std::pair<int, int>> pairs;
+  const float max_sq_distance = max_distance * max_distance;
+  for (std::size_t i = 0; i < source.size(); ++i) {
+    const Match& m = matches[i];
+    if (m.index < 0) continue;
+    const Eigen::Vector3f pf = (T * source[i].cast<double>()).cast<float>();
+    if ((pf - m.q).squaredNorm() > max_sq_distance) continue;
+    pairs.emplace_back(static_cast<int>(i), m.index);
+  }
+  return pairs;
+}
+
+// Like CorrespondencePass, on fixed pairs (no search): the sums of `linearize` over them,
+// in fixed blocks (the same for any thread count).
+template <class Fn>
+Partial FixedPass(const std::vector<Eigen::Vector3f>& source,
+                  const std::vector<Eigen::Vector3f>& target,
+                  const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& T,
+                  int num_threads, std::vector<Partial>& partials, const Fn& linearize) {
+  const int n = static_cast<int>(pairs.size());
+  const int blocks = NumBlocks(pairs.size());
+  partials.assign(blocks, Partial());
+#pragma omp parallel for num_threads(num_threads) schedule(dynamic, 1) if (blocks >= 2)
+  for (int blk = 0; blk < blocks; ++blk) {
+    Partial acc;
+    const int end = std::min(n, (blk + 1) * kBlockSize);
+    for (int k = blk * kBlockSize; k < end; ++k) {
+      const auto [i, j] = pairs[k];
+      const Eigen::Vector3d p = T * source[i].cast<double>();
+      const Eigen::Vector3d r = p - target[j].cast<double>();
+      acc.sq_distance += r.squaredNorm();
+      ++acc.inliers;
+      linearize(i, j, p, r, acc);
+    }
+    partials[blk] = acc;
   }
   Partial total;
   for (const auto& part : partials) total.Add(part);
@@ -393,7 +504,7 @@ std::pair<Eigen::Vector3d, double> CentroidAndRadius(const std::vector<Eigen::Ve
   return {centroid, std::max(std::sqrt(sq_radius / source.size()), 1e-6)};
 }
 
-// The (damped) Gauss-Newton step from the accepted iterate's sums, a rigid motion about
+// The Gauss-Newton step (damped by lambda) from the accepted iterate's sums, a rigid motion about
 // its centroid c; nullopt when it is not finite. w, v: its rotation vector and shift.
 std::optional<Eigen::Isometry3d> GaussNewtonStep(const Partial& sums, double lambda,
                                                  const Eigen::Vector3d& c, double* angle,
@@ -413,17 +524,28 @@ std::optional<Eigen::Isometry3d> GaussNewtonStep(const Partial& sums, double lam
 
 // Alg. 1's loop, shared by all residuals: correspondences, a Gauss-Newton step on the
 // residual, explicit convergence test on the step. The energy (the residual's cost with
-// nearest-neighbour correspondences) guards two things: an accelerated iterate that does
-// not lower it is replaced by the plain step; and near convergence (steps below 1000 times
-// the tolerances) a plain step that raises it is damped (Levenberg-Marquardt) until it is
-// short enough to end the loop. Point-to-plane and GICP need the latter: their cost is not
-// what the Euclidean nearest neighbour minimizes, so they can fall into a 2-cycle of tiny
-// steps. Far from convergence that energy is too rugged to judge steps by, and plain steps
-// stand, as in Alg. 1.
+// nearest-neighbour correspondences) guards the accelerated iterates: one that does not
+// lower it is replaced by the plain step. Far from convergence that energy is too rugged to
+// judge steps by, and plain steps stand, as in Alg. 1. Near convergence (steps below 1000
+// times the tolerances) a plain step that raises it ends the loop; point-to-plane and GICP
+// meet that often, because their cost is not what the Euclidean nearest neighbour
+// minimizes, so they can fall into a 2-cycle of tiny steps.
+//
+// The loop's end point is then made exact by Polish: the correspondences held fixed, the
+// cost becomes smooth, and Gauss-Newton on it is run to the tolerances; then the points are
+// matched again at the new pose, and this repeats until the matches no longer change (or
+// kPolishRounds). The end point is a stationary point of the cost with its own nearest-
+// neighbour correspondences, not wherever a damped step happened to stop (which left the
+// end point up to ~1 um / 2e-5 rad from it on synthetic data and, on stereo clouds, moved
+// registrations by tens of um when 1 % of the points were dropped).
+constexpr int kPolishRounds = 8;
+constexpr int kPolishSteps = 30;
+
 template <class Residual>
 LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tree,
                    const Eigen::Isometry3d& initial, const FineRegistrationSettings& s,
-                   double tolerance_scale, Residual residual, std::vector<Match>& matches) {
+                   double tolerance_scale, bool polish, Residual residual,
+                   std::vector<Match>& matches) {
   const double rotation_tolerance = tolerance_scale * s.rotation_tolerance;
   const double translation_tolerance = tolerance_scale * s.translation_tolerance;
   const auto [centroid_source, radius] = CentroidAndRadius(source);
@@ -432,17 +554,8 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
   const double outlier_cost = residual.OutlierCost(s.max_correspondence_distance);
   std::vector<Partial> partials;
 
-  LoopOutcome out;  // out.T: the accepted iterate, out.last: its sums
-  out.T = initial;
-  enum class Kind { kInitial, kPlain, kAccelerated };
-  Kind kind = Kind::kInitial;
-  Eigen::Isometry3d T = initial;  // the iterate evaluated next
-  double accepted_energy = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d c_accepted = Eigen::Vector3d::Zero();
-  double lambda = 0.0;  // Levenberg-Marquardt damping
-  double last_angle = 0.0, last_shift = 0.0;
-  for (int iter = 1; iter <= s.max_iterations; ++iter) {
-    out.iterations = iter;
+  // The sums at T with nearest-neighbour correspondences (updating `matches`).
+  auto matched_sums = [&](const Eigen::Isometry3d& T) {
     const Eigen::Vector3d c = T * centroid_source;
     residual.Begin(T);
     Partial sums =
@@ -450,29 +563,48 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
                            [&](int i, int j, const Eigen::Vector3d& p, const Eigen::Vector3d& r,
                                Partial& acc) { residual.Linearize(i, j, r, p - c, acc); });
     Residual::Finish(sums);
+    return sums;
+  };
+
+  LoopOutcome out;  // out.T: the accepted iterate, out.last: its sums
+  out.T = initial;
+  enum class Kind { kInitial, kPlain, kAccelerated };
+  Kind kind = Kind::kInitial;
+  Eigen::Isometry3d T = initial;  // the iterate evaluated next
+  double accepted_energy = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d c_accepted = Eigen::Vector3d::Zero();
+  double last_angle = 0.0, last_shift = 0.0;
+  bool ended = false;             // by convergence or by a rising energy near it: polish next
+  bool last_is_accepted = false;  // the last pass ran at out.T (its matches are out.T's)
+  int iter = 1;
+  for (; iter <= s.max_iterations && !ended; ++iter) {
+    out.iterations = iter;
+    const Eigen::Vector3d c = T * centroid_source;
+    const Partial sums = matched_sums(T);
     const double energy =
         sums.cost + outlier_cost * static_cast<double>(source.size() - sums.inliers);
     // Keep the iterate if it lowers the energy or came from a long plain step; otherwise
-    // fall back to the plain step or damp it.
-    const bool long_step = last_angle >= kDampingStepScale * s.rotation_tolerance ||
-                           last_shift >= kDampingStepScale * s.translation_tolerance;
+    // fall back to the plain step, or end near convergence.
+    const bool long_step = last_angle >= kNearConvergenceScale * s.rotation_tolerance ||
+                           last_shift >= kNearConvergenceScale * s.translation_tolerance;
     const bool accept =
         kind == Kind::kInitial || energy < accepted_energy || (kind == Kind::kPlain && long_step);
+    last_is_accepted = accept;
     if (accept) {
       out.T = T;
       out.last = sums;
       accepted_energy = energy;
       c_accepted = c;
-      lambda = lambda >= 1e-3 ? 0.1 * lambda : 0.0;
       out.message = DegenerateCorrespondences(sums, iter, Residual::kMinInliers, s);
       if (!out.message.empty()) return out;
     } else if (kind == Kind::kAccelerated) {
       anderson.Reset();
     } else {
-      lambda = lambda > 0.0 ? 10.0 * lambda : 1e-4;
+      ended = true;
+      break;
     }
     const std::optional<Eigen::Isometry3d> step =
-        GaussNewtonStep(out.last, lambda, c_accepted, &last_angle, &last_shift);
+        GaussNewtonStep(out.last, 0.0, c_accepted, &last_angle, &last_shift);
     if (!step) {
       out.message = "iteration " + std::to_string(iter) + ": the Gauss-Newton step is not finite";
       return out;
@@ -480,19 +612,60 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
     const Eigen::Isometry3d T_plain = *step * out.T;
     // Explicit convergence: the step would move the source by less than both tolerances.
     if (last_angle < rotation_tolerance && last_shift < translation_tolerance) {
-      out.converged = true;
-      return out;
+      ended = true;
+      break;
     }
     const auto T_next = accept && anderson.enabled() ? anderson.Next(out.T, T_plain) : std::nullopt;
     kind = T_next ? Kind::kAccelerated : Kind::kPlain;
     T = T_next ? *T_next : T_plain;
   }
-  std::ostringstream why;
-  why << "not converged after max_iterations = " << s.max_iterations
-      << " iterations: the last step rotated the source by " << last_angle
-      << " rad and moved its centroid by " << last_shift << " m (tolerances " << rotation_tolerance
-      << " rad, " << translation_tolerance << " m)";
-  out.message = why.str();
+  if (!ended) {
+    std::ostringstream why;
+    why << "not converged after max_iterations = " << s.max_iterations
+        << " iterations: the last step rotated the source by " << last_angle
+        << " rad and moved its centroid by " << last_shift << " m (tolerances "
+        << rotation_tolerance << " rad, " << translation_tolerance << " m)";
+    out.message = why.str();
+    return out;
+  }
+
+  // Polish (above). The matches must be the accepted iterate's.
+  out.converged = true;
+  if (!polish) return out;
+  if (!last_is_accepted) {
+    out.last = matched_sums(out.T);
+    ++out.iterations;
+  }
+  std::vector<std::pair<int, int>> pairs = Pairs(source, out.T, max_distance, matches);
+  const auto& target = tree.points();
+  for (int round = 0; round < kPolishRounds; ++round) {
+    Eigen::Isometry3d Tp = out.T;
+    bool settled = false;
+    for (int k = 0; k < kPolishSteps && !settled; ++k) {
+      const Eigen::Vector3d c = Tp * centroid_source;
+      residual.Begin(Tp);
+      Partial sums = FixedPass(source, target, pairs, Tp, s.num_threads, partials,
+                               [&](int i, int j, const Eigen::Vector3d& p, const Eigen::Vector3d& r,
+                                   Partial& acc) { residual.Linearize(i, j, r, p - c, acc); });
+      Residual::Finish(sums);
+      ++out.iterations;
+      double angle = 0.0, shift = 0.0;
+      const std::optional<Eigen::Isometry3d> step = GaussNewtonStep(sums, 0.0, c, &angle, &shift);
+      if (!step) break;
+      Tp = *step * Tp;
+      settled = angle < rotation_tolerance && shift < translation_tolerance;
+    }
+    if (!settled || !Tp.matrix().allFinite()) break;  // keep the last settled end point
+    const Partial sums = matched_sums(Tp);
+    ++out.iterations;
+    if (!DegenerateCorrespondences(sums, out.iterations, Residual::kMinInliers, s).empty()) break;
+    out.T = Tp;
+    out.last = sums;
+    std::vector<std::pair<int, int>> again = Pairs(source, Tp, max_distance, matches);
+    if (again == pairs) break;
+    pairs = std::move(again);
+  }
+  out.converged = true;
   return out;
 }
 
@@ -564,11 +737,13 @@ const PointCloud& FineRegistrationTarget::cloud() const { return impl_->cloud; }
 namespace {
 
 // One pass of RegisterFine. `source_normals` are the GICP source covariances' normals:
-// computed here when empty (and left for a further pass of the same source).
+// computed here when empty (and left for a further pass of the same source); `matches`
+// likewise the source points' matches where the pass ended (a further pass starts there).
 RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarget& target,
                             const Eigen::Isometry3d& initial_T_target_source,
                             const FineRegistrationSettings& settings,
-                            std::vector<Eigen::Vector3f>& source_normals) {
+                            std::vector<Eigen::Vector3f>& source_normals,
+                            std::vector<Match>& matches, double end_tolerance_scale = 1.0) {
   const auto& t = target.impl();
   RegistrationResult result;
 
@@ -590,20 +765,24 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
   const auto start = Clock::now();
   auto run = [&](const std::vector<Eigen::Vector3f>& points,
                  const std::vector<Eigen::Vector3f>& normals, const Eigen::Isometry3d& initial,
-                 double tolerance_scale, std::vector<Match>& m) {
+                 double tolerance_scale, bool polish, std::vector<Match>& m) {
     const auto& s = settings;
-    m.assign(points.size(), Match());
+    if (m.size() != points.size()) m.assign(points.size(), Match());
     switch (s.residual) {
       case FineResidual::kPointToPoint:
-        return RunIcp(points, t.tree, initial, s, tolerance_scale, PointToPointResidual{}, m);
-      case FineResidual::kPointToPlane:
-        return RunIcp(points, t.tree, initial, s, tolerance_scale, PointToPlaneResidual{t.normals},
+        return RunIcp(points, t.tree, initial, s, tolerance_scale, polish, PointToPointResidual{},
                       m);
+      case FineResidual::kPointToPlane:
+        return RunIcp(points, t.tree, initial, s, tolerance_scale, polish,
+                      PointToPlaneResidual{t.normals}, m);
       case FineResidual::kGeneralized:
         break;
     }
-    return RunIcp(points, t.tree, initial, s, tolerance_scale,
-                  GeneralizedResidual{t.normals, normals, s.gicp_epsilon}, m);
+    return RunIcp(
+        points, t.tree, initial, s, tolerance_scale, polish,
+        GeneralizedResidual{t.normals, normals, s.gicp_epsilon,
+                            s.gicp_robust_scale * s.gicp_robust_scale / (2.0 * s.gicp_epsilon)},
+        m);
   };
   Eigen::Isometry3d T_start = initial_T_target_source;
   const std::size_t stride = settings.warm_up_points > 0
@@ -616,11 +795,12 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
       if (!source_normals.empty()) normals.push_back(source_normals[i]);
     }
     std::vector<Match> warm_matches;
-    const LoopOutcome warm = run(points, normals, T_start, kWarmUpToleranceScale, warm_matches);
+    const LoopOutcome warm =
+        run(points, normals, T_start, kWarmUpToleranceScale, false, warm_matches);
     if (warm.converged) T_start = warm.T;
   }
-  std::vector<Match> matches;
-  const LoopOutcome out = run(source.points, source_normals, T_start, 1.0, matches);
+  const LoopOutcome out = run(source.points, source_normals, T_start, end_tolerance_scale,
+                              end_tolerance_scale == 1.0, matches);
   const auto [fitness, fitness_count] =
       Fitness(source.points, t.tree, out.T, settings.max_correspondence_distance,
               settings.num_threads, matches);
@@ -658,7 +838,8 @@ RegistrationResult RegisterFine(const PointCloud& source, const FineRegistration
                                 const FineRegistrationSettings& settings) {
   CheckFineInputs(source, initial_T_target_source, settings, "RegisterFine");
   std::vector<Eigen::Vector3f> source_normals;
-  return FinePass(source, target, initial_T_target_source, settings, source_normals);
+  std::vector<Match> matches;
+  return FinePass(source, target, initial_T_target_source, settings, source_normals, matches);
 }
 
 RegistrationResult RegisterFineAndRefine(const PointCloud& source,
@@ -667,15 +848,19 @@ RegistrationResult RegisterFineAndRefine(const PointCloud& source,
                                          const FineRegistrationSettings& settings) {
   CheckFineInputs(source, initial_T_target_source, settings, "RegisterFineAndRefine");
   std::vector<Eigen::Vector3f> source_normals;
-  RegistrationResult fine =
-      FinePass(source, target, initial_T_target_source, settings, source_normals);
-  if (settings.refine_distance > 0.0 && fine.T_target_source.matrix().allFinite()) {
+  std::vector<Match> matches;
+  // With a refinement pass to follow, the first pass only has to bring the source within
+  // its reach: it stops at the warm-up's tolerances (10x).
+  const bool refine = settings.refine_distance > 0.0;
+  RegistrationResult fine = FinePass(source, target, initial_T_target_source, settings,
+                                     source_normals, matches, refine ? kWarmUpToleranceScale : 1.0);
+  if (refine && fine.T_target_source.matrix().allFinite()) {
     FineRegistrationSettings second = settings;
     second.max_correspondence_distance = settings.refine_distance;
     second.warm_up_points = 0;
-    // The same source: its covariances are the first pass's.
+    // The same source: its covariances and matches are the first pass's.
     RegistrationResult refined =
-        FinePass(source, target, fine.T_target_source, second, source_normals);
+        FinePass(source, target, fine.T_target_source, second, source_normals, matches);
     if (refined.T_target_source.matrix().allFinite() && std::isfinite(refined.fitness)) {
       refined.iterations += fine.iterations;
       refined.times.insert(refined.times.begin(), fine.times.begin(), fine.times.end());

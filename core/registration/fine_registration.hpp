@@ -28,7 +28,12 @@ struct FineRegistrationSettings {
   double translation_tolerance = 1e-7;  ///< m
   double rotation_tolerance = 1e-7;     ///< rad
   double gicp_epsilon = 1e-4;           ///< Eq. 3.7: uncertainty along the normal
-  int covariance_neighbors = 20;        ///< k for normals / covariances (plane, GICP)
+  /// GICP's robust scale k (m; 0 = none, the thesis's least squares): each pair's squared
+  /// Mahalanobis residual m^2 = d^T W d counts as c^2 log(1 + m^2 / c^2) with
+  /// c^2 = k^2 / (2 eps), the m^2 of a pair k off along both normals (a Cauchy loss,
+  /// minimized by iteratively reweighted Gauss-Newton).
+  double gicp_robust_scale = 0.0;
+  int covariance_neighbors = 20;  ///< k for normals / covariances (plane, GICP)
   /// Anderson acceleration of the ICP fixed-point iteration: how many past updates the next
   /// iterate mixes (0 = plain Alg. 1). An accelerated iterate that would raise the energy is
   /// replaced by the plain one; the result is still a point where Alg. 1's own step is below
@@ -56,6 +61,7 @@ struct FineRegistrationSettings {
     f.Number("translation_tolerance_m", translation_tolerance, OpenClosed(0, 0.01));
     f.Number("rotation_tolerance_deg", rotation_tolerance, OpenClosed(0, 1), kFieldRadPerDeg);
     f.Number("gicp_epsilon", gicp_epsilon, OpenClosed(0, 1));
+    f.Number("gicp_robust_scale_m", gicp_robust_scale, Closed(0, 1));
     f.Int("covariance_neighbors", covariance_neighbors, 3, 200);
     f.Int("anderson_depth", anderson_depth, 0, 20);
     f.Int("warm_up_points", warm_up_points, 0, 1000000);

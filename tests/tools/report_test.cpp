@@ -93,12 +93,19 @@ TEST(Reports, RecoverReportAndAttributionFromTheTypedResult) {
   EXPECT_EQ(Count(html, "<td>joint_offset_4</td>"), 3);
   EXPECT_EQ(Count(html, "<svg"), 2);
   // Since the window sub-pixel refinement recover_all_offsets has no gross outlier (pose 13
-  // was one); recover_stiffness has one.
+  // was one), nor, since the fine stage's robust loss, has recover_stiffness (pose 3 was
+  // one): its pose 3 made one here, its registered TCP moved 3 mm.
   EXPECT_EQ(html.find("dropped as gross outliers"), std::string::npos);
   {
     const Scenario stiff = LoadScenario(test::SourcePath("scenarios/recover_stiffness.yaml"));
+    std::vector<PoseRecord> records = test::GoldenRecords("recover_stiffness");
+    ASSERT_GT(records.size(), 3u);
+    ASSERT_EQ(records[3].pose, 3);
+    ASSERT_FALSE(records[3].methods.empty());
+    ASSERT_TRUE(records[3].methods[0].registered);
+    records[3].methods[0].registered->T_sensor_tcp.translation().x() += 0.003;
     const RecoverResult rs =
-        Recover(test::GoldenRecords("recover_stiffness"),
+        Recover(records,
                 CampaignResultFromJson(test::GoldenJson("recover_stiffness", "summary.json"),
                                        "summary.json"),
                 stiff, "golden");

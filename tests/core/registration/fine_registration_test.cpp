@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -300,6 +301,102 @@ TEST(FineRegistration, RefinementPassDropsABandBesideTheSurface) {
   EXPECT_LT(e2.e_t, 0.5 * e1.e_t);
   EXPECT_LT(e2.e_theta, 0.5 * e1.e_theta);
   EXPECT_GT(refined.iterations, single.iterations);
+  // The Cauchy loss (gicp_robust_scale) weighs the band's pairs down in the single pass too.
+  settings.fine.refine_distance = 0.0;
+  settings.fine.gicp_robust_scale = 0.0003;
+  const RegistrationResult robust = RegisterWithMethod(RegistrationMethod::kFkIcp, source, prepared,
+                                                       Eigen::Isometry3d::Identity(), settings);
+  const PoseError e3 = ComputePoseError(robust.T_target_source, T_source_target.inverse());
+  std::cout << "  robust single pass (k 0.3 mm) " << e3.e_t * 1e3 << " mm / " << e3.e_theta / kDeg
+            << " deg\n";
+  ASSERT_TRUE(robust.converged) << robust.message;
+  EXPECT_LT(e3.e_t, 0.5 * e1.e_t);
+  EXPECT_LT(e3.e_theta, 0.5 * e1.e_theta);
+}
+
+// GICP's end point is where the gradient of its cost (Eq. 3.6-3.7, the weights held fixed)
+// vanishes. Evaluated here the textbook way, independent of the loop's closed forms: brute-
+// force nearest neighbours, W = (C_Q + R C_P R^T)^-1 by a general 3x3 inverse, gradient
+// sum J^T W r and Gauss-Newton matrix sum J^T W J with J = [-[l]x, I]; with the Cauchy loss
+// (gicp_robust_scale) each pair weighted by the loss's derivative 1 / (1 + m^2 / c^2). Noisy
+// data, so that the cost's minimum is not zero.
+TEST(FineRegistration, GicpEndsWhereTheGradientOfItsCostVanishes) {
+  std::mt19937 rng(11);
+  const PointCloud target = SmoothSurface(3000, rng);
+  const Eigen::Vector3d c = Centroid(target);
+  const Eigen::Isometry3d T_source_target = RandomMotion(rng, c, 3.0 * kDeg, 0.004);
+  const PointCloud source = MovedCopy(target, T_source_target, 0.0004, rng);
+  const FineRegistrationSettings s = Settings(FineResidual::kGeneralized);
+
+  auto normals = [&](const PointCloud& cloud) {
+    const KdTree tree(cloud.points);
+    std::vector<Eigen::Vector3d> out;
+    std::vector<Neighbor> nb;
+    for (const auto& p : cloud.points) {
+      tree.KNearest(p, s.covariance_neighbors, nb);
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& n : nb) mean += cloud.points[n.index].cast<double>();
+      mean /= static_cast<double>(nb.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& n : nb) {
+        const Eigen::Vector3d d = cloud.points[n.index].cast<double>() - mean;
+        cov += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+      out.push_back(eig.eigenvectors().col(0));
+    }
+    return out;
+  };
+  const std::vector<Eigen::Vector3d> nq = normals(target), np = normals(source);
+  // The gradient in the loop's increment (rotation about the moved source's centroid, then
+  // translation), at T.
+  auto gradient = [&](const Eigen::Isometry3d& T, double c2) {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : source.points) centre += T * p.cast<double>();
+    centre /= static_cast<double>(source.size());
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      const Eigen::Vector3d p = T * source.points[i].cast<double>();
+      int best = 0;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < target.size(); ++j) {
+        const double d = (target.points[j].cast<double>() - p).squaredNorm();
+        if (d < best_d) best_d = d, best = static_cast<int>(j);
+      }
+      const Eigen::Vector3d u = nq[best], v = T.linear() * np[i];
+      const Eigen::Matrix3d C_q =
+          Eigen::Matrix3d::Identity() - (1.0 - s.gicp_epsilon) * u * u.transpose();
+      const Eigen::Matrix3d C_p =
+          Eigen::Matrix3d::Identity() - (1.0 - s.gicp_epsilon) * v * v.transpose();
+      const Eigen::Vector3d r = p - target.points[best].cast<double>();
+      Eigen::Matrix3d W = (C_q + C_p).inverse();
+      if (c2 > 0.0) W /= 1.0 + r.dot(W * r) / c2;
+      const Eigen::Vector3d l = p - centre;
+      Eigen::Matrix3d S;  // [l]x
+      S << 0.0, -l.z(), l.y(), l.z(), 0.0, -l.x(), -l.y(), l.x(), 0.0;
+      Eigen::Matrix<double, 3, 6> J;
+      J << -S, Eigen::Matrix3d::Identity();
+      g += J.transpose() * W * r;
+      H += J.transpose() * W * J;
+    }
+    return std::make_pair(g, Eigen::Matrix<double, 6, 1>(H.ldlt().solve(g)));
+  };
+  // The Newton step from the end point to the cost's stationary point: within the loop's
+  // own tolerances (1e-7 m, 1e-7 rad). A loop that ends where a damped step stopped leaves it
+  // at ~1e-6 m and 2e-5 rad here.
+  for (double k : {0.0, 0.0003}) {
+    FineRegistrationSettings f = s;
+    f.gicp_robust_scale = k;
+    const RegistrationResult res = RegisterFine(source, target, Eigen::Isometry3d::Identity(), f);
+    ASSERT_TRUE(res.converged) << res.message;
+    const auto [g, newton] = gradient(res.T_target_source, k * k / (2.0 * f.gicp_epsilon));
+    std::cout << "GICP end point, robust scale " << k * 1e3 << " mm: gradient " << g.norm()
+              << ", Newton step " << newton.head<3>().norm() << " rad, " << newton.tail<3>().norm()
+              << " m\n";
+    EXPECT_LT(newton.head<3>().norm(), s.rotation_tolerance) << "robust scale " << k;
+    EXPECT_LT(newton.tail<3>().norm(), s.translation_tolerance) << "robust scale " << k;
+  }
 }
 
 // ---------------------------------------------------------------------------------------
