@@ -49,7 +49,15 @@ poses:
 # systematic errors into every registration (this campaign's RMS per TCP axis 0.125 /
 # 0.340 / 0.265 mm and 0.148 / 0.101 / 0.133 deg without it, 0.015 / 0.086 / 0.132 mm and
 # 0.063 / 0.021 / 0.052 deg with it; the hand model's origin 0.41 -> 0.09 mm off).
+#
+# The matcher runs on the FK hand box's rows and columns only (`stereo_region: hand-box`;
+# stereo 96 -> 56 ms per pose, `twinbench bench pipeline`), since the fine stage ends at a
+# stationary point of a robust cost: the few stereo points that change there no longer move
+# registrations (RMS per TCP axis on recover_base 0.012 / 0.040 / 0.092 mm, 0.051 / 0.018 /
+# 0.026 deg on the whole image, 0.012 / 0.040 / 0.089 mm, 0.052 / 0.017 / 0.026 deg on the
+# box; Table 6.2 environments 2-4 no registration 0.5 mm off on either).
 perception:
+  stereo_region: hand-box
   stereo:
     subpixel_radius_px: 2
 

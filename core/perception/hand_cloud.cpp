@@ -29,31 +29,36 @@ cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
   }
   const Eigen::Vector3d& lo = settings.segmentation.box_min;
   const Eigen::Vector3d& hi = settings.segmentation.box_max;
-  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0;
+  double u0 = std::numeric_limits<double>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
   for (int i = 0; i < 8; ++i) {
     const Eigen::Vector3d corner(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
                                  i & 4 ? hi.z() : lo.z());
     const Eigen::Vector3d p = T_sensor_tcp_fk * corner;
     if (!(p.z() > 1e-3)) return image;  // behind the camera: its projection is unbounded
     const double u = camera.fx * p.x() / p.z() + camera.cx;  // Eq. 2.2
+    const double v = camera.fy * p.y() / p.z() + camera.cy;
     u0 = std::min(u0, u), u1 = std::max(u1, u);
+    v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
   const StereoMatcherSettings& st = settings.stereo;
   const int margin = settings.stereo_region_margin + st.block_size / 2 + st.subpixel_radius +
                      (st.discontinuity_jump > 0.0 ? st.discontinuity_radius : 0);
   const int reach = DisparityReach(camera, baseline, st);
-  // Whole pixels only, so that the region's camera keeps the image's exact geometry. Columns
-  // only: OpenCV's 3-way SGBM cuts the image into row stripes, each with its own top-down
-  // paths, at seams set by the image's height; a region with fewer rows would move them
-  // (measured on the default pose: 0.4 % of the box's stereo points changed, against 1 of
-  // 55728 with whole columns).
+  // Whole pixels only, so that the region's camera keeps the image's exact geometry. The
+  // columns of the box, and its rows unless `stereo_region_rows` is off: OpenCV's 3-way
+  // SGBM cuts the image into row stripes, each with its own top-down paths, at seams set by
+  // the image's height, so a region with fewer rows moves them (on the default pose 0.4 %
+  // of the box's stereo points changed, against 1 of 55728 with whole columns).
   const double big = 1e6;  // projections far outside the image clip to it
-  const int x0 = static_cast<int>(std::floor(std::clamp(u0, -big, big))) - margin - reach;
-  const int x1 = static_cast<int>(std::ceil(std::clamp(u1, -big, big))) + margin + 1;
-  const cv::Rect region = cv::Rect(x0, 0, x1 - x0, camera.height) & image;
+  auto lower = [&](double x) { return static_cast<int>(std::floor(std::clamp(x, -big, big))); };
+  auto upper = [&](double x) { return static_cast<int>(std::ceil(std::clamp(x, -big, big))); };
+  const int x0 = lower(u0) - margin - reach, x1 = upper(u1) + margin + 1;
+  const int y0 = settings.stereo_region_rows ? lower(v0) - margin : 0;
+  const int y1 = settings.stereo_region_rows ? upper(v1) + margin + 1 : camera.height;
+  const cv::Rect region = cv::Rect(x0, y0, x1 - x0, y1 - y0) & image;
   // Too narrow to hold a match (the box is off the image's side): the whole image, whose
   // cloud then has no point in the box.
-  if (region.width <= reach + 1) return image;
+  if (region.width <= reach + 1 || region.height < 2 * margin) return image;
   return region;
 }
 
@@ -64,6 +69,10 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   if (!(settings.voxel_leaf >= 0.0)) {
     throw std::invalid_argument("ExtractHandCloud: voxel_leaf must be >= 0, got " +
                                 std::to_string(settings.voxel_leaf));
+  }
+  if (settings.num_threads < 1) {
+    throw std::invalid_argument("ExtractHandCloud: num_threads must be >= 1, got " +
+                                std::to_string(settings.num_threads));
   }
   if (settings.outliers.k < 1) {
     throw std::invalid_argument("ExtractHandCloud: outliers.k must be >= 1, got " +
@@ -103,7 +112,7 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
       mask.data[near.pixels[i]] = 255;
     }
     RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region), mask,
-                           st.subpixel_radius, st.subpixel_iterations);
+                           st.subpixel_radius, st.subpixel_iterations, settings.num_threads);
     // Only the masked pixels moved (and stay valid): their depth and points, in place.
     r.stereo.depth = DepthFromDisparity(r.stereo.stereo.disparity, crop, baseline);
     PointCloud& cloud = r.stereo.cloud;
@@ -133,10 +142,14 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   }
   r.voxels = work.size();
   if (settings.remove_outliers && work.size() > static_cast<std::size_t>(settings.outliers.k)) {
-    work = RemoveStatisticalOutliers(work, settings.outliers).cloud;
+    OutlierRemovalSettings outliers = settings.outliers;
+    outliers.num_threads = settings.num_threads;
+    work = RemoveStatisticalOutliers(work, outliers).cloud;
   }
   r.inliers = work.size();
-  r.cloud = SegmentHand(work, T_sensor_tcp_fk, settings.segmentation).cloud;
+  HandSegmentationSettings segmentation = settings.segmentation;
+  segmentation.num_threads = settings.num_threads;
+  r.cloud = SegmentHand(work, T_sensor_tcp_fk, segmentation).cloud;
   r.hand = r.cloud.size();
   r.filters_ms = MsSince(t1);
   return r;

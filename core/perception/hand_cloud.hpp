@@ -31,15 +31,21 @@ struct HandCloudSettings {
   /// the box's projection (a convex box in front of the camera projects into the hull of its
   /// corners), so matching the rest of the image is wasted. The margin lets the SGM paths,
   /// which start afresh at the region's border, settle before they reach the box. The
-  /// default is the whole image until the fine registration's end point no longer depends
-  /// on a handful of points (scenarios/README.md).
+  /// default is the whole image, the thesis's; `default.yaml` uses the box
+  /// (scenarios/README.md).
   StereoRegion stereo_region = StereoRegion::kImage;
   int stereo_region_margin = 16;  ///< px around the box's projection
+  /// `hand-box`: also only the rows of the box's projection (else every row).
+  bool stereo_region_rows = true;
   PassThroughSettings pass_through;
   HandSegmentationSettings segmentation;
   double voxel_leaf = 0.002;    ///< m, 0 = no voxel grid (2 mm: the thesis's, Sec. 6.4)
   bool remove_outliers = true;  ///< Eq. 2.11 on the voxelized box
   OutlierRemovalSettings outliers;
+  /// OpenMP threads of the window refinement, the outlier removal and the clustering (they
+  /// override outliers.num_threads and segmentation.num_threads; not a scenario key: any
+  /// count gives the same cloud). A campaign with two workers runs each on one.
+  int num_threads = 2;
 
   /// The scenario keys (perception.*).
   template <class Fields>
@@ -47,6 +53,7 @@ struct HandCloudSettings {
     f.Map("stereo", stereo);
     f.Name("stereo_region", stereo_region, kStereoRegions, &StereoRegionName);
     f.Int("stereo_region_margin_px", stereo_region_margin, 0, 1000);
+    f.Bool("stereo_region_rows", stereo_region_rows);
     f.Number("pass_through_max_m", pass_through.max, OpenClosed(0, 10));
     f.Number("voxel_leaf_m", voxel_leaf, ZeroOr(Closed(1e-4, 0.05)));
     f.Map("outlier_removal", [this](auto& g) {
@@ -73,11 +80,12 @@ struct HandCloudResult {
   double filters_ms = 0.0;  ///< everything after it
 };
 
-/// The rectangle of the left image (and the right) that ExtractHandCloud matches: every row,
-/// and the columns of the FK hand box's projected corners widened by stereo_region_margin
-/// plus the matcher's windows (block, sub-pixel and discontinuity radii), and to the left by
-/// the disparity reach (DisparityReach), clipped to the image. (Whole columns keep the
-/// matcher's row stripes where the whole image has them.) The whole image for
+/// The rectangle of the left image (and the right) that ExtractHandCloud matches: the rows
+/// (every row without stereo_region_rows) and columns of the FK hand box's projected corners
+/// widened by stereo_region_margin plus the matcher's windows (block, sub-pixel and
+/// discontinuity radii), and the columns to the left by the disparity reach
+/// (DisparityReach), clipped to the image. (Whole rows keep the matcher's row stripes where
+/// the whole image has them.) The whole image for
 /// StereoRegion::kImage, a box reaching behind the camera or a non-finite pose (which the
 /// segmentation then reports).
 cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,

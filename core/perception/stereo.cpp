@@ -614,13 +614,11 @@ inline void CubicAt(const float* row, int cols, double x, double* value, double*
 constexpr double kWindowGate = 0.75;
 // Steps below this end a pixel's iterations (px).
 constexpr double kWindowStepTolerance = 1e-3;
-// Threads of the refinement (pixels are independent: any count gives the same result).
-constexpr int kWindowThreads = 2;
 
 }  // namespace
 
 void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
-                            const cv::Mat& mask, int radius, int iterations) {
+                            const cv::Mat& mask, int radius, int iterations, int num_threads) {
   const char* what = "RefineDisparityWindows";
   if (disparity.type() != CV_32FC1 || left_rgb.type() != CV_8UC3 || right_rgb.type() != CV_8UC3 ||
       left_rgb.size() != disparity.size() || right_rgb.size() != disparity.size() ||
@@ -633,6 +631,10 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
     throw std::invalid_argument(std::string(what) + ": radius " + std::to_string(radius) +
                                 " and iterations " + std::to_string(iterations) +
                                 ", expected 1-10 px and >= 1");
+  }
+  if (num_threads < 1) {
+    throw std::invalid_argument(std::string(what) + ": num_threads " + std::to_string(num_threads) +
+                                ", expected >= 1");
   }
   // Work on the bounding box of the pixels to refine, grown by what the windows and the
   // smoothing read.
@@ -660,7 +662,8 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   const cv::Mat smooth = smooth_d / (smooth_w + 1e-6f);
   const int rows = box.height, cols = box.width, width = disparity.cols;
   cv::Mat out = matched.clone();
-#pragma omp parallel for num_threads(kWindowThreads) schedule(dynamic, 4)
+  // Pixels are independent: any thread count gives the same result.
+#pragma omp parallel for num_threads(num_threads) schedule(dynamic, 4)
   for (int y = radius; y < rows - radius; ++y) {
     const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(box.y + y) + box.x;
     const float* s_up = smooth.ptr<float>(y - 1);

@@ -140,9 +140,10 @@ int DisparityReach(const PinholeCamera& camera, double baseline,
 /// sum_w (L(x) - R(x - D(x)))^2, R resampled along its row by cubic convolution
 /// (Catmull-Rom) and its derivative from the same kernel. A pixel whose result is more than
 /// 1 px from its match keeps the match. Images as for ComputeDisparity; the result does not
-/// depend on the thread count. Throws std::invalid_argument on mismatched sizes or types.
+/// depend on the thread count (`num_threads`, OpenMP). Throws std::invalid_argument on
+/// mismatched sizes or types, or num_threads < 1.
 void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
-                            const cv::Mat& mask, int radius, int iterations);
+                            const cv::Mat& mask, int radius, int iterations, int num_threads = 2);
 
 /// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);

@@ -331,10 +331,13 @@ int CampaignThreads(int requested, std::size_t poses) {
 PoseRecord MeasureAcquisition(const PoseAcquisition& a, const RobotKinematics& nominal,
                               const CampaignSettings& settings,
                               const FineRegistrationTarget& target,
-                              const RegistrationPipelineSettings& registration) {
+                              const RegistrationPipelineSettings& registration,
+                              int perception_threads) {
   const Scenario& scenario = settings.scenario;
-  PoseRecord r = MeasurePose(a.frames, scenario.perception, scenario.verification.methods, target,
-                             registration);
+  HandCloudSettings perception = scenario.perception;
+  perception.num_threads = perception_threads;
+  PoseRecord r =
+      MeasurePose(a.frames, perception, scenario.verification.methods, target, registration);
   r.pose = a.pose;
   r.truth = a.truth;
   r.T_sensor_tcp_commanded = a.T_sensor_tcp_commanded;
@@ -384,6 +387,8 @@ PoseRunStats RunCampaignPoses(
     const CampaignContext& c, const PoseSourceFactory& sources, const std::vector<int>& poses,
     int threads, const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done) {
   const RegistrationPipelineSettings reg = SingleThreaded(c.settings.scenario.registration);
+  // One worker: its perception on both cores; more: each on one (no oversubscription).
+  const int perception_threads = std::min(threads, static_cast<int>(poses.size())) >= 2 ? 1 : 2;
   std::mutex mu;  // guards the counts and the callback
   int processed = 0, unreachable = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -392,7 +397,8 @@ PoseRunStats RunCampaignPoses(
       [&](PoseSource& source, int pose, int* misses) {
         PoseAcquisition a = source.Acquire(pose, misses);
         CompleteTracker(c, a, source.Nominal());
-        const PoseRecord r = MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg);
+        const PoseRecord r =
+            MeasureAcquisition(a, source.Nominal(), c.settings, *c.target, reg, perception_threads);
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;

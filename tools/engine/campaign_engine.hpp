@@ -118,11 +118,13 @@ using PoseSourceFactory = std::function<std::unique_ptr<PoseSource>()>;
 PoseSourceFactory TwinSources(const CampaignContext& context);
 
 /// An acquisition through the pipeline (MeasurePose) into its record, with the joints, the
-/// commanded pose and the tracker's record.
+/// commanded pose and the tracker's record; the perception on `perception_threads`
+/// (HandCloudSettings::num_threads: the record does not depend on it).
 PoseRecord MeasureAcquisition(const PoseAcquisition& acquisition, const RobotKinematics& nominal,
                               const CampaignSettings& settings,
                               const FineRegistrationTarget& target,
-                              const RegistrationPipelineSettings& registration);
+                              const RegistrationPipelineSettings& registration,
+                              int perception_threads = 2);
 
 /// Progress of a pose run, given with each finished pose.
 struct PoseProgress {

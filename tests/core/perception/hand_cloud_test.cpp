@@ -111,12 +111,17 @@ TEST(ExtractHandCloud, BadSettingsAreErrorsNamingTheField) {
 // The matcher runs on the FK hand box's part of the pair: every exact hand point in the box
 // projects into it, it is a fraction of the image, and the hand's points match the whole
 // image's (the SGM paths start afresh at the region's border; the margin lets them settle).
-TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
+// With whole columns (stereo_region_rows off) the box's points are the whole image's to
+// 1 in 1000; with the box's rows too OpenCV's 3-way SGBM cuts its row stripes elsewhere, and
+// 0.4 % of them move (on the default pose, 558 of 580 rows).
+void CheckHandBoxRegion(bool rows) {
+  SCOPED_TRACE(rows ? "rows and columns" : "columns");
   const test::RenderedHand& h = test::RenderDefaultHand();
   const Eigen::Isometry3d T = FkGuess(h.T_sensor_tcp);
   HandCloudSettings settings;
   EXPECT_EQ(settings.stereo_region, StereoRegion::kImage);  // the default (README.md)
   settings.stereo_region = StereoRegion::kHandBox;
+  settings.stereo_region_rows = rows;
   const cv::Rect region = HandStereoRegion(h.camera, h.baseline, T, settings);
   const cv::Rect image(0, 0, h.camera.width, h.camera.height);
   EXPECT_EQ(region & image, region);
@@ -182,10 +187,21 @@ TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
       region.width, region.height, image.width, image.height, box_a.size(), same, missing,
       worst * 1e3, a.hand, b.hand);
   EXPECT_NEAR(double(a.in_box), double(b.in_box), 0.01 * b.in_box);
-  EXPECT_EQ(region.height, image.height);
-  EXPECT_GT(double(same), 0.999 * box_a.size());
-  EXPECT_LT(double(missing), 0.001 * box_a.size());
+  if (rows) {
+    EXPECT_LT(region.height, image.height);
+    EXPECT_GT(double(same), 0.99 * box_a.size());
+    EXPECT_LT(double(missing), 0.003 * box_a.size());
+  } else {
+    EXPECT_EQ(region.height, image.height);
+    EXPECT_GT(double(same), 0.999 * box_a.size());
+    EXPECT_LT(double(missing), 0.001 * box_a.size());
+  }
   EXPECT_NEAR(double(a.hand), double(b.hand), 0.002 * b.hand);
+}
+
+TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
+  CheckHandBoxRegion(false);
+  CheckHandBoxRegion(true);
 }
 
 }  // namespace

@@ -461,6 +461,12 @@ TEST(Stereo, WindowRefinementTakesOutPixelLocking) {
   // And the refined pixels of the mask are those of refining everywhere.
   const cv::Mat all = refined.disparity(cv::Rect(300, 200, 100, 80));
   EXPECT_EQ(cv::countNonZero(all != disparity(cv::Rect(300, 200, 100, 80))), 0);
+  // On one thread, the same.
+  cv::Mat one = before.clone();
+  RefineDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 1);
+  EXPECT_EQ(cv::countNonZero(one != disparity), 0);
+  EXPECT_THROW(RefineDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 0),
+               std::invalid_argument);
   EXPECT_THROW(RefineDisparityWindows(disparity, h.left_rgb, h.right_rgb, mask, 0, 5),
                std::invalid_argument);
   EXPECT_THROW(
