@@ -56,8 +56,8 @@ cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
   const int y0 = settings.stereo_region_rows ? lower(v0) - margin : 0;
   const int y1 = settings.stereo_region_rows ? upper(v1) + margin + 1 : camera.height;
   const cv::Rect region = cv::Rect(x0, y0, x1 - x0, y1 - y0) & image;
-  // Too narrow to hold a match (the box is off the image's side): the whole image, whose
-  // cloud then has no point in the box.
+  // Too narrow to hold a match, or too low for the SGM paths' margin (the box is off the
+  // image's side): the whole image, whose cloud then has no point in the box.
   if (region.width <= reach + 1 || region.height < 2 * margin) return image;
   return region;
 }

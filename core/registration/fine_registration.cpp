@@ -241,22 +241,11 @@ struct GeneralizedResidual {
     A.col(0) = l.cross(W.col(0));
     A.col(1) = l.cross(W.col(1));
     A.col(2) = l.cross(W.col(2));
-    // -[l]x W [l]x = A (-[l]x), and the columns of -[l]x are e_k x l:
-    // (0, -lz, ly), (lz, 0, -lx), (-ly, lx, 0).
-    const double lx = l.x(), ly = l.y(), lz = l.z();
-    auto top = [&](int m, int k) {
-      switch (k) {
-        case 0:
-          return -A(m, 1) * lz + A(m, 2) * ly;
-        case 1:
-          return A(m, 0) * lz - A(m, 2) * lx;
-        default:
-          return -A(m, 0) * ly + A(m, 1) * lx;
-      }
-    };
+    // -[l]x W [l]x = A [l]x^T.
+    const Eigen::Matrix3d M = A * Skew(l).transpose();
     for (int m = 0; m < 3; ++m) {
       for (int k = m; k < 3; ++k) {
-        acc.H(m, k) += top(m, k);
+        acc.H(m, k) += M(m, k);
         acc.H(3 + m, 3 + k) += W(m, k);
       }
     }
@@ -286,6 +275,30 @@ struct Match {
   Eigen::Vector3f q = Eigen::Vector3f::Zero();  // the nearest point (read sequentially)
 };
 
+// `add(k, partial, scratch)` for k = 0..n-1 in fixed blocks of kBlockSize, each block's
+// sums in its own Partial, reduced in block order: the same sums for any thread count.
+// `Scratch` is a per-thread work space.
+template <class Scratch, class Add>
+Partial BlockedSums(int n, int num_threads, std::vector<Partial>& partials, const Add& add) {
+  const int blocks = NumBlocks(static_cast<std::size_t>(n));
+  partials.assign(blocks, Partial());
+  // A single block runs on one thread.
+#pragma omp parallel num_threads(num_threads) if (blocks >= 2)
+  {
+    Scratch scratch;
+#pragma omp for schedule(dynamic, 1)
+    for (int blk = 0; blk < blocks; ++blk) {
+      Partial acc;  // local, so that the compiler may keep it in registers
+      const int end = std::min(n, (blk + 1) * kBlockSize);
+      for (int k = blk * kBlockSize; k < end; ++k) add(k, acc, scratch);
+      partials[blk] = acc;
+    }
+  }
+  Partial total;
+  for (const auto& part : partials) total.Add(part);
+  return total;
+}
+
 // One correspondence pass: moves every source point by T, finds its nearest target point
 // within d_max and lets `linearize(i, j, p, p - q, partial)` add to the block's sums.
 // Returns the reduced sums.
@@ -294,20 +307,11 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
                            const Eigen::Isometry3d& T, float max_distance, int num_threads,
                            std::vector<Match>& matches, std::vector<Partial>& partials,
                            const Fn& linearize) {
-  const int n = static_cast<int>(source.size());
-  const int blocks = NumBlocks(source.size());
-  partials.assign(blocks, Partial());
   const auto& target = tree.points();
   const float max_sq_distance = max_distance * max_distance;
-  // A single block runs on one thread.
-#pragma omp parallel num_threads(num_threads) if (blocks >= 2)
-  {
-    std::vector<Neighbor> nearest;
-#pragma omp for schedule(dynamic, 1)
-    for (int blk = 0; blk < blocks; ++blk) {
-      Partial acc;  // local, so that the compiler may keep it in registers
-      const int end = std::min(n, (blk + 1) * kBlockSize);
-      for (int i = blk * kBlockSize; i < end; ++i) {
+  return BlockedSums<std::vector<Neighbor>>(
+      static_cast<int>(source.size()), num_threads, partials,
+      [&](int i, Partial& acc, std::vector<Neighbor>& nearest) {
         const Eigen::Vector3d p = T * source[i].cast<double>();
         const Eigen::Vector3f pf = p.cast<float>();
         Match& m = matches[i];
@@ -334,18 +338,12 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
             m.margin = 0.9999f * (bound - max_distance);
           }
         }
-        if (m.index < 0 || (pf - m.q).squaredNorm() > max_sq_distance) continue;
+        if (m.index < 0 || (pf - m.q).squaredNorm() > max_sq_distance) return;
         const Eigen::Vector3d r(p.x() - m.q.x(), p.y() - m.q.y(), p.z() - m.q.z());
         acc.sq_distance += r.squaredNorm();
         ++acc.inliers;
         linearize(i, m.index, p, r, acc);
-      }
-      partials[blk] = acc;
-    }
-  }
-  Partial total;
-  for (const auto& part : partials) total.Add(part);
-  return total;
+      });
 }
 
 // The correspondences of the last pass at T: (source index, target index) of every source
@@ -365,33 +363,22 @@ std::vector<std::pair<int, int>> Pairs(const std::vector<Eigen::Vector3f>& sourc
   return pairs;
 }
 
-// Like CorrespondencePass, on fixed pairs (no search): the sums of `linearize` over them,
-// in fixed blocks (the same for any thread count).
+// Like CorrespondencePass, on fixed pairs (no search): the sums of `linearize` over them.
 template <class Fn>
 Partial FixedPass(const std::vector<Eigen::Vector3f>& source,
                   const std::vector<Eigen::Vector3f>& target,
                   const std::vector<std::pair<int, int>>& pairs, const Eigen::Isometry3d& T,
                   int num_threads, std::vector<Partial>& partials, const Fn& linearize) {
-  const int n = static_cast<int>(pairs.size());
-  const int blocks = NumBlocks(pairs.size());
-  partials.assign(blocks, Partial());
-#pragma omp parallel for num_threads(num_threads) schedule(dynamic, 1) if (blocks >= 2)
-  for (int blk = 0; blk < blocks; ++blk) {
-    Partial acc;
-    const int end = std::min(n, (blk + 1) * kBlockSize);
-    for (int k = blk * kBlockSize; k < end; ++k) {
-      const auto [i, j] = pairs[k];
-      const Eigen::Vector3d p = T * source[i].cast<double>();
-      const Eigen::Vector3d r = p - target[j].cast<double>();
-      acc.sq_distance += r.squaredNorm();
-      ++acc.inliers;
-      linearize(i, j, p, r, acc);
-    }
-    partials[blk] = acc;
-  }
-  Partial total;
-  for (const auto& part : partials) total.Add(part);
-  return total;
+  struct None {};
+  return BlockedSums<None>(static_cast<int>(pairs.size()), num_threads, partials,
+                           [&](int k, Partial& acc, None&) {
+                             const auto [i, j] = pairs[k];
+                             const Eigen::Vector3d p = T * source[i].cast<double>();
+                             const Eigen::Vector3d r = p - target[j].cast<double>();
+                             acc.sq_distance += r.squaredNorm();
+                             ++acc.inliers;
+                             linearize(i, j, p, r, acc);
+                           });
 }
 
 struct LoopOutcome {
@@ -504,14 +491,11 @@ std::pair<Eigen::Vector3d, double> CentroidAndRadius(const std::vector<Eigen::Ve
   return {centroid, std::max(std::sqrt(sq_radius / source.size()), 1e-6)};
 }
 
-// The Gauss-Newton step (damped by lambda) from the accepted iterate's sums, a rigid motion about
-// its centroid c; nullopt when it is not finite. w, v: its rotation vector and shift.
-std::optional<Eigen::Isometry3d> GaussNewtonStep(const Partial& sums, double lambda,
-                                                 const Eigen::Vector3d& c, double* angle,
-                                                 double* shift) {
-  Matrix6d H = sums.H;
-  H.diagonal() *= 1.0 + lambda;
-  const Vector6d xi = -H.ldlt().solve(sums.b);
+// The Gauss-Newton step from an iterate's sums, a rigid motion about its centroid c;
+// nullopt when it is not finite. w, v: its rotation vector and shift.
+std::optional<Eigen::Isometry3d> GaussNewtonStep(const Partial& sums, const Eigen::Vector3d& c,
+                                                 double* angle, double* shift) {
+  const Vector6d xi = -sums.H.ldlt().solve(sums.b);
   if (!xi.allFinite()) return std::nullopt;
   const Eigen::Vector3d w = xi.head<3>(), v = xi.tail<3>();
   Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
@@ -576,8 +560,7 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
   double last_angle = 0.0, last_shift = 0.0;
   bool ended = false;             // by convergence or by a rising energy near it: polish next
   bool last_is_accepted = false;  // the last pass ran at out.T (its matches are out.T's)
-  int iter = 1;
-  for (; iter <= s.max_iterations && !ended; ++iter) {
+  for (int iter = 1; iter <= s.max_iterations; ++iter) {
     out.iterations = iter;
     const Eigen::Vector3d c = T * centroid_source;
     const Partial sums = matched_sums(T);
@@ -604,7 +587,7 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
       break;
     }
     const std::optional<Eigen::Isometry3d> step =
-        GaussNewtonStep(out.last, 0.0, c_accepted, &last_angle, &last_shift);
+        GaussNewtonStep(out.last, c_accepted, &last_angle, &last_shift);
     if (!step) {
       out.message = "iteration " + std::to_string(iter) + ": the Gauss-Newton step is not finite";
       return out;
@@ -650,7 +633,7 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
       Residual::Finish(sums);
       ++out.iterations;
       double angle = 0.0, shift = 0.0;
-      const std::optional<Eigen::Isometry3d> step = GaussNewtonStep(sums, 0.0, c, &angle, &shift);
+      const std::optional<Eigen::Isometry3d> step = GaussNewtonStep(sums, c, &angle, &shift);
       if (!step) break;
       Tp = *step * Tp;
       settled = angle < rotation_tolerance && shift < translation_tolerance;
@@ -743,7 +726,7 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
                             const Eigen::Isometry3d& initial_T_target_source,
                             const FineRegistrationSettings& settings,
                             std::vector<Eigen::Vector3f>& source_normals,
-                            std::vector<Match>& matches, double end_tolerance_scale = 1.0) {
+                            std::vector<Match>& matches, bool final_pass = true) {
   const auto& t = target.impl();
   RegistrationResult result;
 
@@ -799,8 +782,10 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
         run(points, normals, T_start, kWarmUpToleranceScale, false, warm_matches);
     if (warm.converged) T_start = warm.T;
   }
-  const LoopOutcome out = run(source.points, source_normals, T_start, end_tolerance_scale,
-                              end_tolerance_scale == 1.0, matches);
+  // A pass that only brings the source within a further pass's reach stops at the warm-up's
+  // tolerances, unpolished.
+  const LoopOutcome out = run(source.points, source_normals, T_start,
+                              final_pass ? 1.0 : kWarmUpToleranceScale, final_pass, matches);
   const auto [fitness, fitness_count] =
       Fitness(source.points, t.tree, out.T, settings.max_correspondence_distance,
               settings.num_threads, matches);
@@ -850,10 +835,10 @@ RegistrationResult RegisterFineAndRefine(const PointCloud& source,
   std::vector<Eigen::Vector3f> source_normals;
   std::vector<Match> matches;
   // With a refinement pass to follow, the first pass only has to bring the source within
-  // its reach: it stops at the warm-up's tolerances (10x).
+  // its reach.
   const bool refine = settings.refine_distance > 0.0;
   RegistrationResult fine = FinePass(source, target, initial_T_target_source, settings,
-                                     source_normals, matches, refine ? kWarmUpToleranceScale : 1.0);
+                                     source_normals, matches, /*final_pass=*/!refine);
   if (refine && fine.T_target_source.matrix().allFinite()) {
     FineRegistrationSettings second = settings;
     second.max_correspondence_distance = settings.refine_distance;
