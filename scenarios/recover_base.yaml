@@ -25,6 +25,21 @@ errors:
 # to 0.02-0.03 mm. The stereo is the default's (window sub-pixel refinement, 5x5): until
 # issue 19 these scenarios used the coupled refinement on 11x11 windows
 # (`subpixel_method: coupled`, `subpixel_radius_px: 5`, `subpixel_iterations: 3`).
+#
+# The windows follow the hand's curvature (`quadric`: a plane pass of 2 steps, then up to 3
+# steps with each window on the quadric of the refined disparities): fitted by its tangent
+# plane, a window on the convex hand put its centre too far, and the registered TCPs were
+# -0.041 mm off along z on average (now +0.006). RMS per TCP axis on these 45 poses
+# 0.012 / 0.040 / 0.089 mm, 0.052 / 0.017 / 0.026 deg with `window` -> 0.009 / 0.038 /
+# 0.077 mm, 0.045 / 0.014 / 0.019 deg. Not in default.yaml: there the hand model is built
+# from the same stereo, and with the quadric its view selection (Alg. 7) kept the far
+# side's views (60-140 deg about the TCP z instead of -20-50), whose origin fit was
+# 0.171 mm / 0.194 deg off instead of 0.087 mm / 0.072 deg: the default campaign's median
+# registration error went 0.106 -> 0.435 mm.
+perception:
+  stereo:
+    subpixel_method: quadric
+    subpixel_iterations: 3
 
 # 45 poses: every third is held out, so 30 are fitted.
 verification:

@@ -101,7 +101,7 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   // It runs after the discontinuity filter here (before it in ComputeDisparity), so that the
   // filtered phantom pixels weigh nothing in the windows.
   const StereoMatcherSettings& st = settings.stereo;
-  const bool refine_box = st.subpixel_radius > 0 && st.subpixel_method == SubpixelMethod::kWindow;
+  const bool refine_box = st.subpixel_radius > 0 && st.subpixel_method != SubpixelMethod::kCoupled;
   StereoMatcherSettings matcher = st;
   if (refine_box) matcher.subpixel_radius = 0;
   r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, matcher);
@@ -112,7 +112,8 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
       mask.data[near.pixels[i]] = 255;
     }
     RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region), mask,
-                           st.subpixel_radius, st.subpixel_iterations, settings.num_threads);
+                           st.subpixel_radius, st.subpixel_iterations, settings.num_threads,
+                           st.subpixel_method);
     // Only the masked pixels moved (and stay valid): their depth and points, in place.
     r.stereo.depth = DepthFromDisparity(r.stereo.stereo.disparity, crop, baseline);
     PointCloud& cloud = r.stereo.cloud;

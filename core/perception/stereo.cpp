@@ -28,7 +28,15 @@ const char* StereoModeName(StereoMode mode) {
 }
 
 const char* SubpixelMethodName(SubpixelMethod method) {
-  return method == SubpixelMethod::kCoupled ? "coupled" : "window";
+  switch (method) {
+    case SubpixelMethod::kCoupled:
+      return "coupled";
+    case SubpixelMethod::kQuadric:
+      return "quadric";
+    case SubpixelMethod::kWindow:
+      break;
+  }
+  return "window";
 }
 
 namespace {
@@ -614,11 +622,185 @@ inline void CubicAt(const float* row, int cols, double x, double* value, double*
 constexpr double kWindowGate = 0.75;
 // Steps below this end a pixel's iterations (px).
 constexpr double kWindowStepTolerance = 1e-3;
+// kQuadric: the plane pass's steps before the quadric pass, the Gaussian (px) that smooths
+// the refined disparities for their second derivatives, and the largest second derivative
+// (px / px^2) taken for a surface's (larger ones are a silhouette's: the plane is kept).
+// On recover_base (45 poses) 2.5 px gave TCP y / z 0.033 / 0.071 mm RMS against 0.040 /
+// 0.075 at 2.0 and 0.037 / 0.080 at 3.5; a limit of 0.05 left z at 0.081 mm and 0.2 or
+// none changed nothing (0.032-0.033 / 0.073-0.076).
+constexpr int kQuadricPlaneSteps = 2;
+constexpr double kQuadricSigma = 2.5;
+constexpr double kQuadricMaxCurvature = 0.1;
+
+// How far (px) OpenCV's GaussianBlur of `sigma` reads on float images: its kernel has
+// cvRound(8 sigma + 1) | 1 taps.
+int GaussianReach(double sigma) { return (cvRound(8.0 * sigma + 1.0) | 1) / 2; }
+
+// How far (px) kQuadric's second pass reads the first pass's disparities around a pixel:
+// the window, and the smoothing for the slope and the curvature plus their differences.
+int QuadricReach(int radius) {
+  return std::max(
+      {radius, GaussianReach(std::max(1.0, radius / 1.5)) + 1, GaussianReach(kQuadricSigma) + 1});
+}
+
+// `map` smoothed over its valid pixels (a normalized Gaussian of `sigma` px).
+cv::Mat SmoothValid(const cv::Mat& map, const cv::Mat& valid, const cv::Mat& smooth_valid,
+                    double sigma) {
+  cv::Mat smooth;
+  cv::GaussianBlur(map.mul(valid), smooth, cv::Size(0, 0), sigma);
+  return smooth / (smooth_valid + 1e-6f);
+}
+
+// Four doubles, one per pixel of a run of four along a row (GCC's vector extension: SSE2
+// pairs, or AVX2 in WindowPass's AVX2 clone). Each lane does what the scalar loop did for
+// its pixel, in the same order, so the result is the same bit for bit.
+using Lanes = double __attribute__((vector_size(32)));
+using LaneMask = long long __attribute__((vector_size(32)));
+constexpr int kLanes = 4;
+
+// What WindowPass reads (below).
+struct WindowPassInputs {
+  const cv::Mat& base;
+  const cv::Mat& matched;
+  const cv::Mat& slope_map;
+  const cv::Mat& curve_map;
+  const cv::Mat& L;
+  const cv::Mat& R;
+  const cv::Mat& mask;
+  int x_offset, width, radius, iterations;
+};
+
+// WindowPass's row y (the AVX2 clone runs where the CPU has it: the same results).
+__attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPassInputs& in, int y,
+                                                                 cv::Mat& out) {
+  const cv::Mat &base = in.base, &matched = in.matched, &slope_map = in.slope_map;
+  const cv::Mat &curve_map = in.curve_map, &L = in.L, &R = in.R, &mask = in.mask;
+  const int x_offset = in.x_offset, width = in.width, radius = in.radius;
+  const int iterations = in.iterations, cols = base.cols;
+  const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+  const float* s_up = slope_map.ptr<float>(y - 1);
+  const float* s_row = slope_map.ptr<float>(y);
+  const float* s_down = slope_map.ptr<float>(y + 1);
+  const float* c_up = curve_map.empty() ? nullptr : curve_map.ptr<float>(y - 1);
+  const float* c_row = curve_map.empty() ? nullptr : curve_map.ptr<float>(y);
+  const float* c_down = curve_map.empty() ? nullptr : curve_map.ptr<float>(y + 1);
+  const float* m_row = matched.ptr<float>(y);
+  const float* b_row = base.ptr<float>(y);
+  float* o_row = out.ptr<float>(y);
+  for (int x0 = radius; x0 < cols - radius; x0 += kLanes) {
+    // The run's pixels: which to refine, and each one's surface.
+    bool run[kLanes] = {}, any = false;
+    Lanes d{}, sx{}, sy{}, hxx{}, hyy{}, hxy{};
+    for (int k = 0; k < kLanes; ++k) {
+      const int x = x0 + k;
+      run[k] = x < cols - radius && m_row[x] > 0.0f && (!m || m[x]);
+      any = any || run[k];
+      const int xs = std::min(x, cols - radius - 1);
+      sx[k] = 0.5 * (s_row[xs + 1] - s_row[xs - 1]);
+      sy[k] = 0.5 * (s_down[xs] - s_up[xs]);
+      // Half the second derivatives: the surface's quadratic terms.
+      if (c_row) {
+        const double dxx = c_row[xs + 1] - 2.0 * c_row[xs] + c_row[xs - 1];
+        const double dyy = c_down[xs] - 2.0 * c_row[xs] + c_up[xs];
+        const double dxy = 0.25 * (c_down[xs + 1] - c_down[xs - 1] - c_up[xs + 1] + c_up[xs - 1]);
+        if (std::abs(dxx) <= kQuadricMaxCurvature && std::abs(dyy) <= kQuadricMaxCurvature &&
+            std::abs(dxy) <= kQuadricMaxCurvature) {
+          hxx[k] = 0.5 * dxx, hyy[k] = 0.5 * dyy, hxy[k] = dxy;
+        }
+      }
+      d[k] = run[k] ? b_row[xs] : 1.0;
+    }
+    if (!any) continue;
+    // The row's last run may reach past cols - radius: its lanes there read what the last
+    // pixel before reads (kk below), and are dropped.
+    const int lanes = std::min(kLanes, cols - radius - x0);
+    bool done[kLanes];
+    for (int k = 0; k < kLanes; ++k) done[k] = !run[k];
+    for (int it = 0; it < iterations; ++it) {
+      Lanes JtJ{}, Jte{};
+      for (int v = -radius; v <= radius; ++v) {
+        const float* l = L.ptr<float>(y + v) + x0;
+        const float* r = R.ptr<float>(y + v);
+        const float* dm = base.ptr<float>(y + v) + x0;
+        const Lanes row_term = sy * v + hyy * v * v;
+        const Lanes cross = sx + hxy * v;
+        for (int u = -radius; u <= radius; ++u) {
+          const Lanes surface = d + (cross + hxx * u) * u + row_term;
+          Lanes dmv{}, lv{}, pos{};
+          for (int k = 0; k < kLanes; ++k) {
+            const int kk = std::min(k, lanes - 1);
+            dmv[k] = dm[kk + u], lv[k] = l[kk + u];
+            pos[k] = static_cast<double>(x_offset + x0 + kk + u) - surface[k];
+          }
+          const Lanes gap = dmv - surface;
+          const LaneMask keep = (dmv > 0.0) & (gap <= kWindowGate) & (gap >= -kWindowGate);
+          // Cubic convolution (CubicAt) in each lane: the four samples, clamped at the row's
+          // ends (inside the row the clamp changes nothing).
+          Lanes t{}, pm{}, p0{}, p1{}, p2{};
+          for (int k = 0; k < kLanes; ++k) {
+            const int i = static_cast<int>(std::floor(pos[k]));
+            t[k] = pos[k] - i;
+            pm[k] = r[std::clamp(i - 1, 0, width - 1)], p0[k] = r[std::clamp(i, 0, width - 1)];
+            p1[k] = r[std::clamp(i + 1, 0, width - 1)];
+            p2[k] = r[std::clamp(i + 2, 0, width - 1)];
+          }
+          const Lanes a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
+          const Lanes c = p1 - pm;
+          const Lanes value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
+          const Lanes slope = 0.5 * (c + t * (2.0 * b + t * 3.0 * a));
+          // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
+          const Lanes e = lv - value;
+          const Lanes zero{};
+          JtJ += keep ? slope * slope : zero;
+          Jte += keep ? slope * e : zero;
+        }
+      }
+      bool all_done = true;
+      for (int k = 0; k < kLanes; ++k) {
+        if (done[k]) continue;
+        if (!(JtJ[k] > 1e-3)) {
+          done[k] = true;
+          continue;
+        }
+        const double step = std::clamp(-Jte[k] / JtJ[k], -0.5, 0.5);
+        d[k] += step;
+        done[k] = std::abs(step) < kWindowStepTolerance;
+        all_done = all_done && done[k];
+      }
+      if (all_done) break;
+    }
+    for (int k = 0; k < lanes; ++k) {
+      if (run[k] && std::abs(d[k] - m_row[x0 + k]) <= 1.0) o_row[x0 + k] = static_cast<float>(d[k]);
+    }
+  }
+}
+
+// One pass of the window refinement over the box's images (L: the left box, R: whole rows of
+// the right image, `x_offset` the box's first column in them): every pixel of `mask` (box
+// coordinates; empty: all) valid in `matched` starts at its disparity in `base` and takes up
+// to `iterations` Gauss-Newton steps of one shift for its window, the window on the surface
+// D + s . (u, v) + (u, v) H (u, v)^T / 2, s the central differences of `slope_map` and H the
+// second differences of `curve_map` (empty: H = 0, the plane). Window pixels whose `base`
+// disparity is more than kWindowGate off that surface weigh nothing. The result goes to
+// `out` where it stays within 1 px of the match. Pixels are refined four at a time, one
+// per lane; a run's lanes step until all of them have stopped.
+void WindowPass(const cv::Mat& base, const cv::Mat& matched, const cv::Mat& slope_map,
+                const cv::Mat& curve_map, const cv::Mat& L, const cv::Mat& R, const cv::Mat& mask,
+                int x_offset, int width, int radius, int iterations, int num_threads,
+                cv::Mat& out) {
+  const WindowPassInputs in{base, matched,  slope_map, curve_map, L,         R,
+                            mask, x_offset, width,     radius,    iterations};
+  const int rows = base.rows;
+  // Pixels are independent: any thread count gives the same result.
+#pragma omp parallel for num_threads(num_threads) schedule(dynamic, 4)
+  for (int y = radius; y < rows - radius; ++y) WindowRow(in, y, out);
+}
 
 }  // namespace
 
 void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
-                            const cv::Mat& mask, int radius, int iterations, int num_threads) {
+                            const cv::Mat& mask, int radius, int iterations, int num_threads,
+                            SubpixelMethod method) {
   const char* what = "RefineDisparityWindows";
   if (disparity.type() != CV_32FC1 || left_rgb.type() != CV_8UC3 || right_rgb.type() != CV_8UC3 ||
       left_rgb.size() != disparity.size() || right_rgb.size() != disparity.size() ||
@@ -636,10 +818,16 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
     throw std::invalid_argument(std::string(what) + ": num_threads " + std::to_string(num_threads) +
                                 ", expected >= 1");
   }
+  if (method == SubpixelMethod::kCoupled) {
+    throw std::invalid_argument(std::string(what) +
+                                ": the coupled method is not a window refinement");
+  }
+  const bool quadric = method == SubpixelMethod::kQuadric;
   // Work on the bounding box of the pixels to refine, grown by what the windows and the
   // smoothing read.
   const double sigma = std::max(1.0, radius / 1.5);
-  const int grow = radius + static_cast<int>(std::ceil(3.0 * sigma)) + 2;
+  const int grow = radius + static_cast<int>(std::ceil(3.0 * sigma)) + 2 +
+                   (quadric ? QuadricReach(radius) + GaussianReach(kQuadricSigma) : 0);
   cv::Rect box(0, 0, disparity.cols, disparity.rows);
   if (!mask.empty()) {
     box = cv::boundingRect(mask);
@@ -654,55 +842,38 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   grey_l.convertTo(L, CV_32F);
   grey_r.convertTo(R, CV_32F);
   const cv::Mat matched = disparity(box).clone();
+  const cv::Mat box_mask = mask.empty() ? cv::Mat() : mask(box);
   // The slope: of the matched disparities smoothed over the valid ones (normalized Gaussian).
-  cv::Mat valid, smooth_d, smooth_w;
+  cv::Mat valid, smooth_valid;
   cv::Mat(matched > 0.0f).convertTo(valid, CV_32F, 1.0 / 255.0);
-  cv::GaussianBlur(matched.mul(valid), smooth_d, cv::Size(0, 0), sigma);
-  cv::GaussianBlur(valid, smooth_w, cv::Size(0, 0), sigma);
-  const cv::Mat smooth = smooth_d / (smooth_w + 1e-6f);
-  const int rows = box.height, cols = box.width, width = disparity.cols;
-  cv::Mat out = matched.clone();
-  // Pixels are independent: any thread count gives the same result.
-#pragma omp parallel for num_threads(num_threads) schedule(dynamic, 4)
-  for (int y = radius; y < rows - radius; ++y) {
-    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(box.y + y) + box.x;
-    const float* s_up = smooth.ptr<float>(y - 1);
-    const float* s_row = smooth.ptr<float>(y);
-    const float* s_down = smooth.ptr<float>(y + 1);
-    const float* d_row = matched.ptr<float>(y);
-    float* o_row = out.ptr<float>(y);
-    for (int x = radius; x < cols - radius; ++x) {
-      const float d0 = d_row[x];
-      if (!(d0 > 0.0f) || (m && !m[x])) continue;
-      const double sx = 0.5 * (s_row[x + 1] - s_row[x - 1]);
-      const double sy = 0.5 * (s_down[x] - s_up[x]);
-      double d = d0;
-      for (int it = 0; it < iterations; ++it) {
-        double JtJ = 0.0, Jte = 0.0;
-        for (int v = -radius; v <= radius; ++v) {
-          const float* l = L.ptr<float>(y + v) + x;
-          const float* r = R.ptr<float>(y + v);
-          const float* dm = matched.ptr<float>(y + v) + x;
-          const double syv = sy * v;
-          for (int u = -radius; u <= radius; ++u) {
-            const double plane = d + sx * u + syv;
-            if (!(dm[u] > 0.0f) || std::abs(dm[u] - plane) > kWindowGate) continue;
-            double value, slope;
-            CubicAt(r, width, box.x + x + u - plane, &value, &slope);
-            // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
-            const double e = l[u] - value;
-            JtJ += slope * slope;
-            Jte += slope * e;
-          }
-        }
-        if (!(JtJ > 1e-3)) break;
-        const double step = std::clamp(-Jte / JtJ, -0.5, 0.5);
-        d += step;
-        if (std::abs(step) < kWindowStepTolerance) break;
-      }
-      if (std::abs(d - d0) <= 1.0) o_row[x] = static_cast<float>(d);
-    }
+  cv::GaussianBlur(valid, smooth_valid, cv::Size(0, 0), sigma);
+  const cv::Mat smooth = SmoothValid(matched, valid, smooth_valid, sigma);
+  if (!quadric) {
+    cv::Mat out = matched.clone();
+    WindowPass(matched, matched, smooth, cv::Mat(), L, R, box_mask, box.x, disparity.cols, radius,
+               iterations, num_threads, out);
+    out.copyTo(disparity(box));
+    return;
   }
+  // The plane pass, on the mask grown by what the quadric pass reads of its result (so that
+  // a masked pixel's result is the one refining everywhere gives)...
+  cv::Mat first_mask;
+  if (!box_mask.empty()) {
+    const int reach = QuadricReach(radius);
+    cv::dilate(box_mask, first_mask, cv::Mat::ones(2 * reach + 1, 2 * reach + 1, CV_8UC1));
+  }
+  cv::Mat first = matched.clone();
+  WindowPass(matched, matched, smooth, cv::Mat(), L, R, first_mask, box.x, disparity.cols, radius,
+             kQuadricPlaneSteps, num_threads, first);
+  // ...then the quadric pass from it: slope and curvature of the plane pass's disparities,
+  // which are free of the matcher's pixel locking; the windows start from them and are gated
+  // against them.
+  cv::Mat curve_valid;
+  cv::GaussianBlur(valid, curve_valid, cv::Size(0, 0), kQuadricSigma);
+  cv::Mat out = matched.clone();
+  WindowPass(first, matched, SmoothValid(first, valid, smooth_valid, sigma),
+             SmoothValid(first, valid, curve_valid, kQuadricSigma), L, R, box_mask, box.x,
+             disparity.cols, radius, iterations, num_threads, out);
   out.copyTo(disparity(box));
 }
 
@@ -740,7 +911,8 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                    settings.subpixel_iterations);
   } else if (settings.subpixel_radius > 0) {
     RefineDisparityWindows(result.disparity, left_rgb, right_rgb, cv::Mat(),
-                           settings.subpixel_radius, settings.subpixel_iterations);
+                           settings.subpixel_radius, settings.subpixel_iterations, 2,
+                           settings.subpixel_method);
   }
   if (settings.discontinuity_jump > 0.0) {
     RemoveDiscontinuities(result.disparity, settings.discontinuity_jump,

@@ -35,9 +35,16 @@ enum class SubpixelMethod {
   /// window's mean step: the windows are coupled, and more iterations drift toward a
   /// per-pixel match (kept to compare; the recover scenarios used it before kWindow).
   kCoupled,
+  /// kWindow's plane pass (2 steps), then a second pass from its disparities on each
+  /// window's quadric: slope and second derivatives of the refined disparities (smoothed),
+  /// so that curved surfaces are not fitted by their tangent plane. On a convex surface
+  /// that plane puts the window's centre too far: on the recover_base poses the registered
+  /// TCP z was -0.041 mm off on average (RMS 0.089 mm), with the quadric +0.006 (0.077).
+  kQuadric,
 };
-constexpr SubpixelMethod kSubpixelMethods[] = {SubpixelMethod::kWindow, SubpixelMethod::kCoupled};
-/// "window" or "coupled", as written in scenarios.
+constexpr SubpixelMethod kSubpixelMethods[] = {SubpixelMethod::kWindow, SubpixelMethod::kCoupled,
+                                               SubpixelMethod::kQuadric};
+/// "window", "coupled" or "quadric", as written in scenarios.
 const char* SubpixelMethodName(SubpixelMethod method);
 
 struct StereoMatcherSettings {
@@ -140,10 +147,15 @@ int DisparityReach(const PinholeCamera& camera, double baseline,
 /// sum_w (L(x) - R(x - D(x)))^2, R resampled along its row by cubic convolution
 /// (Catmull-Rom) and its derivative from the same kernel. A pixel whose result is more than
 /// 1 px from its match keeps the match. Images as for ComputeDisparity; the result does not
-/// depend on the thread count (`num_threads`, OpenMP). Throws std::invalid_argument on
-/// mismatched sizes or types, or num_threads < 1.
+/// depend on the thread count (`num_threads`, OpenMP). `method` kQuadric: 2 such steps, then
+/// a second pass from their result with at most `iterations` steps, each window on the
+/// quadric D(c) + s . dx + dx^T H dx / 2, s and H the central first and second differences of
+/// the first pass's disparities smoothed (H with a Gaussian of 2.5 px; H = 0 where an entry
+/// exceeds 0.1 px / px^2, a silhouette), the gate against the first pass's disparities.
+/// Throws std::invalid_argument on mismatched sizes or types, num_threads < 1 or kCoupled.
 void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
-                            const cv::Mat& mask, int radius, int iterations, int num_threads = 2);
+                            const cv::Mat& mask, int radius, int iterations, int num_threads = 2,
+                            SubpixelMethod method = SubpixelMethod::kWindow);
 
 /// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);

@@ -474,6 +474,134 @@ TEST(Stereo, WindowRefinementTakesOutPixelLocking) {
       std::invalid_argument);
 }
 
+// The quadric windows on synthetic data with a known answer: a dome of disparity
+// d = 40 - k r^2 (k = 0.01 px / px^2, so the plane a 5x5 window is fitted by misses its
+// corners by 0.08 px), the left image the right one's continuous texture seen through it,
+// L(x, y) = T(x - d(x, y), y), R = T; the matcher's answer d rounded to whole pixels. Fitted
+// by planes the windows' centres come out low by about k <u^2 + v^2> (0.04 px); by quadrics
+// they come out right (measured: -0.0406 -> -0.0009 px, RMS 0.0447 -> 0.0093 px).
+TEST(Stereo, QuadricWindowsRecoverAKnownDome) {
+  const int cols = 260, rows = 200;
+  const double cx = 130.0, cy = 100.0, k = 0.01;
+  auto texture = [](double x, double y) {
+    return 128.0 + 40.0 * std::sin(0.9 * x + 0.3 * y) + 30.0 * std::sin(0.37 * x - 0.8 * y + 1.0) +
+           25.0 * std::sin(1.7 * x + 1.1 * y + 2.0);
+  };
+  cv::Mat left(rows, cols, CV_8UC3), right(rows, cols, CV_8UC3);
+  cv::Mat truth(rows, cols, CV_32FC1), matched(rows, cols, CV_32FC1);
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      const double d = 40.0 - k * ((x - cx) * (x - cx) + (y - cy) * (y - cy));
+      truth.at<float>(y, x) = static_cast<float>(d);
+      matched.at<float>(y, x) = static_cast<float>(std::round(d));
+      const auto l = cv::saturate_cast<std::uint8_t>(texture(x - d, y));
+      const auto r = cv::saturate_cast<std::uint8_t>(texture(x, y));
+      left.at<cv::Vec3b>(y, x) = cv::Vec3b(l, l, l);
+      right.at<cv::Vec3b>(y, x) = cv::Vec3b(r, r, r);
+    }
+  }
+  cv::Mat inner(rows, cols, CV_8UC1, cv::Scalar(0));
+  cv::circle(inner, cv::Point(130, 100), 40, cv::Scalar(255), cv::FILLED);
+  auto mean_error = [&](SubpixelMethod method, int iterations, double* rms) {
+    cv::Mat d = matched.clone();
+    RefineDisparityWindows(d, left, right, cv::Mat(), 2, iterations, 2, method);
+    double sum = 0.0, sq = 0.0, n = 0.0;
+    for (int y = 0; y < rows; ++y) {
+      for (int x = 0; x < cols; ++x) {
+        if (!inner.at<std::uint8_t>(y, x)) continue;
+        const double e = d.at<float>(y, x) - truth.at<float>(y, x);
+        sum += e, sq += e * e, n += 1.0;
+      }
+    }
+    *rms = std::sqrt(sq / n);
+    return sum / n;
+  };
+  double rms_plane = 0.0, rms_quadric = 0.0;
+  const double plane = mean_error(SubpixelMethod::kWindow, 5, &rms_plane);
+  const double quadric = mean_error(SubpixelMethod::kQuadric, 3, &rms_quadric);
+  std::printf("dome: mean disparity error %.4f px (plane) -> %.4f px (quadric), RMS %.4f -> %.4f\n",
+              plane, quadric, rms_plane, rms_quadric);
+  EXPECT_LT(plane, -0.02);
+  EXPECT_LT(std::abs(quadric), 0.25 * std::abs(plane));
+  EXPECT_LT(rms_quadric, 0.5 * rms_plane);
+}
+
+// The quadric windows (SubpixelMethod::kQuadric, 2 + 3 steps as recover_base.yaml) against
+// the plane ones (kWindow, 5 steps) on the twin's hand. A 5x5 window on a convex surface
+// fitted by its tangent plane puts the centre too far (its disparity too small) by about
+// the window's mean of the surface's quadratic term. Measured: 4 px or more inside the
+// silhouette the mean disparity error goes -0.0038 -> +0.0015 px and the RMS 0.1215 ->
+// 0.1173 px; in the band along the silhouette (where the surface curves away from the
+// camera) -0.0967 -> -0.0855 px, RMS 0.4909 -> 0.4676 px. Then the contract: the mask
+// limits the work and gives what refining everywhere gives, the thread count changes
+// nothing, the coupled method is refused.
+TEST(Stereo, QuadricWindowsFollowTheHandsCurvature) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const double fb = h.camera.fx * h.baseline;
+  // The hand's pixels at least 4 px inside its silhouette (the surface), and the others
+  // (the band along the silhouette, where the surface curves away from the camera).
+  cv::Mat inner;
+  cv::erode(h.hand_mask, inner, cv::Mat::ones(9, 9, CV_8UC1));
+  const cv::Mat band = h.hand_mask & ~inner;
+  struct Stats {
+    double mean = 0.0, rms = 0.0;
+  };
+  auto stats = [&](const cv::Mat& disparity, const cv::Mat& where) {
+    double sum = 0.0, sq = 0.0, n = 0.0;
+    for (int v = 0; v < disparity.rows; ++v) {
+      for (int u = 0; u < disparity.cols; ++u) {
+        const float d = disparity.at<float>(v, u), z = h.left_depth.at<float>(v, u);
+        if (!where.at<std::uint8_t>(v, u) || !(d > 0.0f) || !(z > 0.0f)) continue;
+        const double e = d - fb / z;
+        if (std::abs(e) > 2.0) continue;  // false matches
+        sum += e, sq += e * e, n += 1.0;
+      }
+    }
+    return Stats{sum / n, std::sqrt(sq / n)};
+  };
+  StereoMatcherSettings settings;
+  settings.subpixel_radius = 2;
+  settings.subpixel_iterations = 5;
+  const cv::Mat plane =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings).disparity;
+  settings.subpixel_method = SubpixelMethod::kQuadric;
+  settings.subpixel_iterations = 3;
+  const StereoResult refined =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  const Stats in_plane = stats(plane, inner), in_quadric = stats(refined.disparity, inner);
+  const Stats band_plane = stats(plane, band), band_quadric = stats(refined.disparity, band);
+  std::printf("hand inside: mean disparity error %.4f -> %.4f px, RMS %.4f -> %.4f px\n",
+              in_plane.mean, in_quadric.mean, in_plane.rms, in_quadric.rms);
+  std::printf("hand band: mean disparity error %.4f -> %.4f px, RMS %.4f -> %.4f px\n",
+              band_plane.mean, band_quadric.mean, band_plane.rms, band_quadric.rms);
+  EXPECT_LT(in_plane.mean, -0.002);
+  EXPECT_LT(std::abs(in_quadric.mean), 0.5 * std::abs(in_plane.mean));
+  EXPECT_LT(in_quadric.rms, in_plane.rms);
+  EXPECT_GT(band_quadric.mean, band_plane.mean);
+  EXPECT_LT(band_quadric.rms, band_plane.rms);
+  StereoMatcherSettings plain;
+  cv::Mat disparity =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, plain).disparity;
+  const cv::Mat before = disparity.clone();
+  const cv::Rect inside(300, 200, 100, 80);
+  cv::Mat mask(disparity.size(), CV_8UC1, cv::Scalar(0));
+  mask(inside).setTo(255);
+  RefineDisparityWindows(disparity, h.left_rgb, h.right_rgb, mask, 2, 3, 2,
+                         SubpixelMethod::kQuadric);
+  const cv::Mat moved = disparity != before;
+  EXPECT_GT(cv::countNonZero(moved(inside)), 1000);
+  EXPECT_EQ(cv::countNonZero(moved) - cv::countNonZero(moved(inside)), 0);
+  // Refining everywhere gives the same inside the mask: the plane pass ran on the mask grown
+  // by what the quadric pass reads.
+  EXPECT_EQ(cv::countNonZero(refined.disparity(inside) != disparity(inside)), 0);
+  cv::Mat one = before.clone();
+  RefineDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 3, 1, SubpixelMethod::kQuadric);
+  EXPECT_EQ(cv::countNonZero(one != disparity), 0);
+  EXPECT_THROW(
+      RefineDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 3, 1, SubpixelMethod::kCoupled),
+      std::invalid_argument);
+}
+
 TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
   // Around the hand (its mask grown by 10 px), pixels more than 1 cm off the true depth are
   // phantoms (mixed pixels between the hand and the background, whatever the background's
