@@ -36,10 +36,21 @@ errors:
 # side's views (60-140 deg about the TCP z instead of -20-50), whose origin fit was
 # 0.171 mm / 0.194 deg off instead of 0.087 mm / 0.072 deg: the default campaign's median
 # registration error went 0.106 -> 0.435 mm.
+#
+# Mixed pixels at the silhouette dropped (`discontinuity_jump_px: 1`, radius 1): in the band
+# 4 px wide along the silhouette the refined disparities are 0.09 px too small on average
+# (~0.5 mm too far; +0.0015 px inside it; stereo_test). On these poses at seeds 42, 7, 3
+# and 11, 17 of the 24 RMS figures per TCP axis fell, 4 stayed and 3 rose (two by 0.001 mm,
+# rot x of seed 11 by 0.006 deg), registrations 1 mm or more off (seed 7: 1, seed 3: 2, with
+# or without) left out; seed 42: 0.009 / 0.038 / 0.077 mm, 0.045 / 0.014 / 0.019 deg ->
+# 0.008 / 0.038 / 0.074 mm, 0.042 / 0.014 / 0.018 deg. Radius 2 or a jump of 2 px were
+# better on seed 42 and worse on seed 7; radius 4 or a jump of 0.5 px were worse.
 perception:
   stereo:
     subpixel_method: quadric
     subpixel_iterations: 3
+    discontinuity_jump_px: 1
+    discontinuity_radius_px: 1
 
 # 45 poses: every third is held out, so 30 are fitted.
 verification:
