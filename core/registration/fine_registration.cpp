@@ -849,8 +849,27 @@ RegistrationResult RegisterFineAndRefine(const PointCloud& source,
     if (refined.T_target_source.matrix().allFinite() && std::isfinite(refined.fitness)) {
       refined.iterations += fine.iterations;
       refined.times.insert(refined.times.begin(), fine.times.begin(), fine.times.end());
-      fine = std::move(refined);
+      return refined;
     }
+    // Nothing to pair within refine_distance: the first pass, which stopped at the warm-up's
+    // tolerances unpolished, is finished as a final pass from where it stopped, and the
+    // result says why.
+    FineRegistrationSettings finish = settings;
+    finish.warm_up_points = 0;
+    // Searched afresh: a point the refinement found unmatched within its small reach may
+    // have a match within the first pass's.
+    matches.clear();
+    RegistrationResult finished =
+        FinePass(source, target, fine.T_target_source, finish, source_normals, matches);
+    finished.iterations += fine.iterations + refined.iterations;
+    finished.times.insert(finished.times.begin(), refined.times.begin(), refined.times.end());
+    finished.times.insert(finished.times.begin(), fine.times.begin(), fine.times.end());
+    const std::string why = "the refinement pass (pairs within refine_distance = " +
+                            std::to_string(settings.refine_distance) + " m) found no fit (" +
+                            (refined.message.empty() ? "no finite fitness" : refined.message) +
+                            "): the first pass's result, finished";
+    finished.message = finished.message.empty() ? why : why + "; " + finished.message;
+    return finished;
   }
   return fine;
 }

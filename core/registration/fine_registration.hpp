@@ -94,9 +94,12 @@ RegistrationResult RegisterFine(const PointCloud& source, const FineRegistration
 
 /// RegisterFine, then, when settings.refine_distance > 0, a second pass from its result that
 /// pairs only points within refine_distance (no warm-up; the source's GICP covariances are
-/// the first pass's). The refined result replaces the first unless it is not finite; its
-/// iterations and stage times include the first pass's. RegisterFine itself ignores
-/// refine_distance.
+/// the first pass's). The first pass then only has to bring the source within reach: it stops
+/// at 10x the tolerances, unpolished. The refined result replaces it; its iterations and
+/// stage times include the first pass's. When the refinement finds no fit (nothing within
+/// refine_distance, or no finite result), the first pass is finished instead (to the
+/// tolerances, polished, from where it stopped) and `message` says so. RegisterFine itself
+/// ignores refine_distance.
 RegistrationResult RegisterFineAndRefine(const PointCloud& source,
                                          const FineRegistrationTarget& target,
                                          const Eigen::Isometry3d& initial_T_target_source,

@@ -314,6 +314,36 @@ TEST(FineRegistration, RefinementPassDropsABandBesideTheSurface) {
   EXPECT_LT(e3.e_theta, 0.5 * e1.e_theta);
 }
 
+// A refinement pass that finds nothing to pair (refine_distance 1 um against 0.3 mm of noise)
+// leaves the first pass's result, finished to the tolerances and polished like a single pass,
+// and the message says why.
+TEST(FineRegistration, AFailedRefinementPassFinishesTheFirstPass) {
+  const PointCloud& target = HandTarget();
+  std::mt19937 rng(11);
+  const Eigen::Isometry3d T_source_target = RandomMotion(rng, Centroid(target), 2.0 * kDeg, 0.003);
+  const PointCloud source = MovedCopy(target, T_source_target, 0.0003, rng);
+  FineRegistrationSettings settings = Settings(FineResidual::kGeneralized);
+  const FineRegistrationTarget prepared(target, settings);
+  const RegistrationResult single =
+      RegisterFineAndRefine(source, prepared, Eigen::Isometry3d::Identity(), settings);
+  settings.refine_distance = 1e-6;
+  const RegistrationResult failed =
+      RegisterFineAndRefine(source, prepared, Eigen::Isometry3d::Identity(), settings);
+  ASSERT_TRUE(failed.converged) << failed.message;
+  EXPECT_NE(failed.message.find("refinement pass"), std::string::npos) << failed.message;
+  EXPECT_GT(failed.iterations, 0);
+  EXPECT_GT(failed.fitness, 0.0);
+  const PoseError e_single = ComputePoseError(single.T_target_source, T_source_target.inverse());
+  const PoseError e_failed = ComputePoseError(failed.T_target_source, T_source_target.inverse());
+  std::cout << "refinement failed: " << e_failed.e_t * 1e3 << " mm / " << e_failed.e_theta / kDeg
+            << " deg, single pass " << e_single.e_t * 1e3 << " mm / " << e_single.e_theta / kDeg
+            << " deg; " << failed.message << "\n";
+  // The same cost at the same tolerances: the end points agree to the polish's rounds.
+  const PoseError apart = ComputePoseError(failed.T_target_source, single.T_target_source);
+  EXPECT_LT(apart.e_t, 5e-6);
+  EXPECT_LT(apart.e_theta, 2e-5);
+}
+
 // GICP's end point is where the gradient of its cost (Eq. 3.6-3.7, the weights held fixed)
 // vanishes. Evaluated here the textbook way, independent of the loop's closed forms: brute-
 // force nearest neighbours, W = (C_Q + R C_P R^T)^-1 by a general 3x3 inverse, gradient
