@@ -600,20 +600,15 @@ void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& 
   }
 }
 
-// Cubic convolution (Keys, a = -1/2: Catmull-Rom) of one image row at x, with its derivative
-// d/dx from the same kernel; the row's ends are repeated.
-inline void CubicAt(const float* row, int cols, double x, double* value, double* derivative) {
-  const int i = static_cast<int>(std::floor(x));
-  const double t = x - i;
-  double pm, p0, p1, p2;
-  if (i >= 1 && i + 2 < cols) {  // inside: no clamping (the usual case)
-    pm = row[i - 1], p0 = row[i], p1 = row[i + 1], p2 = row[i + 2];
-  } else {
-    auto at = [&](int k) { return static_cast<double>(row[std::clamp(k, 0, cols - 1)]); };
-    pm = at(i - 1), p0 = at(i), p1 = at(i + 1), p2 = at(i + 2);
-  }
-  const double a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
-  const double c = p1 - pm;
+// Cubic convolution (Keys, a = -1/2: Catmull-Rom) at t in [0, 1) between p0 and p1, from
+// the samples pm, p0, p1, p2 one apart, with its derivative from the same kernel; any
+// arithmetic type (WindowRow's lanes: inlined there, so into its AVX2 clone too).
+template <class T>
+__attribute__((always_inline)) inline void CubicKernel(const T& pm, const T& p0, const T& p1,
+                                                       const T& p2, const T& t, T* value,
+                                                       T* derivative) {
+  const T a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
+  const T c = p1 - pm;
   *value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
   *derivative = 0.5 * (c + t * (2.0 * b + t * 3.0 * a));
 }
@@ -734,8 +729,7 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
           }
           const Lanes gap = dmv - surface;
           const LaneMask keep = (dmv > 0.0) & (gap <= kWindowGate) & (gap >= -kWindowGate);
-          // Cubic convolution (CubicAt) in each lane: the four samples, clamped at the row's
-          // ends (inside the row the clamp changes nothing).
+          // Cubic convolution in each lane: the four samples, the row's ends repeated.
           Lanes t{}, pm{}, p0{}, p1{}, p2{};
           for (int k = 0; k < kLanes; ++k) {
             const int i = static_cast<int>(std::floor(pos[k]));
@@ -744,10 +738,8 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
             p1[k] = r[std::clamp(i + 1, 0, width - 1)];
             p2[k] = r[std::clamp(i + 2, 0, width - 1)];
           }
-          const Lanes a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
-          const Lanes c = p1 - pm;
-          const Lanes value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
-          const Lanes slope = 0.5 * (c + t * (2.0 * b + t * 3.0 * a));
+          Lanes value, slope;
+          CubicKernel(pm, p0, p1, p2, t, &value, &slope);
           // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
           const Lanes e = lv - value;
           const Lanes zero{};
