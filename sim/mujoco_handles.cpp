@@ -1,14 +1,27 @@
 #include "sim/mujoco_handles.hpp"
 
+#include <map>
 #include <mutex>
 #include <stdexcept>
 
 namespace twinbench {
 
-MjModelPtr LoadMjcf(const std::string& path) {
-  // One model load at a time in the process: twins of a study are made on several threads.
-  static std::mutex mu;
-  std::lock_guard<std::mutex> lock(mu);
+namespace {
+
+// LoadMjcf's state: one model load at a time in the process (twins of a study are made on
+// several threads), and the models compiled while a scope lives.
+struct MjcfCache {
+  std::mutex mu;
+  int scopes = 0;
+  std::map<std::string, MjModelPtr> models;
+};
+
+MjcfCache& Cache() {
+  static MjcfCache cache;
+  return cache;
+}
+
+MjModelPtr Compile(const std::string& path) {
   char error[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (!m) throw std::runtime_error(path + ": MuJoCo could not load the model: " + error);
@@ -17,6 +30,29 @@ MjModelPtr LoadMjcf(const std::string& path) {
     throw std::runtime_error(path + ": MuJoCo warning while loading the model: " + error);
   }
   return MjModelPtr(m);
+}
+
+}  // namespace
+
+MjModelPtr LoadMjcf(const std::string& path) {
+  MjcfCache& cache = Cache();
+  std::lock_guard<std::mutex> lock(cache.mu);
+  if (cache.scopes == 0) return Compile(path);
+  auto it = cache.models.find(path);
+  if (it == cache.models.end()) it = cache.models.emplace(path, Compile(path)).first;
+  return CopyModel(it->second.get());
+}
+
+MjcfCacheScope::MjcfCacheScope() {
+  MjcfCache& cache = Cache();
+  std::lock_guard<std::mutex> lock(cache.mu);
+  ++cache.scopes;
+}
+
+MjcfCacheScope::~MjcfCacheScope() {
+  MjcfCache& cache = Cache();
+  std::lock_guard<std::mutex> lock(cache.mu);
+  if (--cache.scopes == 0) cache.models.clear();
 }
 
 MjDataPtr MakeData(const mjModel* model) {

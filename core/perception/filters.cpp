@@ -12,6 +12,8 @@
 #include <string>
 #include <utility>
 
+#include "core/perception/neighbor_grid.hpp"
+
 namespace twinbench {
 
 namespace {
@@ -26,6 +28,7 @@ struct PointsAdaptor {
     return false;
   }
 };
+
 using KdTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
                                         PointsAdaptor, 3, std::uint32_t>;
@@ -214,22 +217,18 @@ std::vector<std::vector<int>> EuclideanClusters(const PointCloud& cloud,
   if (n == 0) return {};
 
   // Edges i < j closer than the tolerance, found in parallel, per thread.
-  const PointsAdaptor adaptor{cloud.points};
-  const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  const float radius2 = static_cast<float>(settings.tolerance * settings.tolerance);
+  // Cells a little wider than the tolerance: each search scans 3 x 3 x 3 of them.
+  const NeighborGrid grid(cloud.points, static_cast<float>(1.001 * settings.tolerance));
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> edges(settings.num_threads);
 #pragma omp parallel num_threads(settings.num_threads)
   {
     auto& mine = edges[omp_get_thread_num()];
-    std::vector<std::pair<std::uint32_t, float>> found;
-    nanoflann::SearchParams params;
-    params.sorted = false;
+    std::vector<GridNeighbor> found;
 #pragma omp for schedule(dynamic, 512)
     for (std::size_t i = 0; i < n; ++i) {
-      found.clear();
-      tree.radiusSearch(cloud.points[i].data(), radius2, found, params);
-      for (const auto& f : found) {
-        if (f.first > i) mine.emplace_back(static_cast<std::uint32_t>(i), f.first);
+      grid.Within(static_cast<int>(i), settings.tolerance, found);
+      for (const GridNeighbor& f : found) {
+        if (f.index > i) mine.emplace_back(static_cast<std::uint32_t>(i), f.index);
       }
     }
   }

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -259,20 +260,26 @@ struct GeneralizedResidual {
   }
 };
 
-// A source point's match and where it was searched from. Its nearest target point q0 was
-// at d0 and every other one at least d1 away, so while the point stays within
-// (d1 - d0) / 2 of `at` its nearest neighbour cannot change: the pass skips the search
-// (an exact early exit, which makes the many small steps near convergence cheap). A point
-// with no target point within the search's bound B of `at` (index -1) has none within d_max
-// while it stays within B - d_max of `at`: it stays unmatched without a search (the
-// refinement pass's band of silhouette points). A match depends on the point's position
-// only, so a later pass of the same source from where this one ended starts with them.
+// A source point's match and the search it came from. The search at `at` found the
+// `count` nearest target points (the kMatchCandidates nearest, or all within its bound B)
+// and every other target point lies at least `reach` from `at` (the last one's distance, or
+// B). Once the point has moved by m, every other point lies at least reach - m away, so
+// when the nearest of the candidates is nearer than that it is the nearest of all: the pass
+// recomputes the candidates' distances and skips the search (an exact early exit, which
+// makes the many small steps near convergence cheap, and lasts while the point moves by
+// about the spacing of the target's points). A point whose candidates all lie beyond
+// d_max while nothing else can come within d_max (reach - m > d_max) stays unmatched
+// without a search (the refinement pass's band of silhouette points). A match depends on
+// the point's position only, so a later pass of the same source from where this one ended
+// starts with them.
+constexpr int kMatchCandidates = 4;
 struct Match {
-  int index = -1;
-  int second = -1;      // the second nearest then, -1 if none within the search's bound
-  float margin = 0.0f;  // m (0: search next time)
+  int index = -1;  // the nearest target point (-1: none within d_max)
+  int count = -1;  // candidates (-1: search next time)
+  float reach = 0.0f;
   Eigen::Vector3f at = Eigen::Vector3f::Zero();
   Eigen::Vector3f q = Eigen::Vector3f::Zero();  // the nearest point (read sequentially)
+  std::array<int, kMatchCandidates> candidates;
 };
 
 // `add(k, partial, scratch)` for k = 0..n-1 in fixed blocks of kBlockSize, each block's
@@ -315,29 +322,37 @@ Partial CorrespondencePass(const std::vector<Eigen::Vector3f>& source, const KdT
         const Eigen::Vector3d p = T * source[i].cast<double>();
         const Eigen::Vector3f pf = p.cast<float>();
         Match& m = matches[i];
-        if (!((pf - m.at).squaredNorm() < m.margin * m.margin)) {
-          // The last pass's two matches bound the new second-nearest distance: a much
-          // narrower search, with the same (exact) answer. Without them the search reaches
-          // 2 d_max, so that a point found unmatched stays so for d_max without a search.
-          float bound = 2.0f * max_distance;
-          if (m.second >= 0) {
-            bound = std::min(bound,
-                             1.0001f * std::sqrt(std::max((pf - target[m.index]).squaredNorm(),
-                                                          (pf - target[m.second]).squaredNorm())));
+        // The nearest candidate, if nothing else can be nearer (float rounding of the
+        // distances is far below the 1e-4 kept).
+        bool known = false;
+        if (m.count >= 0) {
+          const float limit = 0.9999f * m.reach - (pf - m.at).norm();
+          float best = std::numeric_limits<float>::infinity();
+          int best_index = -1;
+          for (int k = 0; k < m.count; ++k) {
+            const float d2 = (pf - target[m.candidates[k]]).squaredNorm();
+            if (d2 < best) best = d2, best_index = m.candidates[k];
           }
-          tree.KNearest(pf, 2, nearest, bound);
-          m.at = pf;
-          m.index = nearest.empty() ? -1 : nearest[0].index;
-          m.second = nearest.size() > 1 ? nearest[1].index : -1;
-          if (m.index >= 0) {
-            m.q = target[m.index];
-            // No second one within the bound: every other point is farther than the bound.
-            const float d1 = nearest.size() > 1 ? std::sqrt(nearest[1].sq_distance) : bound;
-            m.margin = 0.4999f * (d1 - std::sqrt(nearest[0].sq_distance));
-          } else {
-            m.margin = 0.9999f * (bound - max_distance);
+          if (limit > 0.0f && best < limit * limit) {
+            known = true;
+            m.index = best_index;
+          } else if (limit > max_distance && !(best <= max_sq_distance)) {
+            known = true;  // nothing within d_max
+            m.index = -1;
           }
         }
+        if (!known) {
+          // The search reaches 2 d_max, so that a point found unmatched stays so for d_max
+          // without a search.
+          const float bound = 2.0f * max_distance;
+          tree.KNearest(pf, kMatchCandidates, nearest, bound);
+          m.at = pf;
+          m.count = static_cast<int>(nearest.size());
+          for (int k = 0; k < m.count; ++k) m.candidates[k] = nearest[k].index;
+          m.reach = m.count == kMatchCandidates ? std::sqrt(nearest.back().sq_distance) : bound;
+          m.index = m.count > 0 ? nearest[0].index : -1;
+        }
+        if (m.index >= 0) m.q = target[m.index];
         if (m.index < 0 || (pf - m.q).squaredNorm() > max_sq_distance) return;
         const Eigen::Vector3d r(p.x() - m.q.x(), p.y() - m.q.y(), p.z() - m.q.z());
         acc.sq_distance += r.squaredNorm();

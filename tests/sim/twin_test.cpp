@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "core/kinematics/ik.hpp"
+#include "sim/mujoco_handles.hpp"
 #include "sim/urdf_kinematics.hpp"
 #include "test_paths.hpp"
 
@@ -249,6 +252,36 @@ TEST(Twin, InputContracts) {
   bad.k_true[3] = 0.0;
   EXPECT_THROW(Twin(test::TwinMjcf(), Nominal(), {}, bad, {}), std::invalid_argument);
   EXPECT_THROW(Twin("/nonexistent.xml", Nominal(), {}, EqualStiffness(), {}), std::runtime_error);
+}
+
+// Within an MjcfCacheScope the twin's model is compiled once and copied: the copies are the
+// compiled model bit for bit, each its own (a twin's writes stay in it), and a missing file
+// still fails (it is not cached).
+TEST(Twin, CachedModelsAreCopiesOfTheCompiledOne) {
+  const MjModelPtr fresh = LoadMjcf(test::TwinMjcf());
+  MjModelPtr a, b;
+  {
+    const MjcfCacheScope scope;
+    a = LoadMjcf(test::TwinMjcf());
+    b = LoadMjcf(test::TwinMjcf());
+    EXPECT_THROW(LoadMjcf("/nonexistent.xml"), std::runtime_error);
+  }
+  ASSERT_NE(a.get(), b.get());
+  ASSERT_EQ(a->nbuffer, fresh->nbuffer);
+  EXPECT_EQ(std::memcmp(a->tex_rgb, fresh->tex_rgb, fresh->ntexdata), 0);
+  EXPECT_EQ(std::memcmp(a->body_pos, fresh->body_pos, sizeof(mjtNum) * 3 * fresh->nbody), 0);
+  EXPECT_EQ(std::memcmp(a->geom_size, fresh->geom_size, sizeof(mjtNum) * 3 * fresh->ngeom), 0);
+  a->body_pos[3] += 0.01;
+  EXPECT_EQ(b->body_pos[3], fresh->body_pos[3]);
+  // Twins made inside a scope hold the same state as twins made outside one.
+  std::mt19937 rng1(4), rng2(4);
+  Twin plain(test::TwinMjcf(), Nominal(), {}, EqualStiffness(), {});
+  const MjcfCacheScope scope;
+  Twin first(test::TwinMjcf(), Nominal(), {}, EqualStiffness(), {});
+  Twin cached(test::TwinMjcf(), Nominal(), {}, EqualStiffness(), {});
+  const HeldPose h1 = plain.Hold(Pose(0.5, 1.0), rng1);
+  const HeldPose h2 = cached.Hold(Pose(0.5, 1.0), rng2);
+  EXPECT_TRUE(h1.T_sensor_tcp_true.isApprox(h2.T_sensor_tcp_true, 0.0));
 }
 
 }  // namespace

@@ -172,8 +172,8 @@ TrackerRecord TrackerRecordOf(const TrackerErrorSample& t, const RobotKinematics
   return r;
 }
 
-// The worker pool: `poses` shared out to `threads` workers, each with its own source made
-// one at a time (model loading and GL set-up); `done` is called one call at a time.
+// The worker pool: `poses` shared out to `threads` workers, each making its own source
+// (model copy and GL set-up, ~0.3 s on the twin) at once; `done` is called one call at a time.
 PoseRunStats RunPool(const std::vector<int>& poses, int threads, const PoseSourceFactory& make,
                      const std::function<void(PoseSource&, int pose, int* misses)>& job,
                      std::mutex& mu) {
@@ -185,14 +185,7 @@ PoseRunStats RunPool(const std::vector<int>& poses, int threads, const PoseSourc
   const auto t0 = std::chrono::steady_clock::now();
   auto work = [&] {
     try {
-      std::unique_ptr<PoseSource> source;
-      {
-        // One source made at a time in the process too (a study runs twins side by side).
-        static std::mutex make_mu;
-        std::lock_guard<std::mutex> make_lock(make_mu);
-        std::lock_guard<std::mutex> lock(mu);
-        source = make();
-      }
+      const std::unique_ptr<PoseSource> source = make();
       for (std::size_t k = next++; k < poses.size() && !stop; k = next++) {
         int misses = 0;
         job(*source, poses[k], &misses);

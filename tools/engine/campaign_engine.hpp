@@ -17,6 +17,7 @@
 #include "core/perception/point_cloud.hpp"
 #include "core/registration/fine_registration.hpp"
 #include "sim/hand_views.hpp"
+#include "sim/mujoco_handles.hpp"
 #include "tools/engine/campaign_result.hpp"
 #include "tools/engine/campaign_settings.hpp"
 #include "tools/engine/pose_record.hpp"
@@ -41,6 +42,9 @@ struct TrackerCalibrationOutcome {
 
 /// What every pose of a campaign shares, made once by PrepareCampaign.
 struct CampaignContext {
+  /// The workers' and the tracker's twins copy one compiled model (first member: it outlives
+  /// a calibration still running alongside).
+  std::unique_ptr<MjcfCacheScope> mjcf_cache = std::make_unique<MjcfCacheScope>();
   CampaignSettings settings;
   std::unique_ptr<FineRegistrationTarget> target;
   std::size_t target_points = 0;
@@ -111,7 +115,7 @@ class PoseSource {
   virtual PoseAcquisition Acquire(int pose, int* unreachable_draws) = 0;
   virtual const RobotKinematics& Nominal() const = 0;
 };
-/// Makes one source per worker (called one at a time).
+/// Makes one source per worker (called by the workers at once).
 using PoseSourceFactory = std::function<std::unique_ptr<PoseSource>()>;
 
 /// The live campaign's sources: each worker its own twin, renderer and tracker.
