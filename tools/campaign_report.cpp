@@ -348,7 +348,9 @@ void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult&
          "The registration's own error (registered vs true TCP); dashed: the verdict's tolerance.",
          RegistrationErrorPlot(result, records)});
   }
-  for (const auto& f : figures) Plot((plots / f.stem).string(), f.spec);
+  std::vector<std::pair<std::string, PlotSpec>> specs;
+  for (const auto& f : figures) specs.emplace_back((plots / f.stem).string(), f.spec);
+  Plots(specs);
 
   std::ostringstream h;
   Header(h, result);

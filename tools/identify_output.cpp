@@ -584,13 +584,15 @@ void WriteIdentifyOutputs(const std::filesystem::path& out, const IdentifyInputs
   WriteFileAtomically(out / "residuals.csv", ResidualsCsv(in, r));
   WriteFileAtomically(out / CalibratedUrdfName(in), r.calibrated_urdf);
   const bool rot = AnyPose(in);
-  Plot((plots / "ladder_mm").string(), LadderPlot(r, false));
-  Plot((plots / "histogram_mm").string(), HistogramPlot(in, r, false));
-  Plot((plots / "per_sample").string(), PerSamplePlot(in, r));
+  std::vector<std::pair<std::string, PlotSpec>> figures = {
+      {(plots / "ladder_mm").string(), LadderPlot(r, false)},
+      {(plots / "histogram_mm").string(), HistogramPlot(in, r, false)},
+      {(plots / "per_sample").string(), PerSamplePlot(in, r)}};
   if (rot) {
-    Plot((plots / "ladder_deg").string(), LadderPlot(r, true));
-    Plot((plots / "histogram_deg").string(), HistogramPlot(in, r, true));
+    figures.emplace_back((plots / "ladder_deg").string(), LadderPlot(r, true));
+    figures.emplace_back((plots / "histogram_deg").string(), HistogramPlot(in, r, true));
   }
+  Plots(figures);
   WriteFileAtomically(out / "report.html", Report(in, r, plots, rot));
 }
 

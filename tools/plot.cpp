@@ -19,7 +19,10 @@ std::string Quote(const std::string& s) {
 }
 }  // namespace
 
-void Plot(const std::string& stem, const PlotSpec& spec) {
+namespace {
+
+// Writes <stem>.dat and <stem>.gp; returns the script's path.
+std::string WritePlotFiles(const std::string& stem, const PlotSpec& spec) {
   // One data block per series, separated by two blank lines (gnuplot's "index").
   const std::string dat = stem + ".dat", gp = stem + ".gp";
   {
@@ -53,15 +56,50 @@ void Plot(const std::string& stem, const PlotSpec& spec) {
   f << "set terminal svg size 1000,600 dynamic" << text << "\nset output " << Quote(stem + ".svg")
     << '\n';
   f << "replot\nunset output\n";
-  f.close();
+  if (!f) throw std::runtime_error(gp + ": could not write");
+  return gp;
+}
+
+FILE* StartGnuplot(const std::string& gp) {
   const std::string cmd = "gnuplot " + Quote(gp) + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) throw std::runtime_error(gp + ": could not start gnuplot (is gnuplot-nox installed?)");
+  return p;
+}
+
+// Reads the child's output to its end; its failure names the script.
+std::string FinishGnuplot(FILE* p, const std::string& gp) {
   std::string output;
   char buf[256];
   while (fgets(buf, sizeof(buf), p)) output += buf;
   const int status = pclose(p);
-  if (status != 0) throw std::runtime_error(gp + ": gnuplot failed: " + output);
+  return status != 0 ? gp + ": gnuplot failed: " + output : "";
+}
+
+}  // namespace
+
+void Plot(const std::string& stem, const PlotSpec& spec) { Plots({{stem, spec}}); }
+
+void Plots(const std::vector<std::pair<std::string, PlotSpec>>& figures) {
+  std::vector<std::string> scripts;
+  for (const auto& [stem, spec] : figures) scripts.push_back(WritePlotFiles(stem, spec));
+  // All at once (each gnuplot mostly starts up: ~60 ms serial, ~35 ms side by side here);
+  // every child is waited for before the first failure is thrown.
+  std::vector<FILE*> children;
+  std::string failure;
+  for (const std::string& gp : scripts) {
+    try {
+      children.push_back(StartGnuplot(gp));
+    } catch (const std::runtime_error& e) {
+      failure = e.what();
+      break;
+    }
+  }
+  for (std::size_t i = 0; i < children.size(); ++i) {
+    const std::string f = FinishGnuplot(children[i], scripts[i]);
+    if (failure.empty()) failure = f;
+  }
+  if (!failure.empty()) throw std::runtime_error(failure);
 }
 
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,

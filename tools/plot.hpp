@@ -3,6 +3,7 @@
 // process on a data file and a script that are kept beside the images.
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace twinbench {
@@ -25,6 +26,10 @@ struct PlotSpec {
 /// Writes <stem>.dat and <stem>.gp and runs gnuplot to make <stem>.png (pngcairo) and
 /// <stem>.svg. Throws std::runtime_error naming the file when gnuplot is missing or fails.
 void Plot(const std::string& stem, const PlotSpec& spec);
+
+/// Plot for several figures (stem, spec), their gnuplot children run side by side; throws
+/// after all have finished, naming the first file that failed.
+void Plots(const std::vector<std::pair<std::string, PlotSpec>>& figures);
 
 /// Writes a CSV file with a header row; throws std::runtime_error naming the file.
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,

@@ -255,9 +255,11 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
                        "Each twin's estimate error in units of its tolerance; dashed: +-1.",
                        ToleranceErrorPlot(s, twins)});
   }
+  std::vector<std::pair<std::string, PlotSpec>> specs;
   for (const Figure& f : figures) {
-    if (!f.spec.series.empty()) Plot((plots / f.stem).string(), f.spec);
+    if (!f.spec.series.empty()) specs.emplace_back((plots / f.stem).string(), f.spec);
   }
+  Plots(specs);
 
   std::ostringstream h;
   h << HtmlHead("twinbench study " + s.study);

@@ -12,6 +12,7 @@
 #include "tools/campaign_report.hpp"
 #include "tools/engine/campaign_engine.hpp"
 #include "tools/engine/recover_engine.hpp"
+#include "tools/plot.hpp"
 #include "tools/recover_output.hpp"
 #include "tools/recover_report.hpp"
 
@@ -115,6 +116,37 @@ TEST(Reports, RecoverReportAndAttributionFromTheTypedResult) {
   }
   // Two sources (registration, truth) of seven joints, and the header.
   EXPECT_EQ(Lines(out / "attribution.csv").size(), 1u + 2 * 7);
+}
+
+// Plots runs its gnuplot children side by side: every figure is made, and a figure whose
+// script fails is named after all have finished (the others are still made).
+TEST(Reports, PlotsMakesEveryFigureAndNamesTheOneThatFails) {
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "report_plots";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  PlotSpec line;
+  line.title = "a line";
+  line.xlabel = "x";
+  line.ylabel = "y";
+  line.series.push_back({"y = 2x", {0, 1, 2}, {0, 2, 4}});
+  Plots({{(out / "first").string(), line}, {(out / "second").string(), line}});
+  for (const char* stem : {"first", "second"}) {
+    for (const char* ext : {".png", ".svg", ".gp", ".dat"}) {
+      const auto file = out / (std::string(stem) + ext);
+      ASSERT_TRUE(std::filesystem::exists(file)) << file;
+      EXPECT_GT(std::filesystem::file_size(file), 0u) << file;
+    }
+  }
+  PlotSpec bad = line;
+  bad.extra.push_back("this is not a gnuplot command");
+  try {
+    Plots({{(out / "bad").string(), bad}, {(out / "third").string(), line}});
+    ADD_FAILURE() << "a failing gnuplot script was not reported";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.gp: gnuplot failed"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(out / "third.png"));
+  EXPECT_THROW(Plot((out / "missing_folder" / "x").string(), line), std::runtime_error);
 }
 
 }  // namespace
