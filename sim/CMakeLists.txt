@@ -17,6 +17,6 @@ add_library(twinbench_sim STATIC
 )
 target_include_directories(twinbench_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinbench_sim
-  PUBLIC twinbench_core mujoco::mujoco ${OpenCV_LIBS} yaml-cpp
+  PUBLIC twinbench_core mujoco::mujoco opencv_core opencv_imgproc yaml-cpp
   PRIVATE PkgConfig::OSMESA urdfdom::urdfdom_model console_bridge::console_bridge PkgConfig::TINYXML)
 twinbench_warnings(twinbench_sim)

@@ -25,6 +25,7 @@ twinbench_test(ik_test core/kinematics/ik_test.cpp)
 twinbench_test(kinematic_tree_test core/kinematics/kinematic_tree_test.cpp)
 twinbench_test(kinematics_agreement_test sim/kinematics_agreement_test.cpp)
 twinbench_test(stereo_renderer_test sim/stereo_renderer_test.cpp)
+target_link_libraries(stereo_renderer_test PRIVATE twinbench_tools)  # WritePng
 twinbench_test(scenario_test sim/scenario_test.cpp)
 twinbench_test(scenario_fields_test sim/scenario_fields_test.cpp)
 twinbench_test(urdf_tree_test sim/urdf_tree_test.cpp)
@@ -32,7 +33,7 @@ twinbench_test(twin_test sim/twin_test.cpp)
 twinbench_test(twin_render_test sim/twin_render_test.cpp)
 twinbench_test(cli_test tools/cli_test.cpp)
 target_compile_definitions(cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
-target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(cli_test PRIVATE twinbench_tools nlohmann_json::nlohmann_json)
 add_dependencies(cli_test twinbench)
 twinbench_test(dataset_cli_test tools/dataset_cli_test.cpp)
 target_compile_definitions(dataset_cli_test PRIVATE TWINBENCH_EXE="$<TARGET_FILE:twinbench>")
@@ -73,6 +74,10 @@ twinbench_tools_test(identify_test tools/identify_test.cpp)
 twinbench_tools_test(dataset_test tools/dataset_test.cpp)
 # PCL writes and reads files beside the bench's readers and writers (pcl_io only here: the
 # bench's own processes never load it).
+# OpenCV's imgcodecs beside the bench's image reader and writer (only here: the bench's own
+# processes never load it).
+twinbench_tools_test(image_io_test tools/image_io_test.cpp)
+target_link_libraries(image_io_test PRIVATE opencv_imgcodecs)
 twinbench_tools_test(cloud_io_test tools/cloud_io_test.cpp)
 target_link_libraries(cloud_io_test PRIVATE pcl_io pcl_common)
 target_include_directories(cloud_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

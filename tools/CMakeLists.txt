@@ -20,6 +20,7 @@ add_library(twinbench_tools STATIC
   study_report.cpp
   render_command.cpp
   bench_command.cpp
+  image_io.cpp
   outputs.cpp
   plot.cpp
   bench_data.cpp
@@ -58,9 +59,13 @@ target_include_directories(twinbench_tools PUBLIC ${PROJECT_SOURCE_DIR})
 find_path(LZF_INCLUDE_DIR lzf.h PATH_SUFFIXES liblzf REQUIRED)
 find_library(LZF_LIBRARY lzf REQUIRED)
 target_include_directories(twinbench_tools SYSTEM PRIVATE ${LZF_INCLUDE_DIR})
+# Images through libpng and libjpeg, not OpenCV's imgcodecs (tools/image_io.hpp).
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 target_link_libraries(twinbench_tools
-  PUBLIC twinbench_sim twinbench_core nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-  PRIVATE PkgConfig::OSMESA pcl_registration pcl_common ${LZF_LIBRARY})
+  PUBLIC twinbench_sim twinbench_core nlohmann_json::nlohmann_json
+         opencv_core opencv_imgproc opencv_calib3d
+  PRIVATE PkgConfig::OSMESA pcl_registration pcl_common ${LZF_LIBRARY} PNG::PNG JPEG::JPEG)
 target_include_directories(twinbench_tools SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # GCC 12 reports false array-bounds positives inside PCL's Eigen templates.
 set_source_files_properties(pcl_peers.cpp PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)

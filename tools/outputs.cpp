@@ -1,24 +1,17 @@
 #include "tools/outputs.hpp"
 
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "tools/image_io.hpp"
 
 namespace twinbench {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-void Write(const std::string& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(path + ": could not write the image: " + e.what());
-  }
-  if (!ok) throw std::runtime_error(path + ": could not write the image");
-}
+void Write(const std::string& path, const cv::Mat& image) { WritePng(path, image); }
 
 nlohmann::json Vec(const Eigen::VectorXd& v, double scale = 1.0) {
   nlohmann::json j = nlohmann::json::array();

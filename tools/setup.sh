@@ -15,6 +15,7 @@ packages=(
   liburdfdom-dev libtinyxml-dev libyaml-cpp-dev
   libcli11-dev nlohmann-json3-dev libnlopt-cxx-dev libceres-dev liblzf-dev
   googletest libgtest-dev
+  libpng-dev libjpeg-dev
   gnuplot-nox
   libopenmpi-dev openmpi-bin
 )

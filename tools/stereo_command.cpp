@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/perception/filters.hpp"
@@ -14,6 +13,7 @@
 #include "tools/cloud_io.hpp"
 #include "tools/engine/dataset.hpp"
 #include "tools/file_commands.hpp"
+#include "tools/image_io.hpp"
 #include "tools/outputs.hpp"
 
 namespace twinbench {
@@ -26,7 +26,7 @@ void WritePreview(const std::string& path, const cv::Mat& image, double lo, doub
   cv::Mat colour;
   cv::applyColorMap(scaled, colour, cv::COLORMAP_TURBO);
   colour.setTo(cv::Scalar(0, 0, 0), ~mask);
-  if (!cv::imwrite(path, colour)) throw std::runtime_error(path + ": cannot write");
+  WritePng(path, colour);
 }
 
 std::pair<double, double> Range(const cv::Mat& image) {

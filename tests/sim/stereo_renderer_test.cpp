@@ -13,7 +13,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
@@ -21,6 +20,7 @@
 
 #include "sim/mujoco_handles.hpp"
 #include "test_paths.hpp"
+#include "tools/image_io.hpp"
 
 namespace twinbench {
 namespace {
@@ -438,15 +438,15 @@ void SetJoint(const mjModel* m, mjData* d, const std::string& name, double deg) 
 void DumpPngs(const StereoFrame& f, const std::string& dir) {
   cv::Mat bgr;
   cv::cvtColor(f.left_rgb, bgr, cv::COLOR_RGB2BGR);
-  cv::imwrite(dir + "/twin_left.png", bgr);
+  WritePng(dir + "/twin_left.png", bgr);
   cv::cvtColor(f.right_rgb, bgr, cv::COLOR_RGB2BGR);
-  cv::imwrite(dir + "/twin_right.png", bgr);
+  WritePng(dir + "/twin_right.png", bgr);
   // Depth 0.3-1.5 m as a colour map, farther in dark red.
   cv::Mat depth8, depth_colour;
   cv::Mat clipped = cv::min(cv::max(f.left_depth, 0.3), 1.5);
   clipped.convertTo(depth8, CV_8U, 255.0 / 1.2, -0.3 * 255.0 / 1.2);
   cv::applyColorMap(depth8, depth_colour, cv::COLORMAP_JET);
-  cv::imwrite(dir + "/twin_left_depth.png", depth_colour);
+  WritePng(dir + "/twin_left_depth.png", depth_colour);
   cv::Mat labels8(f.left_labels.size(), CV_8UC3);
   for (int r = 0; r < labels8.rows; ++r) {
     for (int c = 0; c < labels8.cols; ++c) {
@@ -456,7 +456,7 @@ void DumpPngs(const StereoFrame& f, const std::string& dir) {
                 : cv::Vec3b((b * 67) % 256, (b * 131) % 256, (b * 29 + 80) % 256);
     }
   }
-  cv::imwrite(dir + "/twin_left_labels.png", labels8);
+  WritePng(dir + "/twin_left_labels.png", labels8);
 }
 
 TEST(StereoRenderer, TwinHandInViewIsLabelledAndDepthMatchesRays) {

@@ -10,9 +10,9 @@
 #include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "test_paths.hpp"
+#include "tools/image_io.hpp"
 
 namespace {
 
@@ -44,11 +44,10 @@ TEST(Cli, RenderWritesEveryOutput) {
                         "pose_000_labels_right.png", "pose_000.json"}) {
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
   }
-  const cv::Mat rgb = cv::imread((out / "pose_000_left.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat rgb = twinbench::ReadImageFile((out / "pose_000_left.png").string());
   EXPECT_EQ(rgb.cols, 780);
   EXPECT_EQ(rgb.rows, 580);
-  const cv::Mat depth =
-      cv::imread((out / "pose_000_depth_left.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat depth = twinbench::ReadImageFile((out / "pose_000_depth_left.png").string());
   ASSERT_EQ(depth.type(), CV_16UC1);
   std::ifstream f(out / "pose_000.json");
   const nlohmann::json j = nlohmann::json::parse(f);

@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "test_paths.hpp"
+#include "tools/image_io.hpp"
 
 namespace twinbench {
 namespace {
@@ -155,10 +155,16 @@ TEST(Dataset, EveryMalformedDatasetNamesTheSampleTheFileAndTheProblem) {
   const std::vector<Case> cases = {
       {"missing image", [&] { fs::remove(sample / "right_1.png"); },
        where + "right_1.png: missing"},
-      {"wrong size", [&] { cv::imwrite((sample / "left.png").string(), cv::Mat(10, 20, CV_8UC3)); },
+      {"wrong size",
+       [&] { WritePng((sample / "left.png").string(), cv::Mat(10, 20, CV_8UC3, cv::Scalar(9))); },
        where + "left.png: 20x10 pixels, but the declared image_size is 64x48"},
       {"unreadable image", [&] { std::ofstream(sample / "left.png") << "not a png"; },
-       where + "left.png: not a readable image"},
+       where + "left.png: not a PNG or JPEG image"},
+      {"truncated image",
+       [&] { fs::resize_file(sample / "left.png", fs::file_size(sample / "left.png") / 2); },
+       where + "left.png: not a readable PNG image"},
+      {"empty image", [&] { std::ofstream(sample / "left.png"); },
+       where + "left.png: not a PNG or JPEG image (the bench reads those two; the file is empty)"},
       {"no joints", [&] { fs::remove(sample / "joints.json"); }, where + "joints.json: missing"},
       {"unknown joint", [&] { replace(sample / "joints.json", "\"arm3\"", "\"arm9\""); },
        "joints.json: commanded.arm9: 'arm9' is no joint of the dataset's robot"},

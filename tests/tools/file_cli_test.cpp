@@ -6,12 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/math/pose.hpp"
 #include "core/perception/rectification.hpp"
 #include "test_paths.hpp"
 #include "tools/cloud_io.hpp"
+#include "tools/image_io.hpp"
 #include "tools/run_twinbench.hpp"
 
 namespace twinbench {
@@ -164,8 +164,7 @@ class StereoCli : public ::testing::Test {
     camera_.width = j["intrinsics"]["width"];
     camera_.height = j["intrinsics"]["height"];
     baseline_ = j["baseline_m"];
-    truth_ =
-        cv::imread((dir_ / "render" / "pose_000_depth_left.png").string(), cv::IMREAD_UNCHANGED);
+    truth_ = ReadImageFile((dir_ / "render" / "pose_000_depth_left.png").string());
     ASSERT_EQ(truth_.type(), CV_16UC1);
   }
 
@@ -230,7 +229,7 @@ TEST_F(StereoCli, TheCloudOfARenderedPairLiesOnTheTruthWithAndWithoutDistortion)
   RecordProperty("ideal_median_mm", std::to_string(ideal_median));
   EXPECT_LT(ideal_median, 1.0);
   // depth.png is the left camera's depth: against the truth pixel by pixel.
-  const cv::Mat depth = cv::imread((dir_ / "ideal" / "depth.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat depth = ReadImageFile((dir_ / "ideal" / "depth.png").string());
   std::vector<double> pixel;
   for (int v = 0; v < depth.rows; ++v) {
     for (int u = 0; u < depth.cols; ++u) {
@@ -246,10 +245,8 @@ TEST_F(StereoCli, TheCloudOfARenderedPairLiesOnTheTruthWithAndWithoutDistortion)
   const std::vector<double> k = {-0.12, 0.08, 4e-4, -3e-4, -0.01};
   const DistortionMap map =
       MakeDistortionMap(camera_, CalibratedCamera{camera_, k}, Eigen::Matrix3d::Identity());
-  cv::imwrite((dir_ / "left_d.png").string(),
-              DistortImage(cv::imread(left, cv::IMREAD_COLOR), map));
-  cv::imwrite((dir_ / "right_d.png").string(),
-              DistortImage(cv::imread(right, cv::IMREAD_COLOR), map));
+  WritePng((dir_ / "left_d.png").string(), DistortImage(ReadImageFile(left), map));
+  WritePng((dir_ / "right_d.png").string(), DistortImage(ReadImageFile(right), map));
   ASSERT_EQ(
       RunTwinbench("stereo " + (dir_ / "left_d.png").string() + " " +
                        (dir_ / "right_d.png").string() + " --camera " +
@@ -283,7 +280,7 @@ TEST_F(StereoCli, TheCloudOfARenderedPairLiesOnTheTruthWithAndWithoutDistortion)
       {left + " " + right + " --camera " + (dir_ / "small.yaml").string(),
        "left.png: 780x580 pixels, but the declared image_size is 640x480"},
       {(dir_ / "broken.png").string() + " " + right + " --camera " + cam,
-       "broken.png: not a readable image"},
+       "broken.png: not a PNG or JPEG image"},
   };
   for (const auto& [args, why] : cases) {
     EXPECT_EQ(RunTwinbench("stereo " + args + " --out " + (dir_ / "bad").string(), &printed), 2)

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -17,6 +16,7 @@
 #include "sim/urdf_tree.hpp"
 #include "sim/yaml_reader.hpp"
 #include "tools/engine/json_reader.hpp"
+#include "tools/image_io.hpp"
 #include "tools/outputs.hpp"
 
 namespace twinbench {
@@ -232,9 +232,14 @@ void NominalSide(const RobotKinematics& nominal, const ArmVector& k_nominal, Hel
 
 cv::Mat ReadImage(const fs::path& path, const DatasetInfo& info, const std::string& where) {
   if (!fs::exists(path)) throw DatasetError(where + ": " + path.filename().string() + ": missing");
-  const cv::Mat raw = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (raw.empty()) {
-    throw DatasetError(where + ": " + path.filename().string() + ": not a readable image");
+  cv::Mat raw;
+  try {
+    raw = ReadImageFile(path.string());
+  } catch (const std::runtime_error& e) {
+    // The reader names the whole path; the sample is named by `where`.
+    const std::string what = e.what();
+    const std::string detail = what.substr(std::min(what.size(), path.string().size() + 2));
+    throw DatasetError(where + ": " + path.filename().string() + ": " + detail);
   }
   if (raw.cols != info.left.intrinsics.width || raw.rows != info.left.intrinsics.height) {
     throw DatasetError(where + ": " + path.filename().string() + ": " + std::to_string(raw.cols) +

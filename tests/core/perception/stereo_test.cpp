@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -22,6 +21,7 @@
 #include "sim/mujoco_handles.hpp"
 #include "sim/stereo_renderer.hpp"
 #include "support/rendered_hand.hpp"
+#include "tools/image_io.hpp"
 
 namespace twinbench {
 namespace {
@@ -144,7 +144,7 @@ void DumpPngs(const test::RenderedHand& h, const StereoResult& stereo, const cv:
   disp8.setTo(0, stereo.disparity <= 0);
   cv::Mat disp_color;
   cv::applyColorMap(disp8, disp_color, cv::COLORMAP_JET);
-  cv::imwrite(std::string(dir) + "/disparity_" + tag + ".png", disp_color);
+  WritePng(std::string(dir) + "/disparity_" + tag + ".png", disp_color);
   // |z - z_true| from 0 (blue) to 5 mm (red); without a match: magenta where the true
   // depth is inside the matched range, grey (the scene) where it is not; the hand's outline
   // white.
@@ -167,7 +167,7 @@ void DumpPngs(const test::RenderedHand& h, const StereoResult& stereo, const cv:
     }
     if (outline.at<std::uint8_t>(i)) px = {255, 255, 255};
   }
-  cv::imwrite(std::string(dir) + "/depth_error_" + tag + ".png", err);
+  WritePng(std::string(dir) + "/depth_error_" + tag + ".png", err);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,0 +1,24 @@
+#pragma once
+// Image files through libpng and libjpeg (Debian's libpng-dev, libjpeg-dev) instead of
+// OpenCV's imgcodecs, whose ~140 shared libraries (GDAL, GDCM, HEIF, ...) cost every process
+// that links it ~0.12 s of start-up (0.25 -> 0.13 s for `twinbench --help`). The bench
+// writes PNG and reads PNG and JPEG, the formats of its outputs, its datasets and the usual
+// camera recordings.
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace twinbench {
+
+/// Writes `image` as PNG, as cv::imwrite does: CV_8U or CV_16U with 1, 3 or 4 channels, 3
+/// and 4 in OpenCV's BGR(A) order (stored as RGB(A)); zlib level 1 (fast). Throws
+/// std::runtime_error naming the file (and removes what was written) when it cannot.
+void WritePng(const std::string& path, const cv::Mat& image);
+
+/// Reads a PNG or JPEG file (told by its first bytes) as cv::imread(IMREAD_UNCHANGED) does:
+/// CV_8U, or CV_16U for 16-bit PNG, with 1 channel (grey), 3 (BGR) or 4 (BGRA; grey with
+/// alpha is given as BGRA); palettes and grey below 8 bits are expanded. Throws
+/// std::runtime_error naming the file: missing, another format, truncated or corrupt.
+cv::Mat ReadImageFile(const std::string& path);
+
+}  // namespace twinbench
