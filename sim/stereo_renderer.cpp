@@ -152,7 +152,7 @@ struct StereoRenderer::Impl {
   double znear, zfar;  // clip planes (m)
   // Per-frame buffers, allocated once; rows bottom-up as mjr_readPixels writes them.
   cv::Mat raw_rgb, raw_depth, raw_seg;
-  cv::Mat normal;                                // CV_32FC1, H x 3W standard normal draws
+  bool noisy = false;                            // camera noise drawn
   std::array<float, 256> signal_lut, sigma_lut;  // gained signal and noise sigma per level
   std::vector<int> seg_body;                     // segid -> body id
   std::vector<std::pair<double, int>> sort_keys;
@@ -218,12 +218,10 @@ struct StereoRenderer::Impl {
       signal_lut[v] = static_cast<float>(signal);
       sigma_lut[v] = static_cast<float>(std::sqrt(settings.noise.shot_gain * signal + read_var));
     }
-    if (settings.noise.read_sigma > 0.0 || settings.noise.shot_gain > 0.0) {
-      normal.create(kHeight, kWidth * 3, CV_32FC1);
-    }
+    noisy = settings.noise.read_sigma > 0.0 || settings.noise.shot_gain > 0.0;
   }
 
-  bool Noisy() const { return !normal.empty(); }
+  bool Noisy() const { return noisy; }
 
   // Draws the scene from camera `cam` into the off-screen buffer and reads RGB and depth.
   void RenderCamera(const mjModel* m, mjData* d, int cam) {
@@ -335,14 +333,17 @@ struct StereoRenderer::Impl {
       return;
     }
     cv::parallel_for_(cv::Range(0, kNoiseStripes), [&](const cv::Range& stripes) {
+      // One row of draws at a time: the stripe's generator gives the same sequence row by
+      // row as for the whole stripe at once, from a buffer that stays in cache.
+      std::vector<float> draws(n);
+      cv::Mat z_row(1, n, CV_32FC1, draws.data());
       for (int k = stripes.start; k < stripes.end; ++k) {
         const int r0 = k * kHeight / kNoiseStripes, r1 = (k + 1) * kHeight / kNoiseStripes;
-        cv::Mat z_stripe = normal.rowRange(r0, r1);
         cv::RNG rng(MixSeed(seed + static_cast<std::uint64_t>(k)));
-        rng.fill(z_stripe, cv::RNG::NORMAL, 0.0, 1.0);
         for (int r = r0; r < r1; ++r) {
+          rng.fill(z_row, cv::RNG::NORMAL, 0.0, 1.0);
           const unsigned char* src = raw_rgb.ptr<unsigned char>(kHeight - 1 - r);
-          const float* z = normal.ptr<float>(r);
+          const float* z = draws.data();
           unsigned char* dst = rgb.ptr<unsigned char>(r);
           for (int c = 0; c < n; ++c) {
             dst[c] =
