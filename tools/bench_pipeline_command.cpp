@@ -3,8 +3,11 @@
 // segmentation; each method's registration), the median of N poses on one thread; the pose
 // phase on 1 and 2 threads (the scaling); the serial parts (preparation: the tracker's target
 // calibration and the pose design; the evaluation), and the targets beside them.
+#include <sched.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -16,6 +19,51 @@
 #include "tools/timing.hpp"
 
 namespace twinbench {
+
+namespace {
+
+// Every thread of the process (each task in /proc/self/task) on CPU `cpu` while it lives;
+// threads made meanwhile inherit it from their makers. Restores each thread's mask after.
+class ProcessPinned {
+ public:
+  explicit ProcessPinned(int cpu) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    ok_ = sched_getaffinity(0, sizeof(caller_), &caller_) == 0;
+    for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+      const pid_t tid = static_cast<pid_t>(std::stol(entry.path().filename().string()));
+      cpu_set_t before;
+      if (sched_getaffinity(tid, sizeof(before), &before) != 0) continue;  // ended
+      if (sched_setaffinity(tid, sizeof(one), &one) != 0) {
+        ok_ = false;
+        continue;
+      }
+      saved_.emplace_back(tid, before);
+    }
+  }
+  ~ProcessPinned() {
+    // Threads made while pinned (pools) get the calling thread's old mask.
+    for (const auto& entry : std::filesystem::directory_iterator("/proc/self/task")) {
+      const pid_t tid = static_cast<pid_t>(std::stol(entry.path().filename().string()));
+      const cpu_set_t* mask = &caller_;
+      for (const auto& [t, m] : saved_) {
+        if (t == tid) mask = &m;
+      }
+      sched_setaffinity(tid, sizeof(*mask), mask);
+    }
+  }
+  bool ok() const { return ok_; }
+  ProcessPinned(const ProcessPinned&) = delete;
+  ProcessPinned& operator=(const ProcessPinned&) = delete;
+
+ private:
+  bool ok_ = false;
+  cpu_set_t caller_;
+  std::vector<std::pair<pid_t, cpu_set_t>> saved_;
+};
+
+}  // namespace
 int RunPipelineBench(const PipelineBenchOptions& o) {
   CampaignOverrides overrides;
   overrides.poses = o.poses;
@@ -79,9 +127,12 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     pose_total.push_back(total);
   }
 
-  // The pose phase on 1 and 2 threads (the records do not depend on it).
+  // The pose phase on 1 and 2 threads (the records do not depend on it), and (below) on one
+  // core: one worker, every thread of the process pinned to one CPU (a worker alone uses the
+  // second core for its perception, OpenCV's and llvmpipe's threads).
   std::map<int, PoseRunStats> runs;
   for (int threads : {1, 2}) runs[threads] = RunCampaignPoses(context, poses, threads, {});
+
   // The campaign as the verb runs it: the tracker calibrated alongside the poses on 2 threads.
   std::vector<PoseRecord> records;
   std::mutex mu;
@@ -99,6 +150,12 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   const auto te = Clock::now();
   EvaluateCampaign(records, settings);
   const double evaluate_s = SecondsSince(te);
+  // Last, so that no other figure runs after the pinning.
+  double one_core = 0.0;
+  {
+    const ProcessPinned pinned(0);
+    if (pinned.ok()) one_core = RunCampaignPoses(context, poses, 1, {}).wall_s;
+  }
 
   std::printf("\n%d poses of %s, %d frame(s) each; stages on one thread (median ms per pose)\n",
               o.poses, settings.scenario.path.c_str(), vc.frames_per_pose);
@@ -119,6 +176,14 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   const double one = runs[1].wall_s, two = runs[2].wall_s;
   std::printf("pose phase: %.2f s on 1 thread, %.2f s on 2 (%.2fx; target >= 1.8x)\n", one, two,
               one / two);
+  if (one_core > 0.0) {
+    std::printf(
+        "            %.2f s on one core (1 thread, the process pinned to CPU 0): 2 threads "
+        "%.2fx that\n",
+        one_core, one_core / two);
+  } else {
+    std::printf("            (one core: the process could not be pinned to CPU 0)\n");
+  }
   std::printf(
       "serial parts: preparation %.2f s (tracker target calibration %.2f s, pose design %.2f "
       "s), evaluation %.3f s\n",
