@@ -74,7 +74,7 @@ PointCloud LoadRegistrationTarget(const CampaignSettings& settings,
 /// it and `calibrate_tracker`: not needed when every pose is done) and the pose design made.
 /// `alongside`: the calibration runs on a thread of its own while the poses are processed
 /// (the records are the same; the serial part of the campaign shrinks by the calibration's
-/// ~2.4 s); call FinishTrackerCalibration after RunCampaignPoses.
+/// ~0.5 s on the default scenario); call FinishTrackerCalibration after RunCampaignPoses.
 CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& target,
                                 bool calibrate_tracker, bool alongside = false);
 
