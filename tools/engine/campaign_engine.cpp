@@ -243,7 +243,12 @@ CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& tar
   c.settings = std::move(settings);
   const Scenario& scenario = c.settings.scenario;
   const VerificationConfig& vc = scenario.verification;
-  c.target = std::make_unique<FineRegistrationTarget>(target, scenario.registration.fine);
+  // The target's normals (64k PCA fits on the default model, ~0.1 s on one thread) on every
+  // core: nothing else runs yet, and they do not depend on the thread count.
+  FineRegistrationSettings fine = scenario.registration.fine;
+  fine.num_threads = std::max(fine.num_threads,
+                              static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  c.target = std::make_unique<FineRegistrationTarget>(target, fine);
   c.target_points = target.size();
   // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own. When the
   // targets cannot be calibrated (no reference pose shows a target to enough cameras) the
