@@ -50,20 +50,16 @@ void PngError(png_structp png, png_const_charp message) {
 
 void PngWarning(png_structp, png_const_charp) {}  // e.g. an unknown chunk: not an error
 
-bool LittleEndian() {
-  const std::uint16_t one = 1;
-  std::uint8_t first;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
+// PNG stores 16-bit samples big-endian.
+constexpr bool kLittleEndian = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
 
 cv::Mat ReadPng(std::FILE* fp, const std::string& path) {
   auto s = std::make_unique<PngState>();
   s->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, s.get(), PngError, PngWarning);
   if (s->png) s->info = png_create_info_struct(s->png);
-  if (!s->png || !s->info) throw std::runtime_error(path + ": out of memory for libpng");
+  if (!s->png || !s->info) throw ImageFileError(path, "out of memory for libpng");
   if (setjmp(png_jmpbuf(s->png))) {
-    throw std::runtime_error(path + ": not a readable PNG image (" + s->error + ")");
+    throw ImageFileError(path, "not a readable PNG image (" + s->error + ")");
   }
   png_init_io(s->png, fp);
   png_read_info(s->png, s->info);
@@ -73,7 +69,7 @@ cv::Mat ReadPng(std::FILE* fp, const std::string& path) {
   if (colour == PNG_COLOR_TYPE_GRAY && bits < 8) png_set_expand_gray_1_2_4_to_8(s->png);
   if (png_get_valid(s->png, s->info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(s->png);
   if (colour == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(s->png);
-  if (bits == 16 && LittleEndian()) png_set_swap(s->png);
+  if (bits == 16 && kLittleEndian) png_set_swap(s->png);
   png_set_bgr(s->png);
   png_set_interlace_handling(s->png);
   png_read_update_info(s->png, s->info);
@@ -123,7 +119,7 @@ cv::Mat ReadJpeg(std::FILE* fp, const std::string& path) {
   s->jerr.emit_message = JpegMessage;
   s->cinfo.client_data = s.get();
   if (setjmp(s->jump)) {
-    throw std::runtime_error(path + ": not a readable JPEG image (" + s->error + ")");
+    throw ImageFileError(path, "not a readable JPEG image (" + s->error + ")");
   }
   jpeg_create_decompress(&s->cinfo);
   s->created = true;
@@ -131,7 +127,7 @@ cv::Mat ReadJpeg(std::FILE* fp, const std::string& path) {
   jpeg_read_header(&s->cinfo, TRUE);
   const bool grey = s->cinfo.jpeg_color_space == JCS_GRAYSCALE;
   if (!grey && s->cinfo.jpeg_color_space != JCS_YCbCr && s->cinfo.jpeg_color_space != JCS_RGB) {
-    throw std::runtime_error(path + ": a CMYK or YCCK JPEG image; expected grey or colour");
+    throw ImageFileError(path, "a CMYK or YCCK JPEG image; expected grey or colour");
   }
   s->cinfo.out_color_space = grey ? JCS_GRAYSCALE : JCS_EXT_BGR;
   jpeg_start_decompress(&s->cinfo);
@@ -151,12 +147,12 @@ void WritePngTo(std::FILE* fp, const std::string& path, const cv::Mat& image) {
   s->writing = true;
   s->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, s.get(), PngError, PngWarning);
   if (s->png) s->info = png_create_info_struct(s->png);
-  if (!s->png || !s->info) throw std::runtime_error(path + ": out of memory for libpng");
-  s->image = image.isContinuous() ? image : image.clone();
+  if (!s->png || !s->info) throw ImageFileError(path, "out of memory for libpng");
+  s->image = image;  // rows by pointer: a view into a larger image is written as it is
   s->rows.resize(s->image.rows);
   for (int r = 0; r < s->image.rows; ++r) s->rows[r] = s->image.ptr<png_byte>(r);
   if (setjmp(png_jmpbuf(s->png))) {
-    throw std::runtime_error(path + ": could not write the PNG image (" + s->error + ")");
+    throw ImageFileError(path, "could not write the PNG image (" + s->error + ")");
   }
   png_init_io(s->png, fp);
   static constexpr int kColour[5] = {0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA,
@@ -173,7 +169,7 @@ void WritePngTo(std::FILE* fp, const std::string& path, const cv::Mat& image) {
   png_set_filter(s->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   png_write_info(s->png, s->info);
   if (s->image.channels() >= 3) png_set_bgr(s->png);
-  if (sixteen && LittleEndian()) png_set_swap(s->png);
+  if (sixteen && kLittleEndian) png_set_swap(s->png);
   png_write_image(s->png, s->rows.data());
   png_write_end(s->png, nullptr);
 }
@@ -184,21 +180,21 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   const int depth = image.depth(), channels = image.channels();
   if (image.empty() || (depth != CV_8U && depth != CV_16U) ||
       (channels != 1 && channels != 3 && channels != 4)) {
-    throw std::runtime_error(path +
-                             ": could not write the image: expected an 8- or 16-bit "
-                             "image with 1, 3 or 4 channels, got type " +
+    throw ImageFileError(path,
+                         "could not write the image: expected an 8- or 16-bit "
+                         "image with 1, 3 or 4 channels, got type " +
                              std::to_string(image.type()) + " (" + std::to_string(image.cols) +
                              "x" + std::to_string(image.rows) + ")");
   }
   File fp(std::fopen(path.c_str(), "wb"));
-  if (!fp) throw std::runtime_error(path + ": could not open the image for writing");
+  if (!fp) throw ImageFileError(path, "could not open the image for writing");
   try {
     WritePngTo(fp.get(), path, image);
     if (std::fflush(fp.get()) != 0 || std::ferror(fp.get())) {
-      throw std::runtime_error(path + ": could not write the image (disk full?)");
+      throw ImageFileError(path, "could not write the image (disk full?)");
     }
     if (std::fclose(fp.release()) != 0) {
-      throw std::runtime_error(path + ": could not write the image (disk full?)");
+      throw ImageFileError(path, "could not write the image (disk full?)");
     }
   } catch (...) {
     fp.reset();
@@ -211,7 +207,7 @@ void WritePng(const std::string& path, const cv::Mat& image) {
 
 cv::Mat ReadImageFile(const std::string& path) {
   File fp(std::fopen(path.c_str(), "rb"));
-  if (!fp) throw std::runtime_error(path + ": cannot open the image");
+  if (!fp) throw ImageFileError(path, "cannot open the image");
   unsigned char magic[8] = {};
   const std::size_t got = std::fread(magic, 1, sizeof(magic), fp.get());
   std::rewind(fp.get());
@@ -220,9 +216,9 @@ cv::Mat ReadImageFile(const std::string& path) {
   if (got >= 3 && magic[0] == 0xff && magic[1] == 0xd8 && magic[2] == 0xff) {
     return ReadJpeg(fp.get(), path);
   }
-  throw std::runtime_error(path + ": not a PNG or JPEG image (the bench reads those two; " +
-                           (got == 0 ? std::string("the file is empty") : "convert it first") +
-                           ")");
+  throw ImageFileError(
+      path, "not a PNG or JPEG image (the bench reads those two; " +
+                (got == 0 ? std::string("the file is empty") : "convert it first") + ")");
 }
 
 }  // namespace twinbench

@@ -246,8 +246,7 @@ CampaignContext PrepareCampaign(CampaignSettings settings, const PointCloud& tar
   // The target's normals (64k PCA fits on the default model, ~0.1 s on one thread) on every
   // core: nothing else runs yet, and they do not depend on the thread count.
   FineRegistrationSettings fine = scenario.registration.fine;
-  fine.num_threads = std::max(fine.num_threads,
-                              static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  fine.num_threads = std::max(fine.num_threads, CampaignThreads(0, target.size()));
   c.target = std::make_unique<FineRegistrationTarget>(target, fine);
   c.target_points = target.size();
   // The tracker (Sec. 5.3): both targets calibrated once, on a twin of its own. When the

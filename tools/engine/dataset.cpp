@@ -235,11 +235,8 @@ cv::Mat ReadImage(const fs::path& path, const DatasetInfo& info, const std::stri
   cv::Mat raw;
   try {
     raw = ReadImageFile(path.string());
-  } catch (const std::runtime_error& e) {
-    // The reader names the whole path; the sample is named by `where`.
-    const std::string what = e.what();
-    const std::string detail = what.substr(std::min(what.size(), path.string().size() + 2));
-    throw DatasetError(where + ": " + path.filename().string() + ": " + detail);
+  } catch (const ImageFileError& e) {
+    throw DatasetError(where + ": " + path.filename().string() + ": " + e.detail());
   }
   if (raw.cols != info.left.intrinsics.width || raw.rows != info.left.intrinsics.height) {
     throw DatasetError(where + ": " + path.filename().string() + ": " + std::to_string(raw.cols) +
