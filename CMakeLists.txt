@@ -11,15 +11,45 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TWINBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TWINBENCH_CLI_TESTS "Build the command line's end-to-end tests too" ON)
 option(TWINBENCH_SANITIZE "Build with ASan and UBSan" OFF)
+
+# The Python module (python/, pybind11): the static libraries it links are built
+# position-independent. Not in the sanitizer build (an instrumented module needs the
+# sanitizer runtime preloaded into python).
+option(TWINBENCH_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
+if(TWINBENCH_PYTHON AND NOT TWINBENCH_SANITIZE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Debian's interpreter, whose numpy and pytest setup.sh installs (not another python3
+  # first on PATH).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  endif()
+endif()
 
 # Per-target warnings (STYLE.md: -Wall -Wextra, -Werror once clean).
 function(twinbench_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Werror)
 endfunction()
+# The sanitizer build (tools/sanitize.sh, run by CI): ASan and UBSan at -O1 with line
+# tables, asserts on (build type Debug), every UB report fatal.
 if(TWINBENCH_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen allocates its blocks by hand-aligned malloc under ASan, by plain malloc in the
+  # libraries built without it (PCL): a block one side allocates, the other frees. Plain
+  # malloc on both sides (ASan's is 16-byte aligned; Eigen asserts it).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+# The fuzz targets' libFuzzer programs (tests/fuzz/, tools/fuzz.sh): clang, every library
+# instrumented for coverage. The sanitizer job builds them in its tree.
+option(TWINBENCH_FUZZ "Build the libFuzzer programs (clang; with TWINBENCH_SANITIZE)" OFF)
+if(TWINBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT TWINBENCH_SANITIZE)
+    message(FATAL_ERROR "TWINBENCH_FUZZ needs clang (CXX=clang++) and TWINBENCH_SANITIZE=ON")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Dependencies: Debian packages only (tools/setup.sh installs them).
@@ -60,4 +90,7 @@ add_subdirectory(tools)
 if(TWINBENCH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TWINBENCH_PYTHON AND NOT TWINBENCH_SANITIZE)
+  add_subdirectory(python)
 endif()

@@ -13,7 +13,7 @@ namespace twinbench {
 namespace {
 
 constexpr const char* kPositionAxes[3] = {"x", "y", "z"};
-constexpr const char* kQuaternion[4] = {"qx", "qy", "qz", "qw"};
+constexpr const char* kQuaternionAxes[4] = {"qx", "qy", "qz", "qw"};
 
 std::string Trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t\r");
@@ -82,7 +82,7 @@ class Reader {
                "no column '" + f.name + "." + a + "' for the measured frame '" + f.name + "'");
         }
       }
-      for (const char* q : kQuaternion) {
+      for (const char* q : kQuaternionAxes) {
         if (f.pose && !seen.count(f.name + "." + q)) {
           Fail(line, -1,
                "no column '" + f.name + "." + q + "': the frame '" + f.name +
@@ -232,7 +232,7 @@ class Reader {
         if (suffix == kPositionAxes[a]) return col.kind = Column::kPosition, col.axis = a, col;
       }
       for (int a = 0; a < 4; ++a) {
-        if (suffix != kQuaternion[a]) continue;
+        if (suffix != kQuaternionAxes[a]) continue;
         if (!frames_[f].pose) {
           Fail(line, c,
                "the frame '" + stem +
@@ -320,7 +320,7 @@ void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
   for (const LogFrame& f : frames) {
     for (const char* a : kPositionAxes) out << "," << f.name << "." << a;
     if (f.pose) {
-      for (const char* q : kQuaternion) out << "," << f.name << "." << q;
+      for (const char* q : kQuaternionAxes) out << "," << f.name << "." << q;
     }
   }
   out << "\n";

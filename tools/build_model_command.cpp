@@ -56,35 +56,6 @@ void SaveViews(const std::filesystem::path& dir, const std::vector<CapturedView>
   WriteJson((dir / "views.json").string(), j);
 }
 
-std::vector<CapturedView> LoadViews(const std::filesystem::path& dir) {
-  const std::string file = (dir / "views.json").string();
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(file + ": malformed JSON: " + e.what());
-  }
-  std::vector<CapturedView> views;
-  for (std::size_t k = 0; k < j.size(); ++k) {
-    const std::string where = file + ": [" + std::to_string(k) + "]";
-    try {
-      CapturedView v;
-      v.angle_deg = j[k].at("angle_deg").get<double>();
-      v.cloud = ReadPcd((dir / j[k].at("cloud").get<std::string>()).string());
-      v.exact = ReadPcd((dir / j[k].at("exact").get<std::string>()).string());
-      v.T_sensor_tcp_fk = PoseFromJson(j[k].at("T_sensor_tcp_fk"), where + ".T_sensor_tcp_fk");
-      v.T_sensor_tcp_true =
-          PoseFromJson(j[k].at("T_sensor_tcp_true"), where + ".T_sensor_tcp_true");
-      views.push_back(std::move(v));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(where + ": " + e.what());
-    }
-  }
-  return views;
-}
-
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -402,6 +373,36 @@ void WriteViewDepths(const std::filesystem::path& out, const BuildModelOptions& 
 }
 
 }  // namespace
+
+std::vector<CapturedView> LoadViews(const std::filesystem::path& dir) {
+  const std::string file = (dir / "views.json").string();
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(file + ": malformed JSON: " + e.what());
+  }
+  if (!j.is_array()) throw std::runtime_error(file + ": expected an array of views");
+  std::vector<CapturedView> views;
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    const std::string where = file + ": [" + std::to_string(k) + "]";
+    try {
+      CapturedView v;
+      v.angle_deg = j[k].at("angle_deg").get<double>();
+      v.cloud = ReadPcd((dir / j[k].at("cloud").get<std::string>()).string());
+      v.exact = ReadPcd((dir / j[k].at("exact").get<std::string>()).string());
+      v.T_sensor_tcp_fk = PoseFromJson(j[k].at("T_sensor_tcp_fk"), where + ".T_sensor_tcp_fk");
+      v.T_sensor_tcp_true =
+          PoseFromJson(j[k].at("T_sensor_tcp_true"), where + ".T_sensor_tcp_true");
+      views.push_back(std::move(v));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+  }
+  return views;
+}
 
 int RunBuildModel(const BuildModelOptions& o) {
   const Scenario scenario = LoadScenario(o.scenario);

@@ -10,6 +10,8 @@
 
 namespace twinbench {
 
+struct CapturedView;  // sim/model_views.hpp
+
 struct RenderOptions {
   std::string scenario;
   std::string out_dir;  ///< empty = out/<scenario name>
@@ -112,6 +114,9 @@ struct BuildModelOptions {
 };
 /// Builds and evaluates the hand model (Ch. 4) from the twin's views.
 int RunBuildModel(const BuildModelOptions& options);
+/// The views a build-model run saved (views.json and its PCD files in `dir`), for a rerun
+/// from them (--views). Throws std::runtime_error naming the file, the view and the problem.
+std::vector<CapturedView> LoadViews(const std::filesystem::path& dir);
 
 struct CampaignOptions {
   std::string scenario;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/perception/point_cloud.hpp"
 #include "core/registration/registration_result.hpp"
 
 namespace twinbench {
@@ -38,6 +39,21 @@ struct RegisterRun {
   std::filesystem::path aligned;    ///< the aligned source's file
   std::vector<std::string> inputs;  ///< a line per input cloud: points, format, left out
 };
+/// Two clouds in memory registered as the register verb does (the Python module's
+/// `register`): `method` as RegisterOptions::method, `init` as RegisterOptions::init, the
+/// settings' registration block (`config` empty: the defaults), `threads` the fine stage's
+/// (0: the machine's cores). Throws InputError for a bad method or guess, ScenarioError for a
+/// bad config, std::invalid_argument for a cloud with too few or non-finite points.
+struct CloudRegistration {
+  RegistrationResult result;
+  Eigen::Isometry3d init = Eigen::Isometry3d::Identity();
+  std::string fine_residual;  ///< the fine stage's residual, as written in scenarios
+  double prepare_ms = 0.0;    ///< the target's search structure (and normals) made
+};
+CloudRegistration RegisterClouds(const PointCloud& source, const PointCloud& target,
+                                 const std::string& method, const std::vector<double>& init,
+                                 const std::string& config, int threads);
+
 /// Reads SOURCE and TARGET, registers, writes result.json (the transform target <- source
 /// as 4x4 and xyz / rpy, fitness, RMSE, inlier fraction, iterations, convergence, stage and
 /// file times) and the aligned source. Throws InputError, CloudFileError, ScenarioError.

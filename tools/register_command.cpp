@@ -84,17 +84,33 @@ nlohmann::json MatrixJson(const Eigen::Isometry3d& T) {
 
 }  // namespace
 
-RegisterRun RegisterFiles(const RegisterOptions& o) {
-  const Method method = ParseRegisterMethod(o.method);
-  const Eigen::Isometry3d init = InitialGuess(o.init);
+CloudRegistration RegisterClouds(const PointCloud& source, const PointCloud& target,
+                                 const std::string& method_name, const std::vector<double>& init,
+                                 const std::string& config, int threads) {
+  const Method method = ParseRegisterMethod(method_name);
+  CloudRegistration out;
+  out.init = InitialGuess(init);
   CoreSettings settings;
-  if (!o.config.empty()) settings = LoadCoreSettings(o.config);
+  if (!config.empty()) settings = LoadCoreSettings(config);
   RegistrationPipelineSettings& rs = settings.registration;
   if (method.residual) rs.fine.residual = *method.residual;
-  rs.fine.num_threads = o.threads > 0
-                            ? o.threads
-                            : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  rs.fine.num_threads =
+      threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  out.fine_residual = FineResidualName(rs.fine.residual);
+  CheckCloud(source, "source");
+  CheckCloud(target, "target");
+  const auto t_prepare = std::chrono::steady_clock::now();
+  const FineRegistrationTarget prepared(target, rs.fine);
+  out.prepare_ms = MsSince(t_prepare);
+  out.result = RegisterWithMethod(method.method, source, prepared, out.init, rs);
+  return out;
+}
 
+RegisterRun RegisterFiles(const RegisterOptions& o) {
+  // A bad method, guess or config is told before the files are read.
+  ParseRegisterMethod(o.method);
+  InitialGuess(o.init);
+  if (!o.config.empty()) LoadCoreSettings(o.config);
   RegisterRun run;
   const auto t_read = std::chrono::steady_clock::now();
   CloudFileInfo source_info, target_info;
@@ -114,11 +130,12 @@ RegisterRun RegisterFiles(const RegisterOptions& o) {
     run.inputs.push_back(line);
   }
 
-  const auto t_prepare = std::chrono::steady_clock::now();
-  const FineRegistrationTarget prepared(target, rs.fine);
-  const double prepare_ms = MsSince(t_prepare);
-  run.registration = RegisterWithMethod(method.method, source, prepared, init, rs);
+  const CloudRegistration registered =
+      RegisterClouds(source, target, o.method, o.init, o.config, o.threads);
+  run.registration = registered.result;
   const RegistrationResult& r = run.registration;
+  const Eigen::Isometry3d& init = registered.init;
+  const double prepare_ms = registered.prepare_ms;
 
   const std::filesystem::path out = o.out_dir;
   std::filesystem::create_directories(out);
@@ -136,7 +153,7 @@ RegisterRun RegisterFiles(const RegisterOptions& o) {
   j["source"] = o.source;
   j["target"] = o.target;
   j["method"] = o.method;
-  j["fine_residual"] = FineResidualName(rs.fine.residual);
+  j["fine_residual"] = registered.fine_residual;
   j["init"] = MatrixJson(init);
   j["T_target_source"] = MatrixJson(T);
   j["xyz_m"] = {T.translation().x(), T.translation().y(), T.translation().z()};

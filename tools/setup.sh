@@ -18,6 +18,9 @@ packages=(
   libpng-dev libjpeg-dev
   gnuplot-nox
   libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-numpy python3-pytest
+  chromium
+  clang libclang-rt-dev libomp-dev
 )
 
 missing=()

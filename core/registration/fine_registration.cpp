@@ -547,7 +547,10 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
                    std::vector<Match>& matches) {
   const double rotation_tolerance = tolerance_scale * s.rotation_tolerance;
   const double translation_tolerance = tolerance_scale * s.translation_tolerance;
-  const auto [centroid_source, radius] = CentroidAndRadius(source);
+  // Plain variables, not a structured binding: C++17 lambdas cannot capture those.
+  const auto centroid_and_radius = CentroidAndRadius(source);
+  const Eigen::Vector3d centroid_source = centroid_and_radius.first;
+  const double radius = centroid_and_radius.second;
   Anderson anderson(s.anderson_depth, centroid_source, radius);
   const float max_distance = static_cast<float>(s.max_correspondence_distance);
   const double outlier_cost = residual.OutlierCost(s.max_correspondence_distance);

@@ -195,6 +195,30 @@ TEST(ScenarioError, MalformedYaml) {
   EXPECT_NE(message.find("malformed YAML"), std::string::npos) << message;
 }
 
+// Found by fuzzing (tests/fuzz/regressions/scenario/): yaml-cpp 0.7's LoadAll never returned on
+// a line starting with a stray ','. The reader counts the documents itself and parses one.
+TEST(ScenarioError, StrayCommaIsAnErrorNotAHang) {
+  const std::string path = WriteScenario("stray_comma.yaml", ", stiffness, tcp]\n  expect: x\n");
+  EXPECT_NE(LoadError(path).find(path + ": "), std::string::npos);
+  const std::string leading = WriteScenario("leading_comma.yaml", ",\n");
+  EXPECT_NE(LoadError(leading).find(leading + ": "), std::string::npos);
+}
+
+TEST(ScenarioError, MoreThanOneDocumentOrANulByte) {
+  const std::string two = WriteScenario(
+      "two_documents.yaml", "# a comment\n---\n" + Model() + kArmPose + "---\nseed: 3\n");
+  EXPECT_NE(LoadError(two).find(two + ": expected one YAML document, got 2"), std::string::npos);
+  const std::string ended = WriteScenario("ended.yaml", Model() + kArmPose + "...\nseed: 3\n");
+  EXPECT_NE(LoadError(ended).find("expected one YAML document, got 2"), std::string::npos);
+  // One document between its markers, a directive and a comment after it: one.
+  const std::string one =
+      WriteScenario("one_document.yaml", "%YAML 1.2\n---\n" + Model() + kArmPose + "...\n# end\n");
+  EXPECT_NO_THROW(LoadScenario(one));
+  const std::string nul = WriteScenario("nul.yaml", Model() + std::string("seed: 1\0\n", 9));
+  EXPECT_NE(LoadError(nul).find(nul + ": byte "), std::string::npos);
+  EXPECT_NE(LoadError(nul).find("is a NUL: not a YAML text file"), std::string::npos);
+}
+
 TEST(ScenarioError, UnknownTopLevelKey) {
   ExpectError("unknown_top.yaml", Model() + "colour: red\n" + kArmPose, "colour",
               "unknown key; allowed keys: seed, model, environment, camera_noise, "

@@ -52,9 +52,10 @@ std::optional<JsonIn> JsonIn::FindNonNull(const std::string& key) const {
 
 void JsonIn::OnlyKeys(std::initializer_list<const char*> known) const {
   if (!value_->is_object()) Fail("expected an object, got " + Describe());
-  for (const auto& [key, value] : value_->items()) {
+  for (const auto& item : value_->items()) {
+    const std::string& key = item.key();
     if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
-      JsonIn(value, where_, path_.empty() ? key : path_ + "." + key).Fail("unknown key");
+      JsonIn(item.value(), where_, path_.empty() ? key : path_ + "." + key).Fail("unknown key");
     }
   }
 }
@@ -135,6 +136,8 @@ nlohmann::json ParseJsonFile(const std::string& path) {
     return nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
     throw RecordError(path + ": not JSON (byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::exception& e) {  // a number too large for a double
+    throw RecordError(path + ": not JSON we can read: " + e.what());
   }
 }
 

@@ -50,6 +50,8 @@ void ForEachJsonLine(const std::filesystem::path& file, bool allow_torn_tail,
       j = nlohmann::json::parse(body);
     } catch (const nlohmann::json::parse_error& e) {
       throw RecordError(where + ": not JSON (byte " + std::to_string(e.byte) + " of the line)");
+    } catch (const nlohmann::json::exception& e) {  // a number too large for a double
+      throw RecordError(where + ": not JSON we can read: " + e.what());
     }
     line(j, where);
   }

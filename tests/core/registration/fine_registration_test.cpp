@@ -614,9 +614,10 @@ TEST(FineRegistration, RejectsBadInput) {
       {"anderson_depth", with([](auto& b) { b.anderson_depth = -1; })},
       {"warm_up_points", with([](auto& b) { b.warm_up_points = -1; })},
   };
-  for (const auto& [field, settings] : bad) {
-    expect_throw_mentioning([&] { RegisterFine(good, prepared, I, settings); }, field);
-    expect_throw_mentioning([&] { FineRegistrationTarget(good, settings); }, field);
+  for (const auto& entry : bad) {
+    const auto& settings = entry.second;
+    expect_throw_mentioning([&] { RegisterFine(good, prepared, I, settings); }, entry.first);
+    expect_throw_mentioning([&] { FineRegistrationTarget(good, settings); }, entry.first);
   }
 }
 

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The sanitizer job (CI runs it after the Release suite): one clang tree with
+# AddressSanitizer (leaks included) and UndefinedBehaviorSanitizer at -O1, asserts on,
+# every report fatal, instrumented for coverage too. It runs the unit tests (the command
+# line's end-to-end tests and the Python module stay in the Release job), then every
+# libFuzzer program for FUZZ_SECONDS (default 30) on the repository's corpus (tools/fuzz.sh).
+# Needs the packages tools/setup.sh installs (clang, libomp).
+#   tools/sanitize.sh                  # into ./build-sanitize
+#   SANITIZE_BUILD_DIR=dir FUZZ_SECONDS=600 tools/sanitize.sh
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${SANITIZE_BUILD_DIR:-$root/build-sanitize}"
+export SANITIZE_BUILD_DIR="$build"
+
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
+  -DTWINBENCH_SANITIZE=ON -DTWINBENCH_FUZZ=ON -DTWINBENCH_CLI_TESTS=OFF -DTWINBENCH_PYTHON=OFF \
+  -DTWINBENCH_WITH_MPI=OFF
+cmake --build "$build" -j"$(nproc)"
+
+# Leaks inside the libraries the bench calls are theirs: tools/sanitize.supp names each.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$root/tools/sanitize.supp:print_suppressions=0"
+# Three suites spend minutes inside PCL's SHOT / CSHOT descriptors (not instrumented); their
+# FPFH siblings run the same code of ours.
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" \
+  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand)'
+"$root/tools/fuzz.sh" "${FUZZ_SECONDS:-30}"
