@@ -47,7 +47,7 @@ def test_scenario_is_read_and_bad_ones_are_named(tmp_path):
     s = twinbench.load_scenario(DEFAULT)
     assert s.poses == 30
     assert s.methods == ["fk-icp"]
-    assert "verification:" in s.yaml
+    assert "seed: 42" in s.yaml and "model:" in s.yaml
     bad = tmp_path / "bad.yaml"
     bad.write_text("extends: " + DEFAULT + "\nverification:\n  poses: -3\n")
     with pytest.raises(twinbench.InputError, match="bad.yaml.*verification.poses"):
@@ -116,7 +116,10 @@ def test_campaign_poses_against_the_twins_truth(campaign):
         # The estimated error tuple is the true one within the registration's error.
         assert abs(fk.registered.error.e_t_mm - r.true_error.e_t_mm) < 1.0
         assert r.joints.commanded_deg.shape == (7,)
-        assert r.tracker is not None and r.tracker.seen
+        # The tracker measured the pose; where it saw both targets, its TCP is near the truth.
+        assert r.tracker is not None
+        if r.tracker.seen:
+            assert r.tracker.measurement.vs_truth.e_t_mm < 2.0
         line = r.to_dict()
         assert line["pose"] == r.pose and line["hand_points"] == r.hand_points
     # A pose's record depends on its index only: pose 2 alone is the same record.
@@ -140,7 +143,7 @@ def test_campaign_evaluation(campaign):
     largest = max(r.method("fk-icp").registered.error.e_t_mm for r in kept)
     assert fk.bounds.max_e_t * 1e3 == pytest.approx(largest, rel=1e-9)
     summary = result.to_dict()
-    assert summary["pass"] == result.passed
+    assert summary["verdict"] == ("pass" if result.passed else "fail")
     assert "fk-icp" in summary["methods"]
 
 

@@ -23,6 +23,7 @@
 #include "tools/engine/study_engine.hpp"
 #include "tools/identify_commands.hpp"
 #include "tools/identify_output.hpp"
+#include "tools/recover_output.hpp"
 #include "tools/recover_report.hpp"
 #include "tools/study_run.hpp"
 
@@ -81,9 +82,10 @@ TEST(BrowserReports, RecoverReport) {
   const Scenario scenario = LoadScenario(test::SourcePath("scenarios/recover_all_offsets.yaml"));
   const CampaignResult campaign = CampaignResultFromJson(
       test::GoldenJson("recover_all_offsets", "summary.json"), "summary.json");
-  WriteRecoverReport(
-      out, Recover(test::GoldenRecords("recover_all_offsets"), campaign, scenario, "golden"),
-      scenario);
+  const RecoverResult r =
+      Recover(test::GoldenRecords("recover_all_offsets"), campaign, scenario, "golden");
+  WriteAttribution(out, r);  // the attribution plot
+  WriteRecoverReport(out, r, scenario);
   ExpectClean(out / "report.html", 2);
 }
 
