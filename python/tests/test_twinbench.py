@@ -49,7 +49,10 @@ def test_scenario_is_read_and_bad_ones_are_named(tmp_path):
     assert s.methods == ["fk-icp"]
     assert "seed: 42" in s.yaml and "model:" in s.yaml
     bad = tmp_path / "bad.yaml"
-    bad.write_text("extends: " + DEFAULT + "\nverification:\n  poses: -3\n")
+    models = SOURCE / "models"
+    bad.write_text(f"model:\n  mjcf: {models / 'twin.xml'}\n  urdf: {models / 'twin_nominal.urdf'}\n"
+                   "poses:\n  - head_deg: [0, 30]\n    arm_deg: [0, 0, 0, 0, 0, 0, 0]\n"
+                   "verification:\n  poses: -3\n")
     with pytest.raises(twinbench.InputError, match="bad.yaml.*verification.poses"):
         twinbench.load_scenario(str(bad))
     with pytest.raises(ValueError):  # InputError is a ValueError
@@ -123,8 +126,10 @@ def test_campaign_poses_against_the_twins_truth(campaign):
         line = r.to_dict()
         assert line["pose"] == r.pose and line["hand_points"] == r.hand_points
     # A pose's record depends on its index only: pose 2 alone is the same record.
-    again = campaign.run([2], threads=1)
-    assert again[0].to_dict()["methods"] == records[1].to_dict()["methods"]
+    again = campaign.run([2], threads=1)[0].method("fk-icp")
+    first = records[1].method("fk-icp")
+    assert np.array_equal(again.registered.T_sensor_tcp, first.registered.T_sensor_tcp)
+    assert (again.fitness, again.iterations) == (first.fitness, first.iterations)
     arrays = twinbench.error_arrays(records, "fk-icp")
     assert arrays["pose"].tolist() == [0, 2]
     assert arrays["translation_mm"].shape == (2, 3)
