@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/kinematics/ik.hpp"
+#include "core/math/draws.hpp"
 #include "sim/mujoco_handles.hpp"
 
 namespace twinbench {
@@ -105,10 +106,10 @@ std::optional<RobotConfiguration> RandomConfigurationNear(const RobotKinematics&
                                                           std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Eigen::Isometry3d T = T_sensor_tcp0;
-  T.translation() += dx * Eigen::Vector3d(u(rng), u(rng), u(rng));
-  T.linear() = T.linear() * PoseFromXyzRpy(Eigen::Vector3d::Zero(),
-                                           drot * Eigen::Vector3d(u(rng), u(rng), u(rng)))
-                                .linear();
+  T.translation() += dx * DrawVector3([&] { return u(rng); });
+  T.linear() =
+      T.linear() *
+      PoseFromXyzRpy(Eigen::Vector3d::Zero(), drot * DrawVector3([&] { return u(rng); })).linear();
   const RobotFrames f = ComputeFrames(nominal, base);
   const Eigen::Isometry3d target = f.T_world_armbase.inverse() * f.T_world_sensor * T;
   const IkResult ik = SolveArmIk(nominal, target, rng, IkSettings{}, base.arm);
@@ -132,7 +133,7 @@ std::optional<RobotConfiguration> HandCalibrationReference(const RobotKinematics
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const RobotFrames f = ComputeFrames(nominal, base);
   const Eigen::Vector3d p = f.T_world_torso * Eigen::Vector3d(0.5, -0.25, 1.25) +
-                            jitter_m * Eigen::Vector3d(u(rng), u(rng), u(rng));
+                            jitter_m * DrawVector3([&] { return u(rng); });
   Eigen::Vector3d toward = Eigen::Vector3d::Zero();
   for (int c = 0; c < kTrackerCameras; ++c) {
     if (tracker.config().camera_enabled[c]) {
@@ -147,7 +148,7 @@ std::optional<RobotConfiguration> HandCalibrationReference(const RobotKinematics
   T_world_tcp.linear() << x, z.cross(x), z;
   T_world_tcp.linear() =
       T_world_tcp.linear() *
-      PoseFromXyzRpy(Eigen::Vector3d::Zero(), jitter_rad * Eigen::Vector3d(u(rng), u(rng), u(rng)))
+      PoseFromXyzRpy(Eigen::Vector3d::Zero(), jitter_rad * DrawVector3([&] { return u(rng); }))
           .linear();
   T_world_tcp.translation() = p;
   const IkResult ik =

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 #include "sim/mujoco_handles.hpp"
 
@@ -105,8 +106,8 @@ TrackerMeasurement TrackerSim::Measure(const mjData* d, TrackerTarget target, lo
   m.cameras_seeing = CamerasSeeing(d, T_world_target, -1);
   // Noise is drawn for every frame, seen or not, so the streams stay aligned.
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d dt(n(rng), n(rng), n(rng));
-  const Eigen::Vector3d dr(n(rng), n(rng), n(rng));
+  const Eigen::Vector3d dt = DrawVector3([&] { return n(rng); });
+  const Eigen::Vector3d dr = DrawVector3([&] { return n(rng); });
   m.valid = m.cameras_seeing >= config_.min_cameras;
   Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
   noise.linear() = RotationExp(config_.rotation_sigma * dr);

@@ -137,7 +137,10 @@ TrackerLogCounts WriteTrackerLog(const Scenario& scenario, const TrackerLogOptio
   for (int s = 0; s < o.samples; ++s) {
     RobotConfiguration c;
     c.torso_yaw = torso_yaw(rng);
-    c.head = Eigen::Vector2d(head_pan(rng), head_tilt(rng));
+    // Tilt drawn before pan (core/math/draws.hpp: the order every log so far was made in).
+    const double tilt = head_tilt(rng);
+    const double pan = head_pan(rng);
+    c.head = Eigen::Vector2d(pan, tilt);
     c.arm = RandomArmConfiguration(twin.nominal(), rng);
     if (o.payload_kg > 0.0) twin.SetPayload(payload(rng), o.payload_offset);
     const HeldPose held = twin.Hold(c, rng);

@@ -163,7 +163,10 @@ std::vector<RobotConfiguration> PosesNearTheFirst(const Scenario& scenario, Twin
   std::uniform_real_distribution<double> pan(-20 * kDeg, 20 * kDeg), tilt(15 * kDeg, 35 * kDeg);
   while (static_cast<int>(poses.size()) < count && unreachable < 50 * count) {
     RobotConfiguration b = base;
-    b.head = Eigen::Vector2d(pan(rng), tilt(rng));
+    // Tilt drawn before pan (core/math/draws.hpp: the order every log so far was made in).
+    const double head_tilt = tilt(rng);
+    const double head_pan = pan(rng);
+    b.head = Eigen::Vector2d(head_pan, head_tilt);
     const auto c = RandomConfigurationNear(twin.nominal(), b, T_sensor_tcp0, 0.08, 25 * kDeg, rng);
     if (c) {
       poses.push_back(*c);

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/calibration/measurement_checks.hpp"
+#include "core/math/draws.hpp"
 
 namespace twinbench {
 namespace {
@@ -219,7 +220,7 @@ AxisFitResult FitAxisOfRotation(const std::vector<Eigen::Vector3d>& p_art_target
   for (int start = 0; start < settings.num_starts; ++start) {
     Eigen::Vector3d n0;
     do {
-      n0 = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+      n0 = DrawVector3([&] { return normal(rng); });
     } while (n0.norm() < 1e-3);
     bool converged = false;
     const Eigen::Vector3d axis =

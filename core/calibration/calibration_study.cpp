@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/calibration/measurement_checks.hpp"
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 
 namespace twinbench {
@@ -124,8 +125,8 @@ SphereJointGrid SimulateSphereJointGrid(const SphereJointTruth& truth,
       Q.linear() = SphereJointRotation(z, inner, inner_axis);
       Eigen::Isometry3d T = truth.T_art_joint * Q * truth.T_joint_target;
       // Tracker noise: translation in the tracker frame, rotation in the target frame.
-      const Eigen::Vector3d dt(normal(rng), normal(rng), normal(rng));
-      const Eigen::Vector3d dw(normal(rng), normal(rng), normal(rng));
+      const Eigen::Vector3d dt = DrawVector3([&] { return normal(rng); });
+      const Eigen::Vector3d dw = DrawVector3([&] { return normal(rng); });
       T.translation() += noise.sigma_t * dt;
       T.linear() = T.linear() * RotationExp(noise.sigma_r * dw);
       grid.T_art_target.push_back(T);

@@ -6,6 +6,8 @@
 
 #include <random>
 
+#include "core/math/draws.hpp"
+
 namespace twinbench {
 namespace {
 
@@ -22,9 +24,9 @@ std::vector<Eigen::Isometry3d> Sweep(const Eigen::Vector3d& axis, const Eigen::V
     const Eigen::Isometry3d joint =
         Eigen::Translation3d(centre) * Eigen::AngleAxisd(a, axis.normalized());
     Eigen::Isometry3d T = joint * T_link_target;
-    const Eigen::Vector3d w(n(rng), n(rng), n(rng));
+    const Eigen::Vector3d w = DrawVector3([&] { return n(rng); });
     T.linear() = (Eigen::AngleAxisd(sigma_r * w.norm(), w.normalized()) * T.linear()).eval();
-    T.translation() += sigma_t * Eigen::Vector3d(n(rng), n(rng), n(rng));
+    T.translation() += sigma_t * DrawVector3([&] { return n(rng); });
     out.push_back(T);
   }
   return out;
