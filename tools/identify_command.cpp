@@ -138,9 +138,9 @@ TrackerLogCounts WriteTrackerLog(const Scenario& scenario, const TrackerLogOptio
     RobotConfiguration c;
     c.torso_yaw = torso_yaw(rng);
     // Tilt drawn before pan (core/math/draws.hpp: the order every log so far was made in).
-    const double tilt = head_tilt(rng);
-    const double pan = head_pan(rng);
-    c.head = Eigen::Vector2d(pan, tilt);
+    const double tilt_drawn = head_tilt(rng);
+    const double pan_drawn = head_pan(rng);
+    c.head = Eigen::Vector2d(pan_drawn, tilt_drawn);
     c.arm = RandomArmConfiguration(twin.nominal(), rng);
     if (o.payload_kg > 0.0) twin.SetPayload(payload(rng), o.payload_offset);
     const HeldPose held = twin.Hold(c, rng);
