@@ -22,8 +22,11 @@ cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tools/sanitize.supp:print_suppressions=0"
-# Three suites spend minutes inside PCL's SHOT / CSHOT descriptors (not instrumented); their
-# FPFH siblings run the same code of ours.
+# Left to the Release job: three suites that spend minutes inside PCL's SHOT / CSHOT
+# descriptors (not instrumented; their FPFH siblings run the same code of ours), the default
+# twin's whole model build (19 rendered views: 46 s in Release) and the golden campaigns'
+# poses processed again (74 s in Release): each over 600 s here, their stages have their own
+# suites.
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" \
-  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand)'
+  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand|ModelBuild.UprightSequenceOfTheDefaultTwin|GoldenRecords.PosesProcessedNowGiveTheRecordedOnes)$'
 "$root/tools/fuzz.sh" "${FUZZ_SECONDS:-30}"
