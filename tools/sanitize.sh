@@ -24,9 +24,9 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tools/sanitize.supp:print_suppressions=0"
 # Left to the Release job: three suites that spend minutes inside PCL's SHOT / CSHOT
 # descriptors (not instrumented; their FPFH siblings run the same code of ours), the default
-# twin's whole model build (19 rendered views: 46 s in Release) and the golden campaigns'
-# poses processed again (74 s in Release): each over 600 s here, their stages have their own
-# suites.
+# twin's whole model build (19 rendered views: 46 s in Release), the golden campaigns' poses
+# processed again (74 s in Release) and the dual-arm torso's identification ladder (Ceres):
+# each over 600 s here, their stages have their own suites (the Panda's ladder runs, 208 s).
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" \
-  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand|ModelBuild.UprightSequenceOfTheDefaultTwin|GoldenRecords.PosesProcessedNowGiveTheRecordedOnes)$'
+  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand|ModelBuild.UprightSequenceOfTheDefaultTwin|GoldenRecords.PosesProcessedNowGiveTheRecordedOnes|IdentifyLadder.DualArmTorsoWithItsCoupledPassiveJoint)$'
 "$root/tools/fuzz.sh" "${FUZZ_SECONDS:-30}"
