@@ -28,5 +28,5 @@ export LSAN_OPTIONS="suppressions=$root/tools/sanitize.supp:print_suppressions=0
 # processed again (74 s in Release) and the dual-arm torso's identification ladder (Ceres):
 # each over 600 s here, their stages have their own suites (the Panda's ladder runs, 208 s).
 ctest --test-dir "$build" --output-on-failure -j"$(nproc)" \
-  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand|ModelBuild.UprightSequenceOfTheDefaultTwin|GoldenRecords.PosesProcessedNowGiveTheRecordedOnes|IdentifyLadder.DualArmTorsoWithItsCoupledPassiveJoint)$'
+  -E '^(Descriptors/CoarseOnHand.*/(SHOT|CSHOT)|FeatureEvaluation.ShotAndCshotOnTheHand|ModelBuild.UprightSequenceOfTheDefaultTwin|GoldenRecords.PosesProcessedNowGiveTheRecordedOnes|IdentifyLadder.DualArmTorsoWithItsCoupledPassiveJoint)'
 "$root/tools/fuzz.sh" "${FUZZ_SECONDS:-30}"
