@@ -142,23 +142,27 @@ int ViewsJson(const std::uint8_t* data, std::size_t size) {
 // first: 0 dataset.yaml, 1 joints.json, 2 tracker.json, 3 truth.json.
 int Dataset(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const fs::path dir = fs::path(ScratchDir()) / "dataset";
   const fs::path seed = Source() / "tests" / "fuzz" / "seed_dataset";
-  fs::remove_all(dir);
-  fs::copy(seed, dir, fs::copy_options::recursive);
-  // dataset.yaml names the URDF relative to the folder: the repository's.
-  if (!fs::exists(dir / "models"))
-    fs::create_directory_symlink(Source() / "models", dir / "models");
-  const fs::path sample = dir / "samples" / "pose_00000";
-  const char* files[] = {"dataset.yaml", "joints.json", "tracker.json", "truth.json"};
-  const int which = data[0] % 4;
-  Write(which == 0 ? dir / files[0] : sample / files[which], data + 1, size - 1);
+  // The seed copied once; each input replaces one file, which is put back after it.
+  static const fs::path dir = [&] {
+    const fs::path d = fs::path(ScratchDir()) / "dataset";
+    fs::remove_all(d);
+    fs::copy(seed, d, fs::copy_options::recursive);
+    // dataset.yaml names the URDF relative to the folder: the repository's.
+    fs::create_directory_symlink(Source() / "models", d / "models");
+    return d;
+  }();
+  const fs::path files[] = {"dataset.yaml", "samples/pose_00000/joints.json",
+                            "samples/pose_00000/tracker.json", "samples/pose_00000/truth.json"};
+  const fs::path& file = files[data[0] % 4];
+  Write(dir / file, data + 1, size - 1);
   try {
     DatasetInfo info = ReadDatasetInfo(dir);
     CheckDatasetSamples(info, DatasetNominal(info));
   } catch (const DatasetError&) {
   } catch (const UrdfError&) {  // the URDF dataset.yaml names
   }
+  fs::copy_file(seed / file, dir / file, fs::copy_options::overwrite_existing);
   return 0;
 }
 
