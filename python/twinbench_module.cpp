@@ -88,18 +88,19 @@ std::vector<double> GuessNumbers(const py::object& init) {
       "init: expected a 4 x 4 rigid transform or 6 numbers (x y z in m, roll pitch yaw in deg)");
 }
 
+// A method by its name (fk-icp, sift, ...); InputError naming the known ones.
+RegistrationMethod MethodFromName(const std::string& name) {
+  if (const std::optional<RegistrationMethod> m = ParseMethod(name)) return *m;
+  std::string known;
+  for (RegistrationMethod k : AllMethods()) {
+    known += std::string(known.empty() ? "" : ", ") + MethodName(k);
+  }
+  throw InputError("method " + name + ": expected one of " + known);
+}
+
 std::vector<RegistrationMethod> MethodsFromNames(const std::vector<std::string>& names) {
   std::vector<RegistrationMethod> methods;
-  for (const std::string& n : names) {
-    const std::optional<RegistrationMethod> m = ParseMethod(n);
-    if (!m) {
-      std::string known;
-      for (RegistrationMethod k : AllMethods())
-        known += std::string(known.empty() ? "" : ", ") + MethodName(k);
-      throw InputError("methods: " + n + " is not a method (expected one of " + known + ")");
-    }
-    methods.push_back(*m);
-  }
+  for (const std::string& n : names) methods.push_back(MethodFromName(n));
   return methods;
 }
 
@@ -178,8 +179,7 @@ struct Identification {
 // Per pose of `records`, one method's figures as numpy arrays (NaN where the method did not
 // register the pose, or the record has no truth).
 py::dict ErrorArrays(const std::vector<PoseRecord>& records, const std::string& method_name) {
-  const std::optional<RegistrationMethod> method = ParseMethod(method_name);
-  if (!method) throw InputError("method: " + method_name + " is not a method");
+  const RegistrationMethod method = MethodFromName(method_name);
   const auto n = static_cast<py::ssize_t>(records.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   py::array_t<int> pose(n);
@@ -197,7 +197,7 @@ py::dict ErrorArrays(const std::vector<PoseRecord>& records, const std::string& 
     P(i) = r.pose;
     Tt(i) = r.truth ? r.true_error.e_t_mm : nan;
     Tth(i) = r.truth ? r.true_error.e_theta_deg : nan;
-    const MethodRecord* m = r.Method(*method);
+    const MethodRecord* m = r.Method(method);
     const RegisteredTcp* reg = m && m->registered ? &*m->registered : nullptr;
     F(i) = m && m->fitness >= 0.0 ? m->fitness : nan;
     Et(i) = reg ? reg->error.e_t_mm : nan;
@@ -337,9 +337,7 @@ PYBIND11_MODULE(twinbench, m) {
       .def(
           "method",
           [](const PoseRecord& r, const std::string& name) -> std::optional<MethodRecord> {
-            const std::optional<RegistrationMethod> method = ParseMethod(name);
-            if (!method) throw InputError("method: " + name + " is not a method");
-            const MethodRecord* record = r.Method(*method);
+            const MethodRecord* record = r.Method(MethodFromName(name));
             return record ? std::optional<MethodRecord>(*record) : std::nullopt;
           },
           py::arg("name"), "The record of a method (fk-icp, sift, ...); None when it has none.")
@@ -400,9 +398,7 @@ PYBIND11_MODULE(twinbench, m) {
       .def(
           "method",
           [](const CampaignResult& r, const std::string& name) -> std::optional<MethodResult> {
-            const std::optional<RegistrationMethod> method = ParseMethod(name);
-            if (!method) throw InputError("method: " + name + " is not a method");
-            const MethodResult* result = r.Method(*method);
+            const MethodResult* result = r.Method(MethodFromName(name));
             return result ? std::optional<MethodResult>(*result) : std::nullopt;
           },
           py::arg("name"))
