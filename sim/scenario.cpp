@@ -62,13 +62,18 @@ PoseConfig ReadPoseConfig(const Field& f) {
   return pose;
 }
 
-// `over` laid onto a copy of `base`: maps merge key by key, anything else replaces.
-YAML::Node Overlay(const YAML::Node& base, const YAML::Node& over) {
-  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+// `over` laid onto a copy of `base`: maps merge key by key, anything else replaces. A key
+// that is not a name (`? [a, b]: 1`) is an error naming the file and the map.
+YAML::Node Overlay(const YAML::Node& base, const Field& over) {
+  if (!base.IsMap() || !over.node().IsMap()) return YAML::Clone(over.node());
   YAML::Node out = YAML::Clone(base);
-  for (const auto& kv : over) {
-    const std::string key = kv.first.as<std::string>();
-    out[key] = out[key] ? Overlay(out[key], kv.second) : YAML::Clone(kv.second);
+  for (const auto& kv : over.node()) {
+    if (!kv.first.IsScalar()) {
+      over.Fail("expected names as keys, got a key that is " +
+                Field(over.file(), kv.first, "").Describe());
+    }
+    const std::string key = kv.first.Scalar();
+    out[key] = out[key] ? Overlay(out[key], over.Child(key, kv.second)) : YAML::Clone(kv.second);
   }
   return out;
 }
@@ -88,7 +93,7 @@ YAML::Node LoadResolved(const std::string& path, int depth) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(base, ec)) f.Fail("no such scenario: " + base);
   doc.remove("extends");
-  return Overlay(LoadResolved(base, depth + 1), doc);
+  return Overlay(LoadResolved(base, depth + 1), Field(path, doc, ""));
 }
 
 }  // namespace

@@ -213,7 +213,11 @@ StudyConfig LoadStudyConfig(const std::string& path) {
       if (!vary->node().IsMap())
         vary->Fail("expected a map of scenario keys, got " + vary->Describe());
       for (const auto& kv : vary->node()) {
-        const std::string key = kv.first.as<std::string>();
+        if (!kv.first.IsScalar()) {
+          vary->Fail("expected scenario keys, got a key that is " +
+                     Field(vary->file(), kv.first, "").Describe());
+        }
+        const std::string key = kv.first.Scalar();
         const Field d = vary->Child(key, kv.second);
         if (key == "seed")
           d.Fail("the scenario seed is drawn per twin (vary_seed), not varied here");

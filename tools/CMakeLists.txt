@@ -6,6 +6,7 @@ add_library(twinbench_tools STATIC
   engine/schema_pose.cpp
   engine/schema_campaign.cpp
   engine/schema_recover.cpp
+  engine/output_file.cpp
   engine/pose_log.cpp
   engine/campaign_settings.cpp
   engine/campaign_poses.cpp
@@ -34,6 +35,7 @@ add_library(twinbench_tools STATIC
   campaign_command.cpp
   campaign_output.cpp
   campaign_report.cpp
+  campaign_pictures.cpp
   depth_sweep_command.cpp
   recover_command.cpp
   recover_output.cpp

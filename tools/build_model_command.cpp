@@ -412,6 +412,8 @@ int RunBuildModel(const BuildModelOptions& o) {
       OutputDir(o.out_dir, o.scenario,
                 "model_" + o.sequence + "_" + o.method + (o.model == "auto" ? "" : "_" + o.model));
   std::filesystem::create_directories(out);
+  // model_tcp.pcd is what a campaign takes for a finished model: removed first, written last.
+  std::filesystem::remove(out / "model_tcp.pcd");
   std::printf("twinbench build-model %s (%s sequence, %s) -> %s\n", scenario.path.c_str(),
               o.sequence.c_str(), o.method.c_str(), out.string().c_str());
   const auto t_all = std::chrono::steady_clock::now();
@@ -446,7 +448,6 @@ int RunBuildModel(const BuildModelOptions& o) {
   const MotionTable motions = MotionsAgainstSynthetic(views, d, result);
   const VisibilityConsistency vis_true = PrintModelQuality(o, d, result, origin, vis, build_s);
 
-  WritePcd((out / "model_tcp.pcd").string(), model_tcp);
   WritePly((out / "model_tcp.ply").string(), model_tcp);
   WritePcd((out / "model_sensor.pcd").string(), result.kept().metaview.model);
   WritePcd((out / "design_tcp.pcd").string(), origin.design);
@@ -457,6 +458,7 @@ int RunBuildModel(const BuildModelOptions& o) {
            {"view", "angle_deg", "S_k_deg", "H_k_deg", "deviation_deg", "vs_true_deg"},
            motions.rows);
   WriteViewDepths(out, o, views, d, result.kept());
+  WritePcd((out / "model_tcp.pcd").string(), model_tcp);
   std::printf("\nmodel %zu points; %.1f s in all; results in %s\n", model_tcp.size(),
               Seconds(t_all), out.string().c_str());
   return 0;

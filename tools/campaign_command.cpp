@@ -1,11 +1,13 @@
 // twinbench campaign: the verification campaign of Ch. 6-7 on the twin, a front end over
 // tools/engine/campaign_engine.hpp. Each pose's record is appended to poses.jsonl as soon as
 // it is done; a resume keeps the poses already there.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 
 #include "tools/campaign_output.hpp"
+#include "tools/campaign_pictures.hpp"
 #include "tools/campaign_report.hpp"
 #include "tools/commands.hpp"
 #include "tools/engine/campaign_engine.hpp"
@@ -99,6 +101,10 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     std::printf("no hand model at %s: building it first\n", settings.model_dir.string().c_str());
   });
   CheckResume(settings, o);
+  // summary.json says the campaign is finished: it goes before a pose is added and comes
+  // back last, after errors.csv and the report, so that a run killed or stopped by a full
+  // disk on the way leaves no summary for `recover --campaign` to take as finished.
+  std::filesystem::remove(out / "summary.json");
 
   // Resume: the poses already in poses.jsonl are kept and not redone; a torn last line (a
   // crash while it was written) is cut off and its pose redone.
@@ -170,9 +176,22 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     // A replay made no calibration (it used the recorded one): none to report.
     if (!dataset) run.result.tracker->calibration = CalibrationReport(context);
   }
-  WriteJsonFile(out / "summary.json", ToJson(run.result));
   WriteErrorsCsv(out / "errors.csv", run.result, run.records);
-  WriteCampaignReport(out, run.result, run.records, settings.scenario);
+  // The report's pictures: the worst poses acquired again (the same images: a pose's draws
+  // depend on its index only), the model drawn at FK and where the first method put it.
+  std::filesystem::remove_all(out / "pictures");
+  std::vector<PosePicture> pictures;
+  if (o.pictures > 0 && !vc.methods.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    pictures = WritePosePictures(out, dataset ? DatasetSources(*dataset) : TwinSources(context),
+                                 ChoosePicturePoses(run.records, vc.methods.front(), o.pictures),
+                                 run.records, target, vc.methods.front());
+    std::printf("%zu picture%s of the worst poses in %.2f s (pictures/)\n", pictures.size(),
+                pictures.size() == 1 ? "" : "s",
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  WriteCampaignReport(out, run.result, run.records, settings.scenario, pictures);
+  WriteJsonFile(out / "summary.json", ToJson(run.result));
   PrintCampaignResult(run.result, vc.methods, stats, out);
   return run;
 }

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "tools/engine/output_file.hpp"
 #include "tools/html.hpp"
 #include "tools/plot.hpp"
 
@@ -304,6 +304,36 @@ void PerPose(std::ostringstream& h, const CampaignResult& result,
   h << "</table>\n<p>Red: rejected by the fitness threshold.</p>\n";
 }
 
+// The left image with the model at the FK guess and where the registration put it.
+void Pictures(std::ostringstream& h, const std::filesystem::path& out, const CampaignResult& result,
+              const std::vector<PoseRecord>& records, const std::vector<PosePicture>& pictures) {
+  if (pictures.empty() || result.methods.empty()) return;
+  const RegistrationMethod method = result.methods.front().method;
+  h << "<h2>What the registration did</h2>\n<p>The left camera's image of each pose below, "
+       "the hand model drawn where forward kinematics puts the hand (red, left) and where "
+    << Html(MethodName(method))
+    << " registered it to the hand's points (green, right), nearer parts brighter. Where "
+       "the green model lies on the hand in the image, the registration found it; the shift "
+       "from red to green is the error |e_t|, e_theta the campaign measured.</p>\n";
+  for (const PosePicture& p : pictures) {
+    const PoseRecord* r = nullptr;
+    for (const PoseRecord& x : records) {
+      if (x.pose == p.pose) r = &x;
+    }
+    if (!r || !r->Method(method) || !r->Method(method)->registered) continue;
+    const RegisteredTcp& reg = *r->Method(method)->registered;
+    h << "<figure>" << InlineImage(out / p.file, "pose " + std::to_string(p.pose))
+      << "<figcaption>Pose " << p.pose << " (" << Html(p.why) << "): |e_t| "
+      << Num(reg.error.e_t_mm) << " mm, e_theta " << Num(reg.error.e_theta_deg) << " deg";
+    if (r->truth) {
+      h << "; true " << Num(r->true_error.e_t_mm) << " mm, " << Num(r->true_error.e_theta_deg)
+        << " deg; the registration " << Num(reg.registration_error.e_t_mm) << " mm, "
+        << Num(reg.registration_error.e_theta_deg) << " deg from the true TCP";
+    }
+    h << "; " << r->hand_points << " hand points.</figcaption></figure>\n";
+  }
+}
+
 // The scenario and what was injected.
 void InjectedErrors(std::ostringstream& h, const Scenario& scenario) {
   const KinematicErrors& e = scenario.errors;
@@ -326,7 +356,8 @@ void InjectedErrors(std::ostringstream& h, const Scenario& scenario) {
 }  // namespace
 
 void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult& result,
-                         const std::vector<PoseRecord>& records, const Scenario& scenario) {
+                         const std::vector<PoseRecord>& records, const Scenario& scenario,
+                         const std::vector<PosePicture>& pictures) {
   const std::filesystem::path plots = out / "plots";
   std::filesystem::create_directories(plots);
   struct Figure {
@@ -360,16 +391,14 @@ void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult&
     h << "<figure>" << InlineSvg(plots / (f.stem + ".svg")) << "<figcaption>" << Html(f.caption)
       << "</figcaption></figure>\n";
   }
+  Pictures(h, out, result, records, pictures);
   PerPose(h, result, records);
   InjectedErrors(h, scenario);
   h << "<p>Data: summary.json, poses.jsonl, errors.csv; plot data and gnuplot scripts in "
-       "plots/.</p>\n</body></html>\n";
+       "plots/"
+    << (pictures.empty() ? "" : "; the pictures in pictures/") << ".</p>\n</body></html>\n";
 
-  const std::filesystem::path file = out / "report.html";
-  std::ofstream f(file);
-  if (!f) throw std::runtime_error(file.string() + ": could not open for writing");
-  f << h.str();
-  if (!f) throw std::runtime_error(file.string() + ": could not write");
+  WriteFileAtomically(out / "report.html", h.str());
 }
 
 }  // namespace twinbench

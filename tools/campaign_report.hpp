@@ -9,14 +9,17 @@
 #include <vector>
 
 #include "sim/scenario.hpp"
+#include "tools/campaign_pictures.hpp"
 #include "tools/engine/campaign_result.hpp"
 #include "tools/engine/pose_record.hpp"
 
 namespace twinbench {
 
-/// The campaign's evaluation and its records by pose index. Throws std::runtime_error
+/// The campaign's evaluation and its records by pose index, with `pictures`
+/// (tools/campaign_pictures.hpp, of the first method) inline. Throws std::runtime_error
 /// naming the file that cannot be written or plotted.
 void WriteCampaignReport(const std::filesystem::path& out, const CampaignResult& result,
-                         const std::vector<PoseRecord>& records, const Scenario& scenario);
+                         const std::vector<PoseRecord>& records, const Scenario& scenario,
+                         const std::vector<PosePicture>& pictures = {});
 
 }  // namespace twinbench

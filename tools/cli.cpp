@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -283,6 +284,10 @@ Verb AddCampaign(CLI::App& app, CampaignArgs& a) {
                "With --dataset: skip a bad sample with a warning (listed in summary.json and the "
                "report) instead of stopping with exit 2")
       ->needs("--dataset");
+  cp->add_option("--pictures", o.pictures,
+                 "Poses the report shows with the hand model drawn at the FK guess and at the "
+                 "registered pose (the largest errors; 0: none)")
+      ->check(CLI::NonNegativeNumber);
   cp->add_flag("--resume", o.resume, "Keep the poses already in poses.jsonl");
   cp->add_flag("--verify", o.verify, "Exit with 3 when the verdict fails");
   cp->add_flag("--verbose", o.verbose, "Print every tracker target calibration");
@@ -544,6 +549,9 @@ std::string FirstLine(const std::string& s) { return s.substr(0, s.find('\n')); 
 }  // namespace
 
 int RunCommandLine(int argc, char** argv) {
+  // Over a file size limit (ulimit -f) a write fails with EFBIG and is reported as an error
+  // naming the file, instead of SIGXFSZ ending the run unannounced.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "twinbench: a digital-twin test bench that verifies a humanoid robot's arm kinematics "
       "by 3D registration of stereo point clouds of its hand"};

@@ -133,6 +133,8 @@ struct CampaignOptions {
   /// A bad sample of the dataset is skipped with a warning and listed in the summary and
   /// the report, instead of stopping the replay with exit 2.
   bool skip_bad_samples = false;
+  /// The report's pictures (tools/campaign_pictures.hpp): this many poses, 0 for none.
+  int pictures = 4;
   CampaignOverrides overrides;
 };
 

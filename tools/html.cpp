@@ -1,5 +1,6 @@
 #include "tools/html.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -48,6 +49,34 @@ std::string InlineSvg(const std::filesystem::path& svg) {
   std::string text = ss.str();
   const std::size_t at = text.find("<svg");
   return at == std::string::npos ? text : text.substr(at);
+}
+
+std::string InlineImage(const std::filesystem::path& image, const std::string& alt) {
+  const std::string ext = image.extension().string();
+  const char* type = ext == ".png"                     ? "image/png"
+                     : ext == ".jpg" || ext == ".jpeg" ? "image/jpeg"
+                                                       : nullptr;
+  if (!type) throw std::runtime_error(image.string() + ": not a .png or .jpg picture");
+  std::ifstream in(image, std::ios::binary);
+  if (!in) throw std::runtime_error(image.string() + ": cannot read the picture");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string bytes = ss.str();
+  // Base64 (RFC 4648), for a data: URI.
+  static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string b64;
+  b64.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    unsigned v = 0;
+    for (std::size_t k = 0; k < 3; ++k) {
+      v = v << 8 | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    }
+    for (std::size_t k = 0; k < 4; ++k) {
+      b64 += k <= n ? kDigits[(v >> (18 - 6 * k)) & 63] : '=';
+    }
+  }
+  return "<img alt=\"" + Html(alt) + "\" src=\"data:" + type + ";base64," + b64 + "\">";
 }
 
 std::string HtmlHead(const std::string& title) {

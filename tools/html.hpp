@@ -15,6 +15,9 @@ std::string Sci(double v);
 /// The SVG gnuplot wrote, without its XML prologue, to sit inside the page. Throws
 /// std::runtime_error naming the file when it cannot be read.
 std::string InlineSvg(const std::filesystem::path& svg);
+/// The picture (.png or .jpg) as an <img> with its bytes inline (a data: URI), so that the
+/// page stays one file. Throws std::runtime_error naming the file when it cannot be read.
+std::string InlineImage(const std::filesystem::path& image, const std::string& alt);
 /// The page's head: title and the reports' shared style.
 std::string HtmlHead(const std::string& title);
 

@@ -6,11 +6,14 @@
 #include <png.h>
 #include <zlib.h>
 
+#include <cerrno>
 #include <csetjmp>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
@@ -176,6 +179,68 @@ void WritePngTo(std::FILE* fp, const std::string& path, const cv::Mat& image) {
 
 }  // namespace
 
+struct JpegWriteState {
+  jpeg_compress_struct cinfo;
+  jpeg_error_mgr jerr;
+  std::jmp_buf jump;
+  std::string error;
+  bool created = false;
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;  // NOLINT(runtime/int): libjpeg's type
+  ~JpegWriteState() {
+    if (created) jpeg_destroy_compress(&cinfo);
+    std::free(buffer);
+  }
+};
+
+void JpegWriteError(j_common_ptr cinfo) {
+  auto* s = reinterpret_cast<JpegWriteState*>(cinfo->client_data);
+  char message[JMSG_LENGTH_MAX];
+  (*cinfo->err->format_message)(cinfo, message);
+  s->error = message;
+  std::longjmp(s->jump, 1);
+}
+
+std::string EncodeJpeg(const cv::Mat& image, int quality, const std::string& what) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    throw ImageFileError(what,
+                         "could not encode JPEG: expected an 8-bit grey or BGR image, got type " +
+                             std::to_string(image.type()));
+  }
+  if (quality < 1 || quality > 100) {
+    throw ImageFileError(
+        what, "could not encode JPEG: quality " + std::to_string(quality) + " is not in 1..100");
+  }
+  // libjpeg takes RGB rows.
+  cv::Mat rgb;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  } else {
+    rgb = image.isContinuous() ? image : image.clone();
+  }
+  auto s = std::make_unique<JpegWriteState>();
+  s->cinfo.err = jpeg_std_error(&s->jerr);
+  s->jerr.error_exit = JpegWriteError;
+  s->cinfo.client_data = s.get();
+  if (setjmp(s->jump)) throw ImageFileError(what, "could not encode JPEG (" + s->error + ")");
+  jpeg_create_compress(&s->cinfo);
+  s->created = true;
+  jpeg_mem_dest(&s->cinfo, &s->buffer, &s->size);
+  s->cinfo.image_width = static_cast<JDIMENSION>(rgb.cols);
+  s->cinfo.image_height = static_cast<JDIMENSION>(rgb.rows);
+  s->cinfo.input_components = rgb.channels();
+  s->cinfo.in_color_space = rgb.channels() == 3 ? JCS_RGB : JCS_GRAYSCALE;
+  jpeg_set_defaults(&s->cinfo);
+  jpeg_set_quality(&s->cinfo, quality, TRUE);
+  jpeg_start_compress(&s->cinfo, TRUE);
+  for (int r = 0; r < rgb.rows; ++r) {
+    JSAMPROW row = const_cast<JSAMPROW>(rgb.ptr<unsigned char>(r));
+    jpeg_write_scanlines(&s->cinfo, &row, 1);
+  }
+  jpeg_finish_compress(&s->cinfo);
+  return std::string(reinterpret_cast<const char*>(s->buffer), s->size);
+}
+
 void WritePng(const std::string& path, const cv::Mat& image) {
   const int depth = image.depth(), channels = image.channels();
   if (image.empty() || (depth != CV_8U && depth != CV_16U) ||
@@ -191,10 +256,10 @@ void WritePng(const std::string& path, const cv::Mat& image) {
   try {
     WritePngTo(fp.get(), path, image);
     if (std::fflush(fp.get()) != 0 || std::ferror(fp.get())) {
-      throw ImageFileError(path, "could not write the image (disk full?)");
+      throw ImageFileError(path, std::string("could not write the image: ") + std::strerror(errno));
     }
     if (std::fclose(fp.release()) != 0) {
-      throw ImageFileError(path, "could not write the image (disk full?)");
+      throw ImageFileError(path, std::string("could not write the image: ") + std::strerror(errno));
     }
   } catch (...) {
     fp.reset();

@@ -1,6 +1,5 @@
 #include "tools/outputs.hpp"
 
-#include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -127,10 +126,7 @@ void WriteLabelPng(const std::string& path, const cv::Mat& labels) {
 }
 
 void WriteJson(const std::string& path, const nlohmann::json& j) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(path + ": could not open for writing");
-  f << j.dump(2) << '\n';
-  if (!f) throw std::runtime_error(path + ": could not write");
+  WriteFileAtomically(path, j.dump(2) + '\n');
 }
 
 std::filesystem::path OutputDir(const std::string& given, const std::string& scenario,
@@ -138,21 +134,6 @@ std::filesystem::path OutputDir(const std::string& given, const std::string& sce
   return given.empty()
              ? std::filesystem::path("out") / std::filesystem::path(scenario).stem() / name
              : std::filesystem::path(given);
-}
-
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw std::runtime_error(tmp.string() + ": could not open for writing");
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error(tmp.string() + ": could not write");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error(path.string() + ": could not rename into place: " + ec.message());
 }
 
 }  // namespace twinbench

@@ -10,6 +10,7 @@
 #include "core/math/pose.hpp"
 #include "sim/stereo_renderer.hpp"
 #include "sim/twin.hpp"
+#include "tools/engine/output_file.hpp"
 
 namespace twinbench {
 
@@ -34,10 +35,8 @@ void WriteUint16Png(const std::string& path, const cv::Mat& image, double units_
 void WriteDepthPreviewPng(const std::string& path, const cv::Mat& depth, double near, double far);
 /// Labels (body ids, CV_32S, -1 = none) as 16-bit PNG of id + 1 (0 = none).
 void WriteLabelPng(const std::string& path, const cv::Mat& labels);
+/// `j` as indented JSON, written as WriteFileAtomically does.
 void WriteJson(const std::string& path, const nlohmann::json& j);
-/// Writes `text` to `path` through `path`.tmp and a rename, so that a file under its name
-/// is always whole. Throws std::runtime_error naming the file.
-void WriteFileAtomically(const std::filesystem::path& path, const std::string& text);
 
 /// A verb's output folder: `given`, or out/<scenario file's stem>/<name> when it is empty.
 /// Not created.

@@ -1,10 +1,15 @@
 #include "tools/plot.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <sstream>
 #include <stdexcept>
+
+#include "tools/engine/output_file.hpp"
 
 namespace twinbench {
 
@@ -26,8 +31,7 @@ std::string WritePlotFiles(const std::string& stem, const PlotSpec& spec) {
   // One data block per series, separated by two blank lines (gnuplot's "index").
   const std::string dat = stem + ".dat", gp = stem + ".gp";
   {
-    std::ofstream f(dat);
-    if (!f) throw std::runtime_error(dat + ": could not open for writing");
+    std::ostringstream f;
     f << std::setprecision(10);
     for (const auto& s : spec.series) {
       f << "# " << s.title << "\n";
@@ -35,9 +39,9 @@ std::string WritePlotFiles(const std::string& stem, const PlotSpec& spec) {
         f << s.x[i] << ' ' << s.y[i] << '\n';
       f << "\n\n";
     }
+    WriteFileAtomically(dat, f.str());
   }
-  std::ofstream f(gp);
-  if (!f) throw std::runtime_error(gp + ": could not open for writing");
+  std::ostringstream f;
   auto body = [&](std::ostream& o) {
     o << "set title " << Quote(spec.title) << "\nset xlabel " << Quote(spec.xlabel)
       << "\nset ylabel " << Quote(spec.ylabel) << "\nset grid\nset key outside right\n";
@@ -56,7 +60,7 @@ std::string WritePlotFiles(const std::string& stem, const PlotSpec& spec) {
   f << "set terminal svg size 1000,600 dynamic" << text << "\nset output " << Quote(stem + ".svg")
     << '\n';
   f << "replot\nunset output\n";
-  if (!f) throw std::runtime_error(gp + ": could not write");
+  WriteFileAtomically(gp, f.str());
   return gp;
 }
 
@@ -74,6 +78,29 @@ std::string FinishGnuplot(FILE* p, const std::string& gp) {
   while (fgets(buf, sizeof(buf), p)) output += buf;
   const int status = pclose(p);
   return status != 0 ? gp + ": gnuplot failed: " + output : "";
+}
+
+// gnuplot says nothing when its output cannot be written (a full disk): a figure is whole
+// when its SVG ends with </svg> and its PNG is there.
+std::string CheckFigure(const std::string& gp) {
+  const std::string stem = gp.substr(0, gp.size() - 3);
+  std::ifstream svg(stem + ".svg", std::ios::binary | std::ios::ate);
+  const std::streamoff size = svg ? static_cast<std::streamoff>(svg.tellg()) : 0;
+  std::string tail(static_cast<std::size_t>(std::min<std::streamoff>(size, 64)), '\0');
+  if (size > 0) {
+    svg.seekg(size - static_cast<std::streamoff>(tail.size()));
+    svg.read(tail.data(), static_cast<std::streamsize>(tail.size()));
+  }
+  std::error_code ec;
+  if (tail.find("</svg>") == std::string::npos ||
+      std::filesystem::file_size(stem + ".png", ec) == 0) {
+    const std::filesystem::space_info space =
+        std::filesystem::space(std::filesystem::path(stem).parent_path(), ec);
+    return stem + ".svg/.png: gnuplot wrote no whole figure (" +
+           (ec ? std::string("its disk full?") : std::to_string(space.available) + " bytes free") +
+           ")";
+  }
+  return "";
 }
 
 }  // namespace
@@ -96,7 +123,8 @@ void Plots(const std::vector<std::pair<std::string, PlotSpec>>& figures) {
     }
   }
   for (std::size_t i = 0; i < children.size(); ++i) {
-    const std::string f = FinishGnuplot(children[i], scripts[i]);
+    std::string f = FinishGnuplot(children[i], scripts[i]);
+    if (f.empty()) f = CheckFigure(scripts[i]);
     if (failure.empty()) failure = f;
   }
   if (!failure.empty()) throw std::runtime_error(failure);
@@ -104,15 +132,14 @@ void Plots(const std::vector<std::pair<std::string, PlotSpec>>& figures) {
 
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& rows) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(path + ": could not open for writing");
+  std::ostringstream f;
   for (std::size_t i = 0; i < header.size(); ++i) f << (i ? "," : "") << header[i];
   f << '\n' << std::setprecision(10);
   for (const auto& r : rows) {
     for (std::size_t i = 0; i < r.size(); ++i) f << (i ? "," : "") << r[i];
     f << '\n';
   }
-  if (!f) throw std::runtime_error(path + ": could not write");
+  WriteFileAtomically(path, f.str());
 }
 
 }  // namespace twinbench

@@ -26,6 +26,13 @@ void ReadCampaign(const std::filesystem::path& dir, std::vector<PoseRecord>* rec
   }
   for (auto& [i, r] : ReadPoseLog(jsonl)) records->push_back(std::move(r));
   *result = ReadCampaignResult(summary);
+  // A summary of more poses than the log holds: the log lost lines after the campaign
+  // finished (or is another's); the recovery would run on part of the campaign unawares.
+  if (static_cast<int>(records->size()) != result->poses) {
+    throw RecordError(jsonl.string() + ": " + std::to_string(records->size()) +
+                      " poses, but its summary.json says " + std::to_string(result->poses) +
+                      ": resume the campaign (twinbench campaign --resume) first");
+  }
 }
 
 }  // namespace
@@ -38,6 +45,8 @@ int RunRecover(const RecoverOptions& o) {
       OutputDir(o.campaign_dir, o.scenario, o.dataset_dir.empty() ? "campaign" : "campaign_replay");
   const std::filesystem::path out = OutputDir(o.out_dir, o.scenario, "recover");
   std::filesystem::create_directories(out);
+  // recover.json says the recovery is finished: removed first, written last.
+  std::filesystem::remove(out / "recover.json");
   std::printf("twinbench recover %s -> %s\n", scenario.path.c_str(), out.string().c_str());
   std::vector<PoseRecord> records;
   CampaignResult campaign;
@@ -73,8 +82,8 @@ int RunRecover(const RecoverOptions& o) {
       Recover(records, campaign, scenario, campaign_dir.string(), robot ? &*robot : nullptr);
   PrintRecoverResult(r, campaign, scenario);
   WriteAttribution(out, r);
-  WriteJsonFile(out / "recover.json", ToJson(r));
   WriteRecoverReport(out, r, scenario);
+  WriteJsonFile(out / "recover.json", ToJson(r));
   std::printf("\nverdict (%s): %s\n", MeasurementSourceName(r.judged_source),
               r.pass ? "pass" : "FAIL");
   for (const std::string& why : r.reasons) std::printf("  %s\n", why.c_str());

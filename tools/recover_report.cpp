@@ -1,10 +1,10 @@
 #include "tools/recover_report.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "tools/engine/output_file.hpp"
 #include "tools/html.hpp"
 #include "tools/plot.hpp"
 
@@ -230,10 +230,7 @@ void WriteRecoverReport(const std::filesystem::path& out, const RecoverResult& r
   h << "<h2>Scenario as read</h2>\n<pre>" << Html(ResolvedScenarioYaml(scenario.path))
     << "</pre>\n<p>Data: recover.json, attribution.csv; plot data and gnuplot scripts in "
        "plots/.</p>\n</body></html>\n";
-  const std::filesystem::path file = out / "report.html";
-  std::ofstream f(file);
-  f << h.str();
-  if (!f) throw std::runtime_error(file.string() + ": cannot write");
+  WriteFileAtomically(out / "report.html", h.str());
 }
 
 }  // namespace twinbench

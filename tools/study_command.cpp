@@ -145,6 +145,9 @@ StudyLedger::StudyLedger(const StudySettings& s, bool resume)
     std::printf("resume: %zu of %d twins already done\n", done_.size(), s.config.twins);
   }
   pending_at_start_ = s.config.twins - static_cast<int>(done_.size());
+  // study.json says the study is finished (Finish writes it last): a run with twins to do
+  // removes it before the first, so that a run killed on the way leaves none.
+  if (pending_at_start_ > 0) fs::remove(s.out_dir / "study.json");
 }
 
 std::vector<int> StudyLedger::Pending() const {
@@ -196,9 +199,9 @@ StudySummary StudyLedger::Finish(const StudyRunInfo& run) {
                 {"twins_run_now", run.run_now},
                 {"twins_per_minute", run.twins_per_minute},
                 {"coordinator_ms_per_twin", run.coordinator_ms_per_twin}};
-  WriteJsonFile(settings_.out_dir / "study.json", j);
   WriteStudyCsv(settings_.out_dir, twins);
   WriteStudyReport(settings_.out_dir, summary, twins, run);
+  WriteJsonFile(settings_.out_dir / "study.json", j);
   // The summary printed.
   std::printf("\nstudy %s: %d twins (%d failed)\n", settings_.config.path.c_str(), summary.finished,
               summary.failed);

@@ -3,11 +3,11 @@
 // coverage bars and a normal QQ plot of the z-scores.
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
 
+#include "tools/engine/output_file.hpp"
 #include "tools/html.hpp"
 #include "tools/plot.hpp"
 #include "tools/study_run.hpp"
@@ -333,11 +333,7 @@ void WriteStudyReport(const fs::path& out, const StudySummary& s,
   h << "<p>Data: study.json, twins.jsonl (a record per twin), twins.csv, parameters.csv; each "
        "twin's scenario and campaign in twins/; plot data and gnuplot scripts in plots/.</p>\n"
        "</body></html>\n";
-  const fs::path file = out / "report.html";
-  std::ofstream f(file);
-  if (!f) throw std::runtime_error(file.string() + ": could not open for writing");
-  f << h.str();
-  if (!f) throw std::runtime_error(file.string() + ": could not write");
+  WriteFileAtomically(out / "report.html", h.str());
 }
 
 }  // namespace twinbench

@@ -7,4 +7,5 @@ target_sources(twinbench_core PRIVATE
   perception/hand_segmentation.cpp
   perception/hand_cloud.cpp
   perception/rectification.cpp
+  perception/model_overlay.cpp
 )

@@ -532,6 +532,12 @@ TEST(Scenario, ExtendsOverlaysTheBase) {
   EXPECT_NE(LoadError(WriteScenario("ext_cycle.yaml", "extends: ext_cycle.yaml\n"))
                 .find("ext_cycle.yaml: extends: more than 8 levels of extends"),
             std::string::npos);
+  // Found by fuzzing (tests/fuzz/regressions/scenario/complex_key_over_a_base.yaml): a key
+  // that is a map (`? {a: b}`), overlaid on the base, escaped as yaml-cpp's BadConversion.
+  ExpectError("ext_complex_key.yaml", "extends: ext_base.yaml\n? {a: b}\n: 1\n", "(root)",
+              "expected names as keys, got a key that is a map");
+  ExpectError("ext_complex_nested.yaml", "extends: ext_base.yaml\nenvironment:\n  ? [1]\n  : 2\n",
+              "environment", "expected names as keys, got a key that is a list");
 }
 
 TEST(Scenario, IdentificationKeys) {

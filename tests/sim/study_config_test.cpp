@@ -189,6 +189,9 @@ TEST(StudyConfig, MalformedFilesNameTheFileAndKey) {
       {"twins: 2\nvary:\n  seed: {uniform: [1, 9]}\n", "vary.seed"},
       {"twins: 2\nvary:\n  model.urdf: {choice: [a]}\n", "cannot vary"},
       {"twins: 2\nvary:\n  errors.joint_offsets_deg: {normal: [0, 1], bogus: 2}\n", "bogus"},
+      // A key that is a list (yaml-cpp's BadConversion escaped before).
+      {"twins: 2\nvary:\n  ? [errors.joint_offsets_deg]\n  : {normal: [0, 1]}\n",
+       "vary: expected scenario keys, got a key that is a list"},
   };
   for (const Case& c : cases) {
     const std::string e = ErrorOf(c.body);

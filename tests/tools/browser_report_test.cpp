@@ -13,8 +13,10 @@
 #include <iterator>
 #include <string>
 
+#include "tests/support/rendered_hand.hpp"
 #include "tests/test_paths.hpp"
 #include "tests/tools/golden.hpp"
+#include "tools/campaign_pictures.hpp"
 #include "tools/campaign_report.hpp"
 #include "tools/engine/campaign_engine.hpp"
 #include "tools/engine/identify_engine.hpp"
@@ -59,13 +61,17 @@ fs::path Fresh(const std::string& name) {
   return out;
 }
 
-void ExpectClean(const fs::path& report, int plots) {
+// The check's output, for more expectations.
+std::string ExpectClean(const fs::path& report, int plots) {
   const Check c = CheckInBrowser(report);
   EXPECT_EQ(c.exit_code, 0) << c.output;
   EXPECT_NE(c.output.find(std::to_string(plots) + " plots"), std::string::npos) << c.output;
   const fs::path shot = report.parent_path() / "screenshot.png";
-  ASSERT_TRUE(fs::exists(shot));
-  EXPECT_GT(fs::file_size(shot), 20000u);  // a page of tables and plots, not a blank one
+  EXPECT_TRUE(fs::exists(shot));
+  if (fs::exists(shot)) {
+    EXPECT_GT(fs::file_size(shot), 20000u);  // a page of tables and plots, not a blank one
+  }
+  return c.output;
 }
 
 TEST(BrowserReports, CampaignReport) {
@@ -73,8 +79,18 @@ TEST(BrowserReports, CampaignReport) {
   const CampaignSettings settings =
       ResolveCampaignSettings(test::SourcePath("scenarios/ci_regression.yaml"), {});
   const std::vector<PoseRecord> records = test::GoldenRecords("ci_regression");
-  WriteCampaignReport(out, EvaluateCampaign(records, settings), records, settings.scenario);
-  ExpectClean(out / "report.html", 4);
+  // The pictures of two poses, the twin rendering them again, with a view of the hand for
+  // the model (the built model takes a minute to build).
+  const PointCloud hand = test::HandViewInTcpFrame(0.0);
+  const CampaignContext context = PrepareCampaign(settings, hand, /*calibrate_tracker=*/false);
+  const std::vector<PosePicture> pictures = WritePosePictures(
+      out, TwinSources(context), ChoosePicturePoses(records, RegistrationMethod::kFkIcp, 2),
+      records, hand, RegistrationMethod::kFkIcp);
+  ASSERT_EQ(pictures.size(), 2u);
+  WriteCampaignReport(out, EvaluateCampaign(records, settings), records, settings.scenario,
+                      pictures);
+  const std::string check = ExpectClean(out / "report.html", 4);
+  EXPECT_NE(check.find("2 images"), std::string::npos) << check;
 }
 
 TEST(BrowserReports, RecoverReport) {

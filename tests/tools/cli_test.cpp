@@ -187,6 +187,26 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   EXPECT_NE(report.find("<svg"), std::string::npos);
   EXPECT_NE(report.find("Tables 6.3-6.8"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(out / "plots" / "e_t.svg"));
+  // The pictures: each of the three poses (fewer than --pictures' 4), its left image with the
+  // model at FK and where fk-icp registered it side by side, inline in the report.
+  {
+    int pictures = 0;
+    for (const auto& e : std::filesystem::directory_iterator(out / "pictures")) {
+      const cv::Mat p = twinbench::ReadImageFile(e.path().string());
+      EXPECT_EQ(p.type(), CV_8UC3) << e.path();
+      EXPECT_GE(p.rows, 240) << e.path();
+      EXPECT_GE(p.cols, 2 * 240 + 4) << e.path();
+      ++pictures;
+    }
+    EXPECT_EQ(pictures, 3);
+    std::size_t inline_pngs = 0;
+    for (std::size_t at = report.find("data:image/jpeg;base64,"); at != std::string::npos;
+         at = report.find("data:image/jpeg;base64,", at + 1)) {
+      ++inline_pngs;
+    }
+    EXPECT_EQ(inline_pngs, 3u);
+    EXPECT_NE(report.find("What the registration did"), std::string::npos);
+  }
   // One thread gives the same numbers as two (wall times aside).
   const std::filesystem::path one_dir = tmp / "cli_campaign_one_thread";
   std::filesystem::remove_all(one_dir);

@@ -1,6 +1,7 @@
 // twinbench study as a user runs it: a 4-twin study on threads, the same on 2 MPI ranks
-// (identical records apart from timing), killed with SIGKILL and resumed (nothing finished
-// lost or redone, a torn last line cut off), and bad study files.
+// (identical records apart from timing), killed with SIGKILL (once a twin is done, then at
+// random moments) and resumed (nothing finished lost or redone, a torn last line cut off),
+// every file the resume reads cut short, and bad study files.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -68,10 +70,13 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
 
   // On threads.
   const fs::path out = tmp / "threads";
+  const auto t_threads = std::chrono::steady_clock::now();
   {
     std::string output;
     ASSERT_EQ(RunTwinbench(study(out) + " --threads 2", &output), 0) << output;
   }
+  const double threads_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_threads).count();
   const std::map<int, nlohmann::json> ref = Records(out);
   ASSERT_EQ(ref.size(), 4u);
   for (const auto& [k, j] : ref) {
@@ -191,6 +196,80 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
             0);
   EXPECT_NE(output.find("made with another study"), std::string::npos) << output;
   EXPECT_EQ(Records(killed), ref);
+
+  // Killed at random moments and resumed each time: whatever a kill leaves holds whole
+  // records only, each the reference's, and study.json only with every twin, equal to the
+  // reference's; the last resume ends with the reference.
+  const nlohmann::json ref_study =
+      test::WithoutRunTimes(nlohmann::json::parse(ReadText(out / "study.json")));
+  const auto consistent = [&](const fs::path& dir, const std::string& when) {
+    SCOPED_TRACE(when);
+    const std::string text = ReadText(dir / "twins.jsonl");
+    const std::size_t whole = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+    std::map<int, nlohmann::json> got;
+    std::istringstream in(text.substr(0, whole));
+    for (std::string l; std::getline(in, l);) {
+      nlohmann::json j = nlohmann::json::parse(l);
+      j.erase("timing");
+      const int k = j["twin"].get<int>();
+      ASSERT_TRUE(ref.count(k)) << l;
+      EXPECT_EQ(j, ref.at(k));
+      got[k] = j;
+    }
+    if (fs::exists(dir / "study.json")) {
+      EXPECT_EQ(got, ref);
+      EXPECT_EQ(test::WithoutRunTimes(nlohmann::json::parse(ReadText(dir / "study.json"))),
+                ref_study);
+      EXPECT_TRUE(fs::exists(dir / "report.html"));
+    }
+  };
+  {
+    const fs::path dir = tmp / "killed_random";
+    std::mt19937 rng(1224);
+    std::uniform_real_distribution<double> when(0.1, 1.1 * threads_s);
+    int kills = 0;
+    for (int k = 0; k < 5; ++k) {
+      const double t = when(rng);
+      const test::KilledRun run =
+          test::RunTwinbenchKilledAfter(study(dir) + " --threads 2 --resume", t);
+      if (run.killed) {
+        ++kills;
+      } else {
+        EXPECT_EQ(run.exit_code, 0) << run.output;
+      }
+      consistent(dir, "killed after " + std::to_string(t) + " s");
+    }
+    std::printf("study killed %d times at random moments\n", kills);
+    EXPECT_GE(kills, 3);
+    ASSERT_EQ(RunTwinbench(study(dir) + " --threads 2 --resume", &output), 0) << output;
+    EXPECT_EQ(Records(dir), ref);
+    consistent(dir, "resumed after the kills");
+    EXPECT_TRUE(fs::exists(dir / "study.json"));
+  }
+
+  // Every file the resume reads cut short: twins.jsonl (its lost twins redone),
+  // fingerprint.json (an error naming it), study.json (written anew); never a result that
+  // is not the reference's.
+  for (const char* file : {"twins.jsonl", "fingerprint.json", "study.json"}) {
+    const std::string text = ReadText(out / file);
+    const std::size_t nl = text.find('\n');
+    for (const std::size_t at : {std::size_t{0}, text.size() / 2, nl + 1, text.size() - 1}) {
+      SCOPED_TRACE(std::string(file) + " cut at byte " + std::to_string(at) + " of " +
+                   std::to_string(text.size()));
+      const fs::path dir = tmp / "cut";
+      fs::remove_all(dir);
+      fs::copy(out, dir, fs::copy_options::recursive);
+      fs::resize_file(dir / file, at);
+      const int code = RunTwinbench(study(dir) + " --threads 2 --resume", &output);
+      if (code == 0) {
+        EXPECT_EQ(Records(dir), ref) << output;
+        consistent(dir, "resumed");
+      } else {
+        EXPECT_TRUE(code == 1 || code == 2) << output;
+        EXPECT_NE(output.find(file), std::string::npos) << output;
+      }
+    }
+  }
 }
 
 TEST(StudyCli, BadStudyFilesAreClearErrors) {

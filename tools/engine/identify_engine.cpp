@@ -9,6 +9,7 @@
 #include "core/math/pose.hpp"
 #include "sim/urdf_tree.hpp"
 #include "tools/engine/json_reader.hpp"
+#include "tools/engine/output_file.hpp"
 
 namespace twinbench {
 namespace {
@@ -149,9 +150,7 @@ void WriteTruthSidecar(const std::string& path, const TruthSidecar& t) {
   for (const auto& [name, v] : t.parameters) j["parameters"][name] = v;
   j["geometry"] = nlohmann::json::object();
   for (const auto& [joint, g] : t.geometry) j["geometry"][joint] = g;
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error(path + ": cannot write");
+  WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 IdentifyInputs LoadIdentifyInputs(const std::string& config_path, const std::string& log_path,

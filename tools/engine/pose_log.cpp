@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "tools/engine/output_file.hpp"
 #include "tools/engine/schema.hpp"
 
 namespace twinbench {
@@ -23,7 +24,7 @@ std::string ReadAll(const std::filesystem::path& file) {
 }
 
 [[noreturn]] void Fail(const std::filesystem::path& file, const std::string& what) {
-  throw std::runtime_error(file.string() + ": " + what + ": " + std::strerror(errno));
+  throw OutputError(file.string() + ": " + what + ": " + std::strerror(errno));
 }
 
 }  // namespace
@@ -93,14 +94,25 @@ JsonLineLog::~JsonLineLog() {
 void JsonLineLog::Append(const nlohmann::json& j) {
   const std::string line = j.dump() + '\n';
   // One write for the whole line (a regular file takes it whole unless the disk is full;
-  // the loop only finishes a short write).
+  // the loop only finishes a short write). A line that cannot be written whole (a full disk,
+  // a file size limit) is taken back off the file, so that the log ends with a whole line.
+  const off_t before = ::lseek(fd_, 0, SEEK_END);
+  const auto fail = [&](const char* what) {
+    const int err = errno;
+    if (before >= 0 && ::ftruncate(fd_, before) != 0) {
+      // The torn tail stays; a resume cuts it off.
+    }
+    errno = err;
+    Fail(file_, what);
+  };
   for (std::size_t done = 0; done < line.size();) {
     const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) Fail(file_, "cannot write");
+    if (n == 0) errno = ENOSPC;
+    if (n <= 0) fail("cannot write");
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd_) != 0) Fail(file_, "cannot sync");
+  if (::fsync(fd_) != 0) fail("cannot sync");
 }
 
 void PoseLog::Append(const PoseRecord& record) { log_.Append(ToJson(record)); }

@@ -1,6 +1,6 @@
 // summary.json: the CampaignResult.
-#include <fstream>
 
+#include "tools/engine/output_file.hpp"
 #include "tools/engine/schema.hpp"
 #include "tools/engine/schema_parts.hpp"
 
@@ -335,10 +335,7 @@ CampaignResult ReadCampaignResult(const std::filesystem::path& file) {
 }
 
 void WriteJsonFile(const std::filesystem::path& file, const nlohmann::json& j) {
-  std::ofstream f(file);
-  if (!f) throw std::runtime_error(file.string() + ": could not open for writing");
-  f << j.dump(2) << '\n';
-  if (!f) throw std::runtime_error(file.string() + ": could not write");
+  WriteFileAtomically(file, j.dump(2) + '\n');
 }
 
 }  // namespace twinbench

@@ -288,6 +288,8 @@ TwinResult RunTwin(const StudySettings& s, const PointCloud& target, int twin) {
       r.identify = IdentifyTwin(c, cs.scenario, dir / "tracker_log");
       r.timing.identify_s = SecondsSince(t1);
     }
+  } catch (const OutputError&) {
+    throw;  // the machine's failure (a full disk), not the twin's: the study stops
   } catch (const std::exception& e) {
     r.failure = e.what();
     r.methods.clear();
