@@ -4,7 +4,6 @@
 // nothing finished is lost, nothing corrupt is read as valid, and a run that could not write
 // its results says so and leaves no summary behind.
 #include <gtest/gtest.h>
-#include <sys/mount.h>
 
 #include <filesystem>
 #include <fstream>
@@ -20,9 +19,11 @@ namespace twinbench {
 namespace {
 
 namespace fs = std::filesystem;
+using test::FolderBytes;
 using test::KilledRun;
 using test::RunTwinbench;
 using test::RunTwinbenchKilledAfter;
+using test::SmallDisk;
 using test::SourcePath;
 using test::WithoutRunTimes;
 
@@ -102,32 +103,6 @@ std::string WriteRecoverScenario(const fs::path& dir, int poses) {
   return (dir / "faults.yaml").string();
 }
 
-// A small tmpfs (the bench's own full disk), or nothing where mounting is not allowed.
-class SmallDisk {
- public:
-  SmallDisk(const fs::path& at, std::size_t bytes) : at_(at) {
-    fs::create_directories(at);
-    const std::string options = "size=" + std::to_string(bytes);
-    mounted_ = mount("tmpfs", at.c_str(), "tmpfs", 0, options.c_str()) == 0;
-  }
-  ~SmallDisk() {
-    if (mounted_) umount(at_.c_str());
-  }
-  bool mounted() const { return mounted_; }
-  // Fills the disk but for `free_bytes` (rounded to tmpfs's pages).
-  void LeaveFree(std::size_t free_bytes) {
-    fs::remove(at_ / "filler");
-    const fs::space_info s = fs::space(at_);
-    const std::size_t fill = s.available > free_bytes ? s.available - free_bytes : 0;
-    std::ofstream(at_ / "filler", std::ios::binary) << std::string(fill, 'x');
-  }
-  void Empty() { fs::remove(at_ / "filler"); }
-
- private:
-  fs::path at_;
-  bool mounted_ = false;
-};
-
 // A file copied aside and put back when the scope ends (none for an empty path).
 class RestoredAfter {
  public:
@@ -144,14 +119,6 @@ class RestoredAfter {
   fs::path Aside() const { return file_.string() + ".aside"; }
   fs::path file_;
 };
-
-std::uintmax_t FolderBytes(const fs::path& dir) {
-  std::uintmax_t n = 0;
-  for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) n += e.file_size();
-  }
-  return n;
-}
 
 // One test for the runs that share the model and the reference runs (ctest runs each test
 // in a process of its own, side by side).

@@ -1,13 +1,16 @@
 #pragma once
 // The twinbench program as a user runs it, for the command-line suites: its exit code, and
-// what it printed (stdout and stderr) when asked; or killed with SIGKILL part way.
+// what it printed (stdout and stderr) when asked; or killed with SIGKILL part way; and a
+// small disk for it to fill.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -96,5 +99,41 @@ inline KilledRun RunTwinbenchKilledAfter(const std::string& args, double seconds
   run.output = ReadOutputFile(file);
   return run;
 }
+
+/// The bytes of the files under `dir`.
+inline std::uintmax_t FolderBytes(const std::filesystem::path& dir) {
+  std::uintmax_t n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) n += e.file_size();
+  }
+  return n;
+}
+
+/// A small tmpfs mounted at `at` (a full disk for the bench to meet), or nothing where
+/// mounting is not allowed (not root): mounted() says which.
+class SmallDisk {
+ public:
+  SmallDisk(const std::filesystem::path& at, std::size_t bytes) : at_(at) {
+    std::filesystem::create_directories(at);
+    const std::string options = "size=" + std::to_string(bytes);
+    mounted_ = mount("tmpfs", at.c_str(), "tmpfs", 0, options.c_str()) == 0;
+  }
+  ~SmallDisk() {
+    if (mounted_) umount(at_.c_str());
+  }
+  bool mounted() const { return mounted_; }
+  /// Fills the disk but for `free_bytes` (rounded to tmpfs's pages).
+  void LeaveFree(std::size_t free_bytes) {
+    std::filesystem::remove(at_ / "filler");
+    const std::filesystem::space_info s = std::filesystem::space(at_);
+    const std::size_t fill = s.available > free_bytes ? s.available - free_bytes : 0;
+    std::ofstream(at_ / "filler", std::ios::binary) << std::string(fill, 'x');
+  }
+  void Empty() { std::filesystem::remove(at_ / "filler"); }
+
+ private:
+  std::filesystem::path at_;
+  bool mounted_ = false;
+};
 
 }  // namespace twinbench::test

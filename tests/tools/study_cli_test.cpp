@@ -247,6 +247,36 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     EXPECT_TRUE(fs::exists(dir / "study.json"));
   }
 
+  // A full disk (a small tmpfs) under the study: it stops with an error naming the file and
+  // the reason, exit 1, and counts no twin as failed for it; with space again the resume
+  // ends at the reference.
+  {
+    test::SmallDisk disk(tmp / "disk", 64u << 20);
+    if (!disk.mounted()) {
+      std::printf("no tmpfs could be mounted here (not root?): the full disk is not tested\n");
+    } else {
+      const fs::path dir = tmp / "disk" / "study";
+      // Room for the first twin's files and not all four's.
+      disk.LeaveFree(test::FolderBytes(out / "twins" / "0000") + 4096);
+      const int code = RunTwinbench(study(dir) + " --threads 2", &output);
+      EXPECT_EQ(code, 1) << output;
+      EXPECT_NE(output.find("No space left on device"), std::string::npos) << output;
+      const std::size_t error = output.find("twinbench: error: ");
+      if (error != std::string::npos) {
+        std::printf("study on a full disk (%zu twins recorded): %s\n", Records(dir).size(),
+                    output.substr(error, output.find('\n', error) - error).c_str());
+      }
+      EXPECT_FALSE(fs::exists(dir / "study.json"));
+      for (const auto& [k, j] : Records(dir)) {
+        EXPECT_FALSE(j.contains("failure")) << "twin " << k << ": " << j.dump();
+      }
+      consistent(dir, "on a full disk");
+      disk.Empty();
+      ASSERT_EQ(RunTwinbench(study(dir) + " --threads 2 --resume", &output), 0) << output;
+      EXPECT_EQ(Records(dir), ref);
+    }
+  }
+
   // Every file the resume reads cut short: twins.jsonl (its lost twins redone),
   // fingerprint.json (an error naming it), study.json (written anew); never a result that
   // is not the reference's.
