@@ -149,12 +149,16 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     context.tracker = std::move(cal);
   }
   PrintPreparation(context, o.verbose);
+  // The images of the poses the report's pictures may show, kept as the poses finish.
+  const RegistrationMethod first_method = vc.methods.front();
+  PictureFrames frames(first_method, o.pictures);
   const int threads = CampaignThreads(o.threads, pending.size());
   std::printf("%zu pose%s to process on %d thread%s\n", pending.size(),
               pending.size() == 1 ? "" : "s", threads, threads == 1 ? "" : "s");
   const auto on_pose = [&](const PoseRecord& r, const PoseProgress& p) {
     log.Append(r);
     done.emplace(r.pose, r);
+    if (p.acquisition) frames.Offer(r, *p.acquisition);
     PrintPoseProgress(r, p, vc.methods.front());
   };
   const PoseRunStats stats =
@@ -177,15 +181,16 @@ CampaignRun RunCampaignJob(const CampaignOptions& o) {
     if (!dataset) run.result.tracker->calibration = CalibrationReport(context);
   }
   WriteErrorsCsv(out / "errors.csv", run.result, run.records);
-  // The report's pictures: the worst poses acquired again (the same images: a pose's draws
-  // depend on its index only), the model drawn at FK and where the first method put it.
+  // The report's pictures: the model drawn at FK and where the first method put it, on the
+  // images kept from the run (a resumed pose's acquired again: the same images, its draws
+  // depending on its index only).
   std::filesystem::remove_all(out / "pictures");
   std::vector<PosePicture> pictures;
-  if (o.pictures > 0 && !vc.methods.empty()) {
+  if (o.pictures > 0) {
     const auto t0 = std::chrono::steady_clock::now();
     pictures = WritePosePictures(out, dataset ? DatasetSources(*dataset) : TwinSources(context),
-                                 ChoosePicturePoses(run.records, vc.methods.front(), o.pictures),
-                                 run.records, target, vc.methods.front());
+                                 &frames, ChoosePicturePoses(run.records, first_method, o.pictures),
+                                 run.records, target, first_method);
     std::printf("%zu picture%s of the worst poses in %.2f s (pictures/)\n", pictures.size(),
                 pictures.size() == 1 ? "" : "s",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

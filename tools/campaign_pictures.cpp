@@ -46,42 +46,76 @@ std::vector<PosePicture> ChoosePicturePoses(const std::vector<PoseRecord>& recor
     const MethodRecord* m = r.Method(method);
     if (m && m->registered) registered.push_back(&r);
   }
-  std::vector<PosePicture> chosen;
-  const auto taken = [&](int pose) {
-    return std::any_of(chosen.begin(), chosen.end(),
-                       [pose](const PosePicture& p) { return p.pose == pose; });
+  // With the truth: the registration furthest from it (the first such pose), shown in the
+  // last place if not among the largest |e_t|.
+  const PoseRecord* worst = nullptr;
+  const auto off = [&](const PoseRecord* r) {
+    return r->Method(method)->registered->registration_error.e_t_mm;
   };
-  const auto e_t = [&](const PoseRecord* r) { return r->Method(method)->registered->error.e_t_mm; };
-  std::vector<const PoseRecord*> by_error = registered;
-  std::stable_sort(by_error.begin(), by_error.end(),
-                   [&](const PoseRecord* a, const PoseRecord* b) { return e_t(a) > e_t(b); });
-  // With the truth, the last place goes to the registration furthest from it.
-  const PoseRecord* worst_registration = nullptr;
   for (const PoseRecord* r : registered) {
-    if (!r->truth) continue;
-    const double err = r->Method(method)->registered->registration_error.e_t_mm;
-    if (!worst_registration ||
-        err > worst_registration->Method(method)->registered->registration_error.e_t_mm) {
-      worst_registration = r;
-    }
+    if (r->truth && (!worst || off(r) > off(worst))) worst = r;
   }
-  const int by_error_count = worst_registration ? count - 1 : count;
-  for (const PoseRecord* r : by_error) {
-    if (static_cast<int>(chosen.size()) >= by_error_count) break;
+  const auto e_t = [&](const PoseRecord* r) { return r->Method(method)->registered->error.e_t_mm; };
+  std::stable_sort(registered.begin(), registered.end(),
+                   [&](const PoseRecord* a, const PoseRecord* b) { return e_t(a) > e_t(b); });
+  std::vector<PosePicture> chosen;
+  for (const PoseRecord* r : registered) {
+    if (static_cast<int>(chosen.size()) >= count) break;
     chosen.push_back({r->pose, "largest |e_t| (" + std::to_string(chosen.size() + 1) + ")", ""});
   }
-  if (worst_registration && count > 0 && !taken(worst_registration->pose)) {
-    chosen.push_back({worst_registration->pose, "registration furthest from the truth", ""});
-  } else if (worst_registration && count > 0) {
-    for (PosePicture& p : chosen) {
-      if (p.pose == worst_registration->pose) p.why += "; registration furthest from the truth";
+  if (worst && !chosen.empty()) {
+    const auto shown = std::find_if(chosen.begin(), chosen.end(),
+                                    [&](const PosePicture& p) { return p.pose == worst->pose; });
+    if (shown != chosen.end()) {
+      shown->why += "; the registration furthest from the truth";
+    } else {
+      chosen.back() = {worst->pose, "the registration furthest from the truth", ""};
     }
   }
   return chosen;
 }
 
+void PictureFrames::Offer(const PoseRecord& record, const PoseAcquisition& acquisition) {
+  const MethodRecord* m = record.Method(method_);
+  if (count_ <= 0 || !m || !m->registered || acquisition.frames.empty()) return;
+  errors_[record.pose] = {m->registered->error.e_t_mm,
+                          record.truth ? m->registered->registration_error.e_t_mm : -1.0};
+  // What may still be picked: the count largest |e_t| and the largest registration error.
+  std::vector<std::pair<double, int>> by_error;
+  int worst = -1;
+  double worst_off = -1.0;
+  for (const auto& [pose, e] : errors_) {
+    by_error.emplace_back(e.first, pose);
+    if (e.second > worst_off) {
+      worst_off = e.second;
+      worst = pose;
+    }
+  }
+  std::sort(by_error.begin(), by_error.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  std::vector<int> keep = {worst};
+  for (int k = 0; k < count_ && k < static_cast<int>(by_error.size()); ++k) {
+    keep.push_back(by_error[k].second);
+  }
+  if (std::find(keep.begin(), keep.end(), record.pose) != keep.end()) {
+    const HandView& v = acquisition.frames.front();
+    frames_[record.pose] = {v.frame.left_rgb.clone(), v.camera, v.R_rect_sensor};
+  }
+  for (auto it = frames_.begin(); it != frames_.end();) {
+    it = std::find(keep.begin(), keep.end(), it->first) == keep.end() ? frames_.erase(it)
+                                                                      : std::next(it);
+  }
+}
+
+const PictureFrames::Frame* PictureFrames::Find(int pose) const {
+  const auto it = frames_.find(pose);
+  return it == frames_.end() ? nullptr : &it->second;
+}
+
 std::vector<PosePicture> WritePosePictures(const std::filesystem::path& out,
                                            const PoseSourceFactory& sources,
+                                           const PictureFrames* kept,
                                            std::vector<PosePicture> chosen,
                                            const std::vector<PoseRecord>& records,
                                            const PointCloud& model, RegistrationMethod method) {
@@ -90,17 +124,24 @@ std::vector<PosePicture> WritePosePictures(const std::filesystem::path& out,
   std::map<int, const PoseRecord*> by_pose;
   for (const PoseRecord& r : records) by_pose[r.pose] = &r;
   std::filesystem::create_directories(out / "pictures");
-  const std::unique_ptr<PoseSource> source = sources();
+  std::unique_ptr<PoseSource> source;  // made only for a pose not kept (a resumed one)
   for (PosePicture& p : chosen) {
     const PoseRecord& r = *by_pose.at(p.pose);
-    int misses = 0;
-    const PoseAcquisition a = source->Acquire(p.pose, &misses);
-    if (a.frames.empty()) continue;
-    const HandView& v = a.frames.front();
-    const ModelOverlay fk = DrawModelOverlay(v.frame.left_rgb, v.camera, v.R_rect_sensor, model,
+    PictureFrames::Frame f;
+    if (const PictureFrames::Frame* k = kept ? kept->Find(p.pose) : nullptr) {
+      f = *k;
+    } else {
+      if (!source) source = sources();
+      int misses = 0;
+      const PoseAcquisition a = source->Acquire(p.pose, &misses);
+      if (a.frames.empty()) continue;
+      const HandView& v = a.frames.front();
+      f = {v.frame.left_rgb, v.camera, v.R_rect_sensor};
+    }
+    const ModelOverlay fk = DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model,
                                              r.T_sensor_tcp_fk, kFkColour, kAlpha);
     const ModelOverlay reg =
-        DrawModelOverlay(v.frame.left_rgb, v.camera, v.R_rect_sensor, model,
+        DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model,
                          r.Method(method)->registered->T_sensor_tcp, kRegisteredColour, kAlpha);
     if (fk.pixels == 0 && reg.pixels == 0) continue;
     // Both drawings' pixels and a margin, at least 240 px square, inside the image.
@@ -111,7 +152,7 @@ std::vector<PosePicture> WritePosePictures(const std::filesystem::path& out,
     const int w = std::max(240, box.width + 2 * margin), h = std::max(240, box.height + 2 * margin);
     const cv::Point centre(box.x + box.width / 2, box.y + box.height / 2);
     cv::Rect crop(centre.x - w / 2, centre.y - h / 2, w, h);
-    crop &= cv::Rect(0, 0, v.frame.left_rgb.cols, v.frame.left_rgb.rows);
+    crop &= cv::Rect(0, 0, f.left_rgb.cols, f.left_rgb.rows);
     // Each model's outline over its translucent fill (the hand's own edges show through);
     // the registered half carries the FK outline too, so that the shift between them shows.
     cv::Mat left = fk.image.clone(), right = reg.image.clone();

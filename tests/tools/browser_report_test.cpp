@@ -83,9 +83,10 @@ TEST(BrowserReports, CampaignReport) {
   // the model (the built model takes a minute to build).
   const PointCloud hand = test::HandViewInTcpFrame(0.0);
   const CampaignContext context = PrepareCampaign(settings, hand, /*calibrate_tracker=*/false);
-  const std::vector<PosePicture> pictures = WritePosePictures(
-      out, TwinSources(context), ChoosePicturePoses(records, RegistrationMethod::kFkIcp, 2),
-      records, hand, RegistrationMethod::kFkIcp);
+  const std::vector<PosePicture> pictures =
+      WritePosePictures(out, TwinSources(context), /*kept=*/nullptr,
+                        ChoosePicturePoses(records, RegistrationMethod::kFkIcp, 2), records, hand,
+                        RegistrationMethod::kFkIcp);
   ASSERT_EQ(pictures.size(), 2u);
   WriteCampaignReport(out, EvaluateCampaign(records, settings), records, settings.scenario,
                       pictures);

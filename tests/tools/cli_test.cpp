@@ -138,6 +138,11 @@ int CountLines(const std::filesystem::path& p) {
   return n;
 }
 
+std::string ReadBytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 // A campaign's poses.jsonl by pose index, with the wall times ("ms" keys) left out.
 nlohmann::json WithoutTimes(const nlohmann::json& j) {
   if (!j.is_object()) return j;
@@ -189,9 +194,11 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
   EXPECT_TRUE(std::filesystem::exists(out / "plots" / "e_t.svg"));
   // The pictures: each of the three poses (fewer than --pictures' 4), its left image with the
   // model at FK and where fk-icp registered it side by side, inline in the report.
+  std::map<std::string, std::string> pictures_made;
   {
     int pictures = 0;
     for (const auto& e : std::filesystem::directory_iterator(out / "pictures")) {
+      pictures_made[e.path().filename().string()] = ReadBytes(e.path());
       const cv::Mat p = twinbench::ReadImageFile(e.path().string());
       EXPECT_EQ(p.type(), CV_8UC3) << e.path();
       EXPECT_GE(p.rows, 240) << e.path();
@@ -228,6 +235,11 @@ TEST(Cli, CampaignWritesAsItGoesResumesAndVerifies) {
     EXPECT_NE(log.find("1 pose to process"), std::string::npos) << log;
     EXPECT_EQ(CountLines(out / "poses.jsonl"), 3);
     EXPECT_EQ(PosesByIndex(out / "poses.jsonl"), two);
+    // The pictures of the two poses kept from the first run are made from images acquired
+    // again: the same bytes as the first run's, made from the images of the run.
+    for (const auto& [name, bytes] : pictures_made) {
+      EXPECT_TRUE(ReadBytes(out / "pictures" / name) == bytes) << name;
+    }
     // One line per tracker calibration, not one per rejected reference pose.
     EXPECT_EQ(log.find("rejected:"), std::string::npos) << log;
     EXPECT_NE(log.find("hand target: "), std::string::npos) << log;

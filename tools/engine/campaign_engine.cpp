@@ -399,8 +399,8 @@ PoseRunStats RunCampaignPoses(
         std::lock_guard<std::mutex> lock(mu);
         unreachable += *misses;
         ++processed;
-        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3,
-                             *misses};
+        const PoseProgress p{processed, static_cast<int>(poses.size()), MsSince(t0) * 1e-3, *misses,
+                             &a};
         if (on_pose_done) on_pose_done(r, p);
       },
       mu);

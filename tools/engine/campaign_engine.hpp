@@ -135,6 +135,9 @@ struct PoseProgress {
   int done = 0, total = 0;
   double elapsed_s = 0.0;
   int unreachable_draws = 0;  ///< random draws of this pose the IK could not reach
+  /// RunCampaignPoses: the pose as acquired, valid during the callback only (the campaign
+  /// keeps the images of the poses its report may picture).
+  const PoseAcquisition* acquisition = nullptr;
 };
 
 struct PoseRunStats {
