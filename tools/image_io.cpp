@@ -100,8 +100,10 @@ struct JpegState {
   }
 };
 
+// libjpeg's error_exit for a reader's or a writer's state: the message kept, back to setjmp.
+template <class State>
 void JpegError(j_common_ptr cinfo) {
-  auto* s = reinterpret_cast<JpegState*>(cinfo->client_data);
+  auto* s = reinterpret_cast<State*>(cinfo->client_data);
   char message[JMSG_LENGTH_MAX];
   (*cinfo->err->format_message)(cinfo, message);
   s->error = message;
@@ -112,13 +114,13 @@ void JpegError(j_common_ptr cinfo) {
 // here, an image read as valid must be the one in the file; but for stray bytes between
 // markers, which some cameras write and which change no pixel.
 void JpegMessage(j_common_ptr cinfo, int level) {
-  if (level < 0 && cinfo->err->msg_code != JWRN_EXTRANEOUS_DATA) JpegError(cinfo);
+  if (level < 0 && cinfo->err->msg_code != JWRN_EXTRANEOUS_DATA) JpegError<JpegState>(cinfo);
 }
 
 cv::Mat ReadJpeg(std::FILE* fp, const std::string& path) {
   auto s = std::make_unique<JpegState>();
   s->cinfo.err = jpeg_std_error(&s->jerr);
-  s->jerr.error_exit = JpegError;
+  s->jerr.error_exit = JpegError<JpegState>;
   s->jerr.emit_message = JpegMessage;
   s->cinfo.client_data = s.get();
   if (setjmp(s->jump)) {
@@ -179,6 +181,8 @@ void WritePngTo(std::FILE* fp, const std::string& path, const cv::Mat& image) {
 
 }  // namespace
 
+namespace {
+
 struct JpegWriteState {
   jpeg_compress_struct cinfo;
   jpeg_error_mgr jerr;
@@ -193,13 +197,7 @@ struct JpegWriteState {
   }
 };
 
-void JpegWriteError(j_common_ptr cinfo) {
-  auto* s = reinterpret_cast<JpegWriteState*>(cinfo->client_data);
-  char message[JMSG_LENGTH_MAX];
-  (*cinfo->err->format_message)(cinfo, message);
-  s->error = message;
-  std::longjmp(s->jump, 1);
-}
+}  // namespace
 
 std::string EncodeJpeg(const cv::Mat& image, int quality, const std::string& what) {
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
@@ -220,7 +218,7 @@ std::string EncodeJpeg(const cv::Mat& image, int quality, const std::string& wha
   }
   auto s = std::make_unique<JpegWriteState>();
   s->cinfo.err = jpeg_std_error(&s->jerr);
-  s->jerr.error_exit = JpegWriteError;
+  s->jerr.error_exit = JpegError<JpegWriteState>;
   s->cinfo.client_data = s.get();
   if (setjmp(s->jump)) throw ImageFileError(what, "could not encode JPEG (" + s->error + ")");
   jpeg_create_compress(&s->cinfo);

@@ -29,21 +29,14 @@ using test::WithoutRunTimes;
 
 constexpr int kPoses = 4;
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(ReadText(p)); }
+nlohmann::json ReadJson(const fs::path& p) { return nlohmann::json::parse(test::ReadFile(p)); }
 
 // poses.jsonl as a killed run may leave it: whole lines, each a record (here without its
 // times), and at most a torn last piece without its newline (`torn` says whether there is
 // one).
 std::map<int, nlohmann::json> WholeRecords(const fs::path& jsonl, bool* torn) {
   std::map<int, nlohmann::json> records;
-  const std::string text = ReadText(jsonl);
+  const std::string text = test::ReadFile(jsonl);
   std::size_t start = 0;
   *torn = false;
   while (start < text.size()) {
@@ -91,7 +84,7 @@ void ExpectCampaignConsistent(const fs::path& dir, const std::map<int, nlohmann:
 std::string WriteRecoverScenario(const fs::path& dir, int poses) {
   fs::create_directories(dir);
   for (const char* name : {"default.yaml", "recover_base.yaml", "recover_single_offset.yaml"}) {
-    std::string text = ReadText(SourcePath(std::string("scenarios/") + name));
+    std::string text = test::ReadFile(SourcePath(std::string("scenarios/") + name));
     for (std::size_t at = text.find("../models/"); at != std::string::npos;
          at = text.find("../models/", at)) {
       text.replace(at, 10, SourcePath("models/"));
@@ -213,7 +206,7 @@ TEST(Faults, KilledCutShortAndOutOfSpaceNothingLostNothingCorruptReadAsValid) {
   for (const Cut& c : cuts) {
     const bool in_model = c.file.rfind("model/", 0) == 0;
     const fs::path original = in_model ? model / c.file.substr(6) : ref_dir / c.file;
-    const std::string text = ReadText(original);
+    const std::string text = test::ReadFile(original);
     const std::uintmax_t size = text.size();
     // The first byte, one, a third, the end of the first line, half, the final newline.
     std::vector<std::uintmax_t> offsets = {0, 1, size / 3, size / 2, size - 1};
@@ -233,7 +226,7 @@ TEST(Faults, KilledCutShortAndOutOfSpaceNothingLostNothingCorruptReadAsValid) {
       fs::resize_file(in_model ? original : dir / c.file, at);
       if (in_model) {
         // Poses left to do, so that a model read wrongly would show in their records.
-        const std::string jsonl = ReadText(dir / "poses.jsonl");
+        const std::string jsonl = test::ReadFile(dir / "poses.jsonl");
         fs::resize_file(dir / "poses.jsonl", jsonl.find('\n') + 1);
         fs::remove(dir / "summary.json");
       }

@@ -114,6 +114,38 @@ TEST(ImageIo, MalformedFilesAreErrorsNamingTheFile) {
   expect_error(flipped.string(), "not a readable PNG image");
 }
 
+// The reports' pictures: a BGR image encoded as JPEG reads back (our reader and OpenCV's)
+// close to itself, grey too; a wrong image or quality is an error naming what was encoded.
+TEST(ImageIo, JpegEncodedReadsBackCloseToTheImage) {
+  cv::Mat bgr(120, 160, CV_8UC3);
+  for (int r = 0; r < bgr.rows; ++r) {
+    for (int c = 0; c < bgr.cols; ++c) bgr.at<cv::Vec3b>(r, c) = cv::Vec3b(c, r, (c + r) / 2);
+  }
+  const std::string file = ::testing::TempDir() + "/encoded.jpg";
+  const std::string bytes = twinbench::EncodeJpeg(bgr, 90, file);
+  std::ofstream(file, std::ios::binary) << bytes;
+  const cv::Mat ours = twinbench::ReadImageFile(file);
+  ASSERT_EQ(ours.type(), CV_8UC3);
+  ASSERT_EQ(ours.size(), bgr.size());
+  EXPECT_LT(cv::norm(ours, bgr, cv::NORM_L1) / bgr.total() / 3, 2.0);  // a smooth image at q 90
+  const cv::Mat theirs = cv::imread(file, cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::norm(ours, theirs, cv::NORM_INF), 0.0);
+  cv::Mat grey;
+  cv::extractChannel(bgr, grey, 1);
+  std::ofstream(file, std::ios::binary) << twinbench::EncodeJpeg(grey, 90, file);
+  EXPECT_LT(cv::norm(twinbench::ReadImageFile(file), grey, cv::NORM_L1) / grey.total(), 2.0);
+  for (const auto& bad : {std::make_pair(cv::Mat(4, 4, CV_16UC3), 90), std::make_pair(bgr, 0),
+                          std::make_pair(cv::Mat(), 90)}) {
+    try {
+      twinbench::EncodeJpeg(bad.first, bad.second, "picture.jpg");
+      ADD_FAILURE() << "no error";
+    } catch (const twinbench::ImageFileError& e) {
+      EXPECT_NE(std::string(e.what()).find("picture.jpg: could not encode JPEG"), std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(ImageIo, WriteFailuresAreErrorsNamingTheFile) {
   const cv::Mat image = Random(CV_8UC3, 7);
   const std::string nowhere = (Dir() / "no_such_folder" / "x.png").string();

@@ -24,8 +24,9 @@ inline std::string OutputFileOfThisTest() {
          ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".txt";
 }
 
-inline std::string ReadOutputFile(const std::string& file) {
-  std::ifstream in(file);
+/// A file's bytes (empty when it cannot be read).
+inline std::string ReadFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
@@ -33,7 +34,7 @@ inline int RunTwinbench(const std::string& args, std::string* output = nullptr) 
   const std::string file = OutputFileOfThisTest();
   const std::string cmd = std::string(TWINBENCH_EXE) + " " + args + " > " + file + " 2>&1";
   const int status = std::system(cmd.c_str());
-  if (output) *output = ReadOutputFile(file);
+  if (output) *output = ReadFile(file);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -96,7 +97,7 @@ inline KilledRun RunTwinbenchKilledAfter(const std::string& args, double seconds
   }
   run.killed = WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.output = ReadOutputFile(file);
+  run.output = ReadFile(file);
   return run;
 }
 

@@ -27,16 +27,9 @@ namespace fs = std::filesystem;
 using test::RunTwinbench;
 using test::SourcePath;
 
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::vector<std::string> Lines(const fs::path& p) {
   std::vector<std::string> lines;
-  std::istringstream in(ReadText(p));
+  std::istringstream in(test::ReadFile(p));
   for (std::string l; std::getline(in, l);) {
     if (!l.empty()) lines.push_back(l);
   }
@@ -98,7 +91,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   // Twins differ (their draws and seeds).
   EXPECT_NE(ref.at(0)["drawn"], ref.at(1)["drawn"]);
   EXPECT_NE(ref.at(0)["scenario_seed"], ref.at(1)["scenario_seed"]);
-  const nlohmann::json summary = nlohmann::json::parse(ReadText(out / "study.json"));
+  const nlohmann::json summary = nlohmann::json::parse(test::ReadFile(out / "study.json"));
   EXPECT_EQ(summary["finished"], 4);
   EXPECT_EQ(summary["failed"], 0);
   ASSERT_EQ(summary["methods"].size(), 1u);
@@ -110,7 +103,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   EXPECT_FALSE(summary["parameters"].empty());
   EXPECT_EQ(Lines(out / "twins.csv").size(), 5u);  // header + a row per twin's method
   EXPECT_GT(Lines(out / "parameters.csv").size(), 4u);
-  const std::string report = ReadText(out / "report.html");
+  const std::string report = test::ReadFile(out / "report.html");
   EXPECT_NE(report.find("<svg"), std::string::npos);
   EXPECT_NE(report.find("verdict"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "plots" / "coverage_identify.png"));
@@ -126,7 +119,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
                             " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE + " " +
                             study(mpi_out) + " > " + (tmp / "mpi.txt").string() + " 2>&1";
     const int status = std::system(cmd.c_str());
-    output = ReadText(tmp / "mpi.txt");
+    output = test::ReadFile(tmp / "mpi.txt");
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
     EXPECT_NE(output.find("on 2 MPI ranks"), std::string::npos) << output;
     const std::map<int, nlohmann::json> mpi = Records(mpi_out);
@@ -162,7 +155,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << ReadText(tmp / "killed.txt");
+  ASSERT_TRUE(WIFSIGNALED(status)) << test::ReadFile(tmp / "killed.txt");
   std::vector<std::string> before = Lines(killed / "twins.jsonl");
   ASSERT_GE(before.size(), 1u);
   ASSERT_LT(before.size(), 4u) << "the study finished before it was killed";
@@ -201,10 +194,10 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   // records only, each the reference's, and study.json only with every twin, equal to the
   // reference's; the last resume ends with the reference.
   const nlohmann::json ref_study =
-      test::WithoutRunTimes(nlohmann::json::parse(ReadText(out / "study.json")));
+      test::WithoutRunTimes(nlohmann::json::parse(test::ReadFile(out / "study.json")));
   const auto consistent = [&](const fs::path& dir, const std::string& when) {
     SCOPED_TRACE(when);
-    const std::string text = ReadText(dir / "twins.jsonl");
+    const std::string text = test::ReadFile(dir / "twins.jsonl");
     const std::size_t whole = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
     std::map<int, nlohmann::json> got;
     std::istringstream in(text.substr(0, whole));
@@ -218,7 +211,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     }
     if (fs::exists(dir / "study.json")) {
       EXPECT_EQ(got, ref);
-      EXPECT_EQ(test::WithoutRunTimes(nlohmann::json::parse(ReadText(dir / "study.json"))),
+      EXPECT_EQ(test::WithoutRunTimes(nlohmann::json::parse(test::ReadFile(dir / "study.json"))),
                 ref_study);
       EXPECT_TRUE(fs::exists(dir / "report.html"));
     }
@@ -281,7 +274,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   // fingerprint.json (an error naming it), study.json (written anew); never a result that
   // is not the reference's.
   for (const char* file : {"twins.jsonl", "fingerprint.json", "study.json"}) {
-    const std::string text = ReadText(out / file);
+    const std::string text = test::ReadFile(out / file);
     const std::size_t nl = text.find('\n');
     for (const std::size_t at : {std::size_t{0}, text.size() / 2, nl + 1, text.size() - 1}) {
       SCOPED_TRACE(std::string(file) + " cut at byte " + std::to_string(at) + " of " +

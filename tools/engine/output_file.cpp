@@ -8,6 +8,17 @@
 
 namespace twinbench {
 
+bool WriteAll(int fd, const std::string& text) {
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n == 0) errno = ENOSPC;
+    if (n <= 0) return false;
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
 void WriteFileAtomically(const std::filesystem::path& path, const std::string& text) {
   // Written whole to <path>.tmp, synced, then renamed over <path>: a crash or a full disk
   // leaves the old file or the new one, never a part. A failure removes the .tmp and names
@@ -23,12 +34,7 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::string& t
     ::unlink(tmp.c_str());
     throw OutputError(path.string() + ": " + what + ": " + std::strerror(err));
   };
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail("could not write");
-    done += static_cast<std::size_t>(n);
-  }
+  if (!WriteAll(fd, text)) fail("could not write");
   if (::fsync(fd) != 0) fail("could not sync");
   if (::close(fd) != 0) {
     const int err = errno;

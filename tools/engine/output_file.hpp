@@ -14,6 +14,10 @@ class OutputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Writes all of `text` to the open file `fd` (a short write finished, EINTR retried); false
+/// with errno set (ENOSPC when the file took nothing) when it cannot.
+bool WriteAll(int fd, const std::string& text);
+
 /// Writes `text` to `path` through `path`.tmp, fsync and a rename, so that a file under its
 /// name is always whole (after a crash or a full disk: the old file or none). Throws
 /// OutputError naming the file and the system's reason.

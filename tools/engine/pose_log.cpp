@@ -105,13 +105,7 @@ void JsonLineLog::Append(const nlohmann::json& j) {
     errno = err;
     Fail(file_, what);
   };
-  for (std::size_t done = 0; done < line.size();) {
-    const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n == 0) errno = ENOSPC;
-    if (n <= 0) fail("cannot write");
-    done += static_cast<std::size_t>(n);
-  }
+  if (!WriteAll(fd_, line)) fail("cannot write");
   if (::fsync(fd_) != 0) fail("cannot sync");
 }
 
