@@ -148,10 +148,11 @@ TEST(Faults, KilledCutShortAndOutOfSpaceNothingLostNothingCorruptReadAsValid) {
   {
     const fs::path dir = tmp / "killed";
     std::mt19937 rng(20261224);
-    std::uniform_real_distribution<double> when(0.05, 1.5 * ref_s);
+    std::uniform_real_distribution<double> when(0.05, ref_s);
     int kills = 0;
     std::string moments;
-    for (int k = 0; k < 8; ++k) {
+    // Until 5 kills (a run that ends before its moment counts as a resume, not a kill).
+    for (int k = 0; k < 20 && kills < 5; ++k) {
       const double t = when(rng);
       const KilledRun run = RunTwinbenchKilledAfter(campaign(dir, 1) + " --resume", t);
       if (!run.killed) {
@@ -354,7 +355,7 @@ TEST(Faults, KilledCutShortAndOutOfSpaceNothingLostNothingCorruptReadAsValid) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> when(0.05, 1.1 * recover_s);
     int kills = 0;
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < 16 && kills < 3; ++k) {
       const KilledRun run = RunTwinbenchKilledAfter("recover " + faults, when(rng), prefix);
       kills += run.killed;
       if (!run.killed) {

@@ -221,7 +221,8 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     std::mt19937 rng(1224);
     std::uniform_real_distribution<double> when(0.1, 1.1 * threads_s);
     int kills = 0;
-    for (int k = 0; k < 5; ++k) {
+    // Until 3 kills (a run that ends before its moment counts as a resume, not a kill).
+    for (int k = 0; k < 12 && kills < 3; ++k) {
       const double t = when(rng);
       const test::KilledRun run =
           test::RunTwinbenchKilledAfter(study(dir) + " --threads 2 --resume", t);
