@@ -168,6 +168,13 @@ OutlierRemovalResult RemoveStatisticalOutliers(const PointCloud& cloud,
   const KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   const std::size_t kq = static_cast<std::size_t>(settings.k) + 1;
   std::vector<double> mean_distance(n);
+  OutlierRemovalResult result;
+  CloudNeighbors& nb = result.neighbors;
+  nb.stride = static_cast<int>(kq);
+  nb.count.resize(n);
+  nb.index.resize(n * kq);
+  nb.sq_distance.resize(n * kq);
+  nb.bound.resize(n);
 #pragma omp parallel num_threads(settings.num_threads)
   {
     std::vector<std::uint32_t> idx(kq);
@@ -178,11 +185,18 @@ OutlierRemovalResult RemoveStatisticalOutliers(const PointCloud& cloud,
       double sum = 0.0;
       for (std::size_t j = 0; j < found; ++j) sum += std::sqrt(static_cast<double>(d2[j]));
       mean_distance[i] = sum / settings.k;
+      nb.count[i] = static_cast<int>(found);
+      for (std::size_t j = 0; j < found; ++j) {
+        nb.index[i * kq + j] = static_cast<int>(idx[j]);
+        nb.sq_distance[i * kq + j] = d2[j];
+      }
+      // Every point not found is at least as far as the last one found.
+      nb.bound[i] =
+          found == n || found == 0 ? std::numeric_limits<float>::infinity() : d2[found - 1];
     }
   }
 
   // mu_k, sigma_k and the kept interval (Eq. 2.11).
-  OutlierRemovalResult result;
   const double sum = std::accumulate(mean_distance.begin(), mean_distance.end(), 0.0);
   result.mean_distance = sum / n;
   double sq = 0.0;

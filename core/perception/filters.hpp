@@ -53,6 +53,8 @@ struct OutlierRemovalResult {
   double stddev = 0.0;         ///< m, sigma_k
   double lower = 0.0;          ///< m, the kept interval of a point's mean distance
   double upper = 0.0;          ///< m
+  /// Of the input cloud: each point's k + 1 nearest (itself among them), as searched.
+  CloudNeighbors neighbors;
 };
 
 /// Statistical outlier removal (Eq. 2.11): a point is kept when the mean distance to its k

@@ -142,15 +142,20 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
     work = VoxelGrid(work, VoxelGridSettings{settings.voxel_leaf});
   }
   r.voxels = work.size();
+  CloudNeighbors neighbors;  // of `work`: the outlier removal's search
   if (settings.remove_outliers && work.size() > static_cast<std::size_t>(settings.outliers.k)) {
     OutlierRemovalSettings outliers = settings.outliers;
     outliers.num_threads = settings.num_threads;
-    work = RemoveStatisticalOutliers(work, outliers).cloud;
+    OutlierRemovalResult removed = RemoveStatisticalOutliers(work, outliers);
+    neighbors = SubsetNeighbors(removed.neighbors, removed.kept);
+    work = std::move(removed.cloud);
   }
   r.inliers = work.size();
   HandSegmentationSettings segmentation = settings.segmentation;
   segmentation.num_threads = settings.num_threads;
-  r.cloud = SegmentHand(work, T_sensor_tcp_fk, segmentation).cloud;
+  HandSegmentationResult hand = SegmentHand(work, T_sensor_tcp_fk, segmentation);
+  r.cloud = std::move(hand.cloud);
+  if (!neighbors.empty()) r.neighbors = SubsetNeighbors(neighbors, hand.kept);
   r.hand = r.cloud.size();
   r.filters_ms = MsSince(t1);
   return r;

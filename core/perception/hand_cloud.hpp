@@ -76,6 +76,9 @@ struct HandCloudResult {
   /// Points after each stage: valid stereo pixels, pass-through, in the box, voxels,
   /// after outlier removal, in the hand's clusters.
   std::size_t valid = 0, near = 0, in_box = 0, voxels = 0, inliers = 0, hand = 0;
+  /// Of `cloud`: each point's nearest neighbours as the outlier removal found them (empty
+  /// when it did not run), for the registration's covariances (RegisterFineAndRefine).
+  CloudNeighbors neighbors;
   double stereo_ms = 0.0;   ///< matching, depth and cloud
   double filters_ms = 0.0;  ///< everything after it
 };

@@ -51,6 +51,48 @@ PointCloud Subset(const PointCloud& cloud, const std::vector<int>& indices) {
   return out;
 }
 
+bool CloudNeighbors::HoldsNearest(std::size_t i, int k) const {
+  if (k < 1 || i >= count.size() || count[i] < k) return false;
+  const float* d = sq_distance.data() + i * static_cast<std::size_t>(stride);
+  for (int j = 0; j + 1 < k; ++j) {
+    if (!(d[j] < d[j + 1])) return false;
+  }
+  return d[k - 1] < bound[i] && (count[i] == k || d[k - 1] < d[k]);
+}
+
+CloudNeighbors SubsetNeighbors(const CloudNeighbors& neighbors, const std::vector<int>& indices) {
+  const std::size_t n = neighbors.size();
+  std::vector<int> renumbered(n, -1);
+  for (std::size_t j = 0; j < indices.size(); ++j) {
+    if (indices[j] < 0 || static_cast<std::size_t>(indices[j]) >= n) {
+      throw std::invalid_argument("SubsetNeighbors: index " + std::to_string(indices[j]) +
+                                  " outside the " + std::to_string(n) + " points");
+    }
+    renumbered[indices[j]] = static_cast<int>(j);
+  }
+  CloudNeighbors out;
+  out.stride = neighbors.stride;
+  out.count.assign(indices.size(), 0);
+  out.index.assign(indices.size() * out.stride, -1);
+  out.sq_distance.assign(indices.size() * out.stride, 0.0f);
+  out.bound.resize(indices.size());
+  for (std::size_t j = 0; j < indices.size(); ++j) {
+    const std::size_t from = static_cast<std::size_t>(indices[j]) * neighbors.stride;
+    const std::size_t to = j * out.stride;
+    int c = 0;
+    for (int m = 0; m < neighbors.count[indices[j]]; ++m) {
+      const int kept = renumbered[neighbors.index[from + m]];
+      if (kept < 0) continue;
+      out.index[to + c] = kept;
+      out.sq_distance[to + c] = neighbors.sq_distance[from + m];
+      ++c;
+    }
+    out.count[j] = c;
+    out.bound[j] = neighbors.bound[indices[j]];
+  }
+  return out;
+}
+
 void Append(PointCloud& cloud, const PointCloud& other) {
   if (cloud.empty()) {
     cloud = other;

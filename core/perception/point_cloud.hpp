@@ -25,6 +25,33 @@ struct PointCloud {
   bool has_pixels() const { return !pixels.empty(); }
 };
 
+/// Each point's nearest neighbours within its cloud, as far as a search found them: point
+/// i's count[i] neighbours are entries [i * stride, i * stride + count[i]) of `index`
+/// (indices into the cloud, in ascending distance, the point itself first) and of
+/// `sq_distance` (m^2), and every point of the cloud not listed lies at a squared distance
+/// of at least bound[i]. The outlier removal's search gives them, and the registration takes
+/// its GICP covariances' neighbours from them instead of searching again
+/// (RegisterFineAndRefine).
+struct CloudNeighbors {
+  int stride = 0;
+  std::vector<int> count;
+  std::vector<int> index;
+  std::vector<float> sq_distance;
+  std::vector<float> bound;
+
+  std::size_t size() const { return count.size(); }
+  bool empty() const { return count.empty(); }
+  /// Whether point i's k nearest are listed beyond doubt: at least k listed, no two of the
+  /// first k at the same distance, the k-th nearer than the next listed and than the bound
+  /// (so that a search, whatever its order among equals, finds the same k in the same order).
+  bool HoldsNearest(std::size_t i, int k) const;
+};
+
+/// The neighbours among the points at `indices` (as Subset keeps them), renumbered: a
+/// neighbour not kept is left out, and the bounds stand. Throws std::invalid_argument when
+/// an index is outside `neighbors`.
+CloudNeighbors SubsetNeighbors(const CloudNeighbors& neighbors, const std::vector<int>& indices);
+
 /// Throws std::invalid_argument (naming `what`) when the attribute vectors' sizes disagree
 /// with the point count or a point is not finite.
 void CheckCloud(const PointCloud& cloud, const char* what);

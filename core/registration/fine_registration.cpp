@@ -77,30 +77,59 @@ void CheckInputCloud(const PointCloud& cloud, const char* what) {
 // Surface normals by PCA of the k nearest neighbours (the eigenvector of the smallest
 // eigenvalue of their covariance); they define the point-to-plane residual (Eq. 3.5) and
 // the GICP covariances R diag(eps, 1, 1) R^T = I - (1 - eps) n n^T (Eq. 3.7).
-std::vector<Eigen::Vector3f> PcaNormals(const KdTree& tree, int k, int num_threads) {
-  const auto& points = tree.points();
+// The normal of the `count` points index(0), index(1), ... (in that order).
+template <class Index>
+Eigen::Vector3f PcaNormal(const std::vector<Eigen::Vector3f>& points, int count,
+                          const Index& index) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int m = 0; m < count; ++m) {
+    const Eigen::Vector3f& p = points[index(m)];
+    mean += p.cast<double>();
+  }
+  mean /= static_cast<double>(count);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int m = 0; m < count; ++m) {
+    const Eigen::Vector3f& p = points[index(m)];
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+  // Coincident neighbours have no plane; any unit vector is as good as another.
+  return normal.allFinite() ? Eigen::Vector3f(normal.cast<float>()) : Eigen::Vector3f::UnitZ();
+}
+
+// PCA normals of `points` from their k nearest: where `known` (may be null) holds a point's
+// k nearest beyond doubt (CloudNeighbors::HoldsNearest) they are taken from it, the same
+// points in the same order as the search finds them, so the normals are the same bit for
+// bit; the other points are searched (`tree`, built here only when one is needed).
+std::vector<Eigen::Vector3f> PcaNormals(const std::vector<Eigen::Vector3f>& points, int k,
+                                        int num_threads, const CloudNeighbors* known,
+                                        const KdTree* tree = nullptr) {
   const int n = static_cast<int>(points.size());
+  std::vector<char> listed(points.size(), 0);
+  bool search = false;
+  for (int i = 0; i < n; ++i) {
+    listed[i] = known && known->HoldsNearest(i, k);
+    search = search || !listed[i];
+  }
+  std::optional<KdTree> own;
+  if (search && !tree) tree = &own.emplace(points);
   std::vector<Eigen::Vector3f> normals(points.size());
 #pragma omp parallel num_threads(num_threads)
   {
     std::vector<Neighbor> nbrs;
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      tree.KNearest(points[i], k, nbrs);
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& nb : nbrs) mean += points[nb.index].cast<double>();
-      mean /= static_cast<double>(nbrs.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& nb : nbrs) {
-        const Eigen::Vector3d d = points[nb.index].cast<double>() - mean;
-        cov += d * d.transpose();
+      if (listed[i]) {
+        const int* index = known->index.data() + static_cast<std::size_t>(i) * known->stride;
+        normals[i] = PcaNormal(points, k, [index](int m) { return index[m]; });
+      } else {
+        tree->KNearest(points[i], k, nbrs);
+        normals[i] = PcaNormal(points, static_cast<int>(nbrs.size()),
+                               [&nbrs](int m) { return nbrs[m].index; });
       }
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);
-      const Eigen::Vector3d normal = eig.eigenvectors().col(0);
-      // Coincident neighbours have no plane; any unit vector is as good as another.
-      normals[i] =
-          normal.allFinite() ? Eigen::Vector3f(normal.cast<float>()) : Eigen::Vector3f::UnitZ();
     }
   }
   return normals;
@@ -735,7 +764,7 @@ struct FineRegistrationTarget::Impl {
     double ms = 0.0;
     std::call_once(normals_once, [&] {
       const auto start = Clock::now();
-      normals = PcaNormals(tree, neighbors, num_threads);
+      normals = PcaNormals(tree.points(), neighbors, num_threads, nullptr, &tree);
       ms = MsSince(start);
     });
     return ms;
@@ -771,7 +800,8 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
                             const Eigen::Isometry3d& initial_T_target_source,
                             const FineRegistrationSettings& settings,
                             std::vector<Eigen::Vector3f>& source_normals,
-                            std::vector<Match>& matches, bool final_pass = true) {
+                            std::vector<Match>& matches, bool final_pass = true,
+                            const CloudNeighbors* source_neighbors = nullptr) {
   const auto& t = target.impl();
   RegistrationResult result;
 
@@ -783,8 +813,8 @@ RegistrationResult FinePass(const PointCloud& source, const FineRegistrationTarg
   }
   if (settings.residual == FineResidual::kGeneralized && source_normals.empty()) {
     const auto start = Clock::now();
-    const KdTree source_tree(source.points);
-    source_normals = PcaNormals(source_tree, settings.covariance_neighbors, settings.num_threads);
+    source_normals = PcaNormals(source.points, settings.covariance_neighbors, settings.num_threads,
+                                source_neighbors);
     result.times.push_back({"covariances", MsSince(start)});
   }
 
@@ -875,15 +905,30 @@ RegistrationResult RegisterFine(const PointCloud& source, const FineRegistration
 RegistrationResult RegisterFineAndRefine(const PointCloud& source,
                                          const FineRegistrationTarget& target,
                                          const Eigen::Isometry3d& initial_T_target_source,
-                                         const FineRegistrationSettings& settings) {
+                                         const FineRegistrationSettings& settings,
+                                         const CloudNeighbors* source_neighbors) {
   CheckFineInputs(source, initial_T_target_source, settings, "RegisterFineAndRefine");
+  if (source_neighbors && !source_neighbors->empty()) {
+    const CloudNeighbors& nb = *source_neighbors;
+    const std::size_t cells = source.size() * static_cast<std::size_t>(std::max(nb.stride, 0));
+    if (nb.size() != source.size() || nb.stride < 1 || nb.index.size() != cells ||
+        nb.sq_distance.size() != cells || nb.bound.size() != source.size()) {
+      throw std::invalid_argument("RegisterFineAndRefine: source_neighbors hold " +
+                                  std::to_string(nb.size()) + " points (stride " +
+                                  std::to_string(nb.stride) + "), the source " +
+                                  std::to_string(source.size()));
+    }
+  } else {
+    source_neighbors = nullptr;
+  }
   std::vector<Eigen::Vector3f> source_normals;
   std::vector<Match> matches;
   // With a refinement pass to follow, the first pass only has to bring the source within
   // its reach.
   const bool refine = settings.refine_distance > 0.0;
-  RegistrationResult fine = FinePass(source, target, initial_T_target_source, settings,
-                                     source_normals, matches, /*final_pass=*/!refine);
+  RegistrationResult fine =
+      FinePass(source, target, initial_T_target_source, settings, source_normals, matches,
+               /*final_pass=*/!refine, source_neighbors);
   if (refine && fine.T_target_source.matrix().allFinite()) {
     FineRegistrationSettings second = settings;
     second.max_correspondence_distance = settings.refine_distance;

@@ -100,10 +100,17 @@ RegistrationResult RegisterFine(const PointCloud& source, const FineRegistration
 /// refine_distance, or no finite result), the first pass is finished instead (to the
 /// tolerances, polished, from where it stopped) and `message` says so. RegisterFine itself
 /// ignores refine_distance.
+///
+/// `source_neighbors` (may be null or empty): the source's nearest neighbours as a search
+/// already found them (HandCloudResult::neighbors). The GICP covariances take each point's
+/// covariance_neighbors nearest from them where they hold those beyond doubt
+/// (CloudNeighbors::HoldsNearest) and search the rest, so the result is the same as
+/// without them. Throws std::invalid_argument when their size is not the source's.
 RegistrationResult RegisterFineAndRefine(const PointCloud& source,
                                          const FineRegistrationTarget& target,
                                          const Eigen::Isometry3d& initial_T_target_source,
-                                         const FineRegistrationSettings& settings);
+                                         const FineRegistrationSettings& settings,
+                                         const CloudNeighbors* source_neighbors = nullptr);
 
 /// Convenience: prepares the target and registers.
 RegistrationResult RegisterFine(const PointCloud& source, const PointCloud& target,

@@ -7,7 +7,8 @@ namespace twinbench {
 RegistrationResult RegisterWithMethod(RegistrationMethod method, const PointCloud& source,
                                       const FineRegistrationTarget& target,
                                       const Eigen::Isometry3d& pre_guess,
-                                      const RegistrationPipelineSettings& settings) {
+                                      const RegistrationPipelineSettings& settings,
+                                      const CloudNeighbors* source_neighbors) {
   // Coarse stage from the pre-guess (none for fk-ICP).
   RegistrationResult coarse;
   coarse.T_target_source = pre_guess;
@@ -30,7 +31,8 @@ RegistrationResult RegisterWithMethod(RegistrationMethod method, const PointClou
   }
   // A coarse stage that failed leaves the fine stage the pre-guess, and says so.
   const Eigen::Isometry3d start = coarse.converged ? coarse.T_target_source : pre_guess;
-  RegistrationResult fine = RegisterFineAndRefine(source, target, start, settings.fine);
+  RegistrationResult fine =
+      RegisterFineAndRefine(source, target, start, settings.fine, source_neighbors);
   std::vector<StageTime> times = coarse.times;
   times.insert(times.end(), fine.times.begin(), fine.times.end());
   fine.times = std::move(times);

@@ -47,9 +47,11 @@ struct RegistrationPipelineSettings {
 /// Registers `source` (a cloud in the sensor frame) to the model (`target`, prepared once)
 /// by `method`, starting from `pre_guess` (H_fk, model <- source). The result's times hold
 /// the coarse stage's stages and the fine stage's; `iterations` counts the fine stage.
+/// `source_neighbors`: as for RegisterFineAndRefine (the same result, searched less).
 RegistrationResult RegisterWithMethod(RegistrationMethod method, const PointCloud& source,
                                       const FineRegistrationTarget& target,
                                       const Eigen::Isometry3d& pre_guess,
-                                      const RegistrationPipelineSettings& settings);
+                                      const RegistrationPipelineSettings& settings,
+                                      const CloudNeighbors* source_neighbors = nullptr);
 
 }  // namespace twinbench

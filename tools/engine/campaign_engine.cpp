@@ -36,7 +36,7 @@ MethodRecord RegisterFrames(RegistrationMethod method, const std::vector<HandClo
   for (const HandCloudResult& hand : hands) {
     RegistrationResult res;
     if (hand.cloud.size() >= 100) {
-      res = RegisterWithMethod(method, hand.cloud, target, H_fk, reg);
+      res = RegisterWithMethod(method, hand.cloud, target, H_fk, reg, &hand.neighbors);
     } else {
       res.converged = false;
     }
@@ -304,6 +304,8 @@ PoseRecord MeasurePose(const std::vector<HandView>& frames, const HandCloudSetti
       hands.push_back(ExtractHandCloud(f.frame.left_rgb, f.frame.right_rgb, f.camera, f.baseline,
                                        T_rect_sensor * f.held.T_sensor_tcp_fk, perception));
       hands.back().cloud = Transformed(hands.back().cloud, T_rect_sensor.inverse());
+      // Found in the rectified frame: rotated, the distances differ in their last bits.
+      hands.back().neighbors = CloudNeighbors();
     }
     r.perception_ms += hands.back().stereo_ms + hands.back().filters_ms;
   }

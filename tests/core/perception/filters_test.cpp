@@ -247,11 +247,21 @@ TEST(StatisticalOutlierRemoval, RemovesPlantedOutliersAndKeepsACleanPlane) {
   }
 }
 
-TEST(StatisticalOutlierRemoval, StatisticsMatchABruteForceOracle) {
-  std::mt19937 rng(9);
+// `n` points drawn uniformly in a 5 cm cube (x, y, z drawn in that order).
+PointCloud RandomCube(int n, unsigned seed) {
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.0f, 0.05f);
   PointCloud c;
-  for (int i = 0; i < 600; ++i) c.points.emplace_back(u(rng), u(rng), u(rng));
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k) p[k] = u(rng);
+    c.points.push_back(p);
+  }
+  return c;
+}
+
+TEST(StatisticalOutlierRemoval, StatisticsMatchABruteForceOracle) {
+  const PointCloud c = RandomCube(600, 9);
   OutlierRemovalSettings s;
   s.k = 8;
   s.d_thres = 0.5;
@@ -292,6 +302,91 @@ TEST(StatisticalOutlierRemoval, StatisticsMatchABruteForceOracle) {
   // The same answer with one thread.
   s.num_threads = 1;
   EXPECT_EQ(RemoveStatisticalOutliers(c, s).kept, r.kept);
+}
+
+// The float squared distance as the k-d tree sums it (dimension by dimension).
+float SearchDistance(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  float d = 0.0f;
+  for (int k = 0; k < 3; ++k) d += (a[k] - b[k]) * (a[k] - b[k]);
+  return d;
+}
+
+// The search's lists: each point's k + 1 nearest, as a brute-force sort of the float
+// squared distances gives them; and carried through subsets.
+TEST(StatisticalOutlierRemoval, ListsEachPointsNearestAsABruteForceSearch) {
+  const PointCloud c = RandomCube(500, 12);
+  OutlierRemovalSettings s;
+  s.k = 6;
+  const OutlierRemovalResult r = RemoveStatisticalOutliers(c, s);
+  const CloudNeighbors& nb = r.neighbors;
+  ASSERT_EQ(nb.size(), c.size());
+  ASSERT_EQ(nb.stride, 7);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    std::vector<std::pair<float, int>> all;
+    for (std::size_t j = 0; j < c.size(); ++j) {
+      all.push_back({SearchDistance(c.points[i], c.points[j]), static_cast<int>(j)});
+    }
+    std::sort(all.begin(), all.end());
+    ASSERT_EQ(nb.count[i], 7);
+    EXPECT_EQ(nb.index[i * 7], static_cast<int>(i));  // itself first
+    for (int m = 0; m < 7; ++m) {
+      EXPECT_EQ(nb.index[i * 7 + m], all[m].second) << "point " << i << " neighbour " << m;
+      EXPECT_EQ(nb.sq_distance[i * 7 + m], all[m].first);
+    }
+    EXPECT_EQ(nb.bound[i], all[6].first);
+    EXPECT_TRUE(nb.HoldsNearest(i, 6));
+    EXPECT_FALSE(nb.HoldsNearest(i, 7));  // the 7th nearest could tie with the 8th
+  }
+
+  // Every other point kept: the lists of the kept points among themselves.
+  std::vector<int> kept;
+  for (int i = 0; i < 500; i += 2) kept.push_back(i);
+  const CloudNeighbors sub = SubsetNeighbors(nb, kept);
+  ASSERT_EQ(sub.size(), kept.size());
+  int held = 0;
+  for (std::size_t j = 0; j < kept.size(); ++j) {
+    const int i = kept[j];
+    std::vector<std::pair<float, int>> all;
+    for (std::size_t m = 0; m < kept.size(); ++m) {
+      all.push_back({SearchDistance(c.points[i], c.points[kept[m]]), static_cast<int>(m)});
+    }
+    std::sort(all.begin(), all.end());
+    EXPECT_EQ(sub.bound[j], nb.bound[i]);
+    for (int m = 0; m < sub.count[j]; ++m) {
+      EXPECT_EQ(sub.index[j * 7 + m], all[m].second);
+      EXPECT_EQ(sub.sq_distance[j * 7 + m], all[m].first);
+    }
+    // Held for k means: the first k are the k nearest of the subset, in order.
+    for (int k = 1; k <= 6; ++k) {
+      if (!sub.HoldsNearest(j, k)) continue;
+      ++held;
+      for (int m = 0; m < k; ++m) EXPECT_EQ(sub.index[j * 7 + m], all[m].second);
+      EXPECT_LT(all[k - 1].first, all[k].first);
+    }
+  }
+  EXPECT_GT(held, 200);
+  EXPECT_THROW(SubsetNeighbors(nb, {0, 500}), std::invalid_argument);
+}
+
+// HoldsNearest on hand-made lists: ties, the bound, too few listed.
+TEST(CloudNeighbors, HoldsTheNearestOnlyBeyondDoubt) {
+  CloudNeighbors nb;
+  nb.stride = 4;
+  nb.count = {4, 4, 2, 4};
+  nb.index = {0, 1, 2, 3, 1, 0, 2, 3, 2, 0, -1, -1, 3, 2, 1, 0};
+  nb.sq_distance = {0, 1, 2, 3, 0, 1, 1, 4, 0, 1, 0, 0, 0, 1, 2, 2};
+  nb.bound = {3, 4, 9, 2};
+  EXPECT_TRUE(nb.HoldsNearest(0, 3));   // 0 < 1 < 2 < the 4th's 3
+  EXPECT_FALSE(nb.HoldsNearest(0, 4));  // the 4th at the bound: another could tie
+  EXPECT_TRUE(nb.HoldsNearest(1, 1));
+  EXPECT_FALSE(nb.HoldsNearest(1, 2));  // two at distance 1: either could be second
+  EXPECT_FALSE(nb.HoldsNearest(1, 3));
+  EXPECT_TRUE(nb.HoldsNearest(2, 2));   // both listed, the rest at least 9 away
+  EXPECT_FALSE(nb.HoldsNearest(2, 3));  // only two listed
+  EXPECT_TRUE(nb.HoldsNearest(3, 2));
+  EXPECT_FALSE(nb.HoldsNearest(3, 3));  // the 3rd ties with the 4th
+  EXPECT_FALSE(nb.HoldsNearest(4, 1));  // no such point
+  EXPECT_FALSE(nb.HoldsNearest(0, 0));
 }
 
 TEST(StatisticalOutlierRemoval, LowerBoundOfEq2_11RemovesDenseClumps) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/registration/kdtree.hpp"
 #include "support/rendered_hand.hpp"
 
 namespace twinbench {
@@ -54,6 +55,37 @@ TEST(ExtractHandCloud, KeepsTheHandOfTheRenderedPair) {
   for (const Eigen::Vector3f& p : r.cloud.points) {
     ASSERT_LT((T_tcp_sensor * p).norm(), 0.2f);
   }
+}
+
+// The outlier removal's lists, carried to the hand cloud: where they hold a point's 20
+// nearest (the GICP covariances' k) they are the 20 nearest within the hand cloud.
+TEST(ExtractHandCloud, ItsNeighborsAreTheNearestWithinTheHandCloud) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const HandCloudResult r =
+      ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, FkGuess(h.T_sensor_tcp));
+  const CloudNeighbors& nb = r.neighbors;
+  ASSERT_EQ(nb.size(), r.cloud.size());
+  ASSERT_GT(r.cloud.size(), 5000u);
+  const KdTree tree(r.cloud.points);
+  std::vector<Neighbor> nearest;
+  std::size_t held = 0;
+  for (std::size_t i = 0; i < r.cloud.size(); ++i) {
+    if (!nb.HoldsNearest(i, 20)) continue;
+    ++held;
+    tree.KNearest(r.cloud.points[i], 20, nearest);
+    for (int m = 0; m < 20; ++m) {
+      ASSERT_EQ(nb.index[i * nb.stride + m], nearest[m].index) << "point " << i << ", " << m;
+      ASSERT_EQ(nb.sq_distance[i * nb.stride + m], nearest[m].sq_distance);
+    }
+  }
+  std::printf("the lists hold the 20 nearest of %zu of %zu hand points\n", held, r.cloud.size());
+  EXPECT_GT(held, r.cloud.size() * 8 / 10);
+  // Without the outlier removal there are no lists.
+  HandCloudSettings no_outliers;
+  no_outliers.remove_outliers = false;
+  EXPECT_TRUE(ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline,
+                               FkGuess(h.T_sensor_tcp), no_outliers)
+                  .neighbors.empty());
 }
 
 TEST(ExtractHandCloud, SameInputSameCloud) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/math/pose.hpp"
+#include "core/perception/hand_cloud.hpp"
 #include "core/registration/kdtree.hpp"
 #include "core/registration/pipeline.hpp"
 #include "support/rendered_hand.hpp"
@@ -317,6 +318,46 @@ TEST(FineRegistration, RefinementPassDropsABandBesideTheSurface) {
 // A refinement pass that finds nothing to pair (refine_distance 1 um against 0.3 mm of noise)
 // leaves the first pass's result, finished to the tolerances and polished like a single pass,
 // and the message says why.
+// The stereo hand cloud's neighbour lists (from its outlier removal) spare the covariances'
+// search and change nothing: the same registration, bit for bit, with and without them.
+TEST(FineRegistration, SourceNeighborsGiveTheSameResult) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  Eigen::Isometry3d T_fk = h.T_sensor_tcp;
+  T_fk.translation() += Eigen::Vector3d(0.002, -0.0015, 0.0016);
+  const HandCloudResult hand =
+      ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, T_fk);
+  ASSERT_EQ(hand.neighbors.size(), hand.cloud.size());
+  FineRegistrationSettings s = Settings(FineResidual::kGeneralized, 2);
+  s.refine_distance = 0.002;
+  s.gicp_robust_scale = 0.0003;
+  const FineRegistrationTarget prepared(HandTarget(), s);
+  // The target is in the sensor frame: start 2 mm off the identity.
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+  start.translation() = Eigen::Vector3d(0.001, -0.001, 0.0015);
+  const RegistrationResult a = RegisterFineAndRefine(hand.cloud, prepared, start, s);
+  const RegistrationResult b =
+      RegisterFineAndRefine(hand.cloud, prepared, start, s, &hand.neighbors);
+  ASSERT_TRUE(a.converged) << a.message;
+  EXPECT_TRUE(a.T_target_source.matrix() == b.T_target_source.matrix());
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.fitness, b.fitness);
+  EXPECT_LT(a.T_target_source.translation().norm(), 0.5e-3);  // the same hand, stereo vs exact
+  // Through the method pipeline too, and an empty list is no list.
+  RegistrationPipelineSettings p;
+  p.fine = s;
+  const RegistrationResult c = RegisterWithMethod(RegistrationMethod::kFkIcp, hand.cloud, prepared,
+                                                  start, p, &hand.neighbors);
+  EXPECT_TRUE(c.T_target_source.matrix() == a.T_target_source.matrix());
+  const CloudNeighbors none;
+  EXPECT_TRUE(
+      RegisterFineAndRefine(hand.cloud, prepared, start, s, &none).T_target_source.matrix() ==
+      a.T_target_source.matrix());
+  // Lists of another cloud are an error.
+  const CloudNeighbors other = SubsetNeighbors(hand.neighbors, {0, 1, 2});
+  EXPECT_THROW(RegisterFineAndRefine(hand.cloud, prepared, start, s, &other),
+               std::invalid_argument);
+}
+
 TEST(FineRegistration, AFailedRefinementPassFinishesTheFirstPass) {
   const PointCloud& target = HandTarget();
   std::mt19937 rng(11);
