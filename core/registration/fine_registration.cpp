@@ -682,6 +682,17 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
   // whose matches come back unchanged, and the last round, are solved to the tolerances.
   double moved_angle = last_angle, moved_shift = last_shift;  // the main loop's last step
   bool exact = false;
+  // Matches and counts at T only: inliers and squared distances, no linearization.
+  auto matched_counts = [&](const Eigen::Isometry3d& at) {
+    return CorrespondencePass(
+        source, tree, at, max_distance, s.num_threads, matches, partials,
+        [](int, int, const Eigen::Vector3d&, const Eigen::Vector3d&, Partial&) {});
+  };
+  bool unchecked = false;  // out.T's matches not yet checked for degeneracy
+  struct {
+    Eigen::Isometry3d T;
+    Partial last;
+  } before{out.T, out.last};  // out.T and out.last before the unchecked end point
   for (int round = 0; round < kPolishRounds; ++round) {
     if (round == kPolishRounds - 1) exact = true;
     const double round_rotation_tolerance =
@@ -690,7 +701,7 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
         exact ? translation_tolerance
               : std::max(translation_tolerance, kInexactSolve * moved_shift);
     Eigen::Isometry3d Tp = out.T;
-    bool settled = false;
+    bool settled = false, degenerate = false;
     for (int k = 0; k < kPolishSteps && !settled; ++k) {
       const Eigen::Vector3d c = Tp * centroid_source;
       residual.Begin(Tp);
@@ -699,16 +710,37 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
                                    Partial& acc) { residual.Linearize(i, j, r, p - c, acc); });
       Residual::Finish(sums);
       ++out.iterations;
+      // The first step's sums are those of the round's start with its new pairs: the check
+      // the rematch at the end of the last round left to this round (below).
+      if (k == 0 && unchecked &&
+          !DegenerateCorrespondences(sums, out.iterations, Residual::kMinInliers, s).empty()) {
+        degenerate = true;
+        break;
+      }
       double angle = 0.0, shift = 0.0;
       const std::optional<Eigen::Isometry3d> step = GaussNewtonStep(sums, c, &angle, &shift);
       if (!step) break;
       Tp = *step * Tp;
       settled = angle < round_rotation_tolerance && shift < round_translation_tolerance;
     }
+    if (degenerate) {  // the last round's end point had degenerate matches: not taken
+      out.T = before.T;
+      out.last = before.last;
+      break;
+    }
     if (!settled || !Tp.matrix().allFinite()) break;  // keep the last settled end point
-    const Partial sums = matched_sums(Tp);
+    // Matched again at the end point. After a round whose solve was inexact another round
+    // follows, whose first step sums the new pairs at this very point: that step is the
+    // degeneracy check, and the rematch here only counts (no linearization).
+    const bool defer = !exact;
+    const Partial sums = defer ? matched_counts(Tp) : matched_sums(Tp);
     ++out.iterations;
-    if (!DegenerateCorrespondences(sums, out.iterations, Residual::kMinInliers, s).empty()) break;
+    if (!defer &&
+        !DegenerateCorrespondences(sums, out.iterations, Residual::kMinInliers, s).empty()) {
+      break;
+    }
+    unchecked = defer;
+    before = {out.T, out.last};
     moved_angle = RotationLog(Tp.linear() * out.T.linear().transpose()).norm();
     moved_shift = (Tp * centroid_source - out.T * centroid_source).norm();
     out.T = Tp;
