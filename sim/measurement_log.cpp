@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -302,11 +303,11 @@ MeasurementLog ReadMeasurementLog(const std::string& path, const KinematicTree& 
   return log;
 }
 
-void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
-                         const std::vector<LogFrame>& frames,
-                         const std::vector<TreeSample>& samples,
-                         const std::vector<bool>& effort_logged,
-                         const std::vector<std::string>& names, const std::vector<double>& times) {
+std::string MeasurementLogText(const KinematicTree& tree, const std::vector<LogFrame>& frames,
+                               const std::vector<TreeSample>& samples,
+                               const std::vector<bool>& effort_logged,
+                               const std::vector<std::string>& names,
+                               const std::vector<double>& times) {
   std::ostringstream out;
   out << "sample";
   if (!times.empty()) out << ",time";
@@ -352,9 +353,23 @@ void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
     }
     out << "\n";
   }
+  return out.str();
+}
+
+void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
+                         const std::vector<LogFrame>& frames,
+                         const std::vector<TreeSample>& samples,
+                         const std::vector<bool>& effort_logged,
+                         const std::vector<std::string>& names, const std::vector<double>& times) {
+  const std::string text = MeasurementLogText(tree, frames, samples, effort_logged, names, times);
+  errno = 0;
   std::ofstream file(path);
-  file << out.str();
-  if (!file) throw MeasurementLogError(path + ": cannot write");
+  file << text;
+  file.close();  // the buffer's last write happens here: checked after it
+  if (!file) {
+    throw MeasurementLogError(path + ": cannot write" +
+                              (errno != 0 ? std::string(": ") + std::strerror(errno) : ""));
+  }
 }
 
 }  // namespace twinbench

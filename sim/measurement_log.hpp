@@ -59,9 +59,17 @@ struct MeasurementLog {
 MeasurementLog ReadMeasurementLog(const std::string& path, const KinematicTree& tree,
                                   const std::vector<LogFrame>& frames);
 
-/// Writes a log in the same format (17 significant digits; a frame not seen in a sample as
-/// empty cells; efforts for the variables with `effort_logged`). `names` and `times` may
-/// be empty. Throws MeasurementLogError when the file cannot be written.
+/// A log in the same format (17 significant digits; a frame not seen in a sample as empty
+/// cells; efforts for the variables with `effort_logged`). `names` and `times` may be
+/// empty.
+std::string MeasurementLogText(const KinematicTree& tree, const std::vector<LogFrame>& frames,
+                               const std::vector<TreeSample>& samples,
+                               const std::vector<bool>& effort_logged,
+                               const std::vector<std::string>& names = {},
+                               const std::vector<double>& times = {});
+
+/// Writes MeasurementLogText to `path`. Throws MeasurementLogError naming the file and the
+/// system's reason when it cannot be written whole (checked when the file is closed).
 void WriteMeasurementLog(const std::string& path, const KinematicTree& tree,
                          const std::vector<LogFrame>& frames,
                          const std::vector<TreeSample>& samples,

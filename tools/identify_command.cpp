@@ -19,6 +19,7 @@
 #include "sim/tracker.hpp"
 #include "sim/twin.hpp"
 #include "sim/urdf_tree.hpp"
+#include "tools/engine/output_file.hpp"
 #include "tools/identify_commands.hpp"
 #include "tools/identify_output.hpp"
 #include "tools/outputs.hpp"
@@ -33,20 +34,13 @@ double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// A log written through a temporary file, so that the file under its name is whole.
+// A log written whole or not at all (WriteFileAtomically: a synced temporary file renamed
+// into place; an OutputError naming the file and the reason).
 void WriteLogAtomically(const fs::path& path, const KinematicTree& tree,
                         const std::vector<LogFrame>& frames, const std::vector<TreeSample>& samples,
                         const std::vector<bool>& effort_logged,
                         const std::vector<std::string>& names, const std::vector<double>& times) {
-  const fs::path tmp = path.string() + ".tmp";
-  WriteMeasurementLog(tmp.string(), tree, frames, samples, effort_logged, names, times);
-  fs::rename(tmp, path);
-}
-
-void WriteTruthAtomically(const fs::path& path, const TruthSidecar& truth) {
-  const fs::path tmp = path.string() + ".tmp";
-  WriteTruthSidecar(tmp.string(), truth);
-  fs::rename(tmp, path);
+  WriteFileAtomically(path, MeasurementLogText(tree, frames, samples, effort_logged, names, times));
 }
 
 std::string Vec3(const Eigen::Vector3d& v, int digits) {
@@ -214,7 +208,7 @@ TrackerLogCounts WriteTrackerLog(const Scenario& scenario, const TrackerLogOptio
 
   fs::create_directories(out);
   WriteLogAtomically(out / "log.csv", tree, frames, samples, effort_logged, names, times);
-  WriteTruthAtomically(out / "truth.json", truth);
+  WriteTruthSidecar((out / "truth.json").string(), truth);
   std::ostringstream y;
   // The noise of a mean of o.frames frames.
   const double sigma_mm =
@@ -339,7 +333,7 @@ int RunSynthLog(const SynthLogOptions& o) {
 
   fs::create_directories(out);
   WriteLogAtomically(out / "log.csv", tree, frames, samples, effort_logged, {}, {});
-  WriteTruthAtomically(out / "truth.json", sidecar);
+  WriteTruthSidecar((out / "truth.json").string(), sidecar);
   YAML::Node node = LoadYamlDocument(config.path);
   node["urdf"] = fs::absolute(config.urdf_path).lexically_normal().string();
   node["log"] = "log.csv";

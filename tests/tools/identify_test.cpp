@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <sstream>
 
@@ -138,6 +139,31 @@ TEST(MeasurementLog, WrittenAndReadBackExactly) {
     }
   }
   EXPECT_GT(occluded, 5);  // empty cells were written and read as not seen
+}
+
+// The writer writes the text whole or says why not: a full device is an error naming the
+// file and the reason (its last buffer is written when the file is closed, and checked).
+TEST(MeasurementLog, WritesItsTextOrNamesTheFileAndTheReason) {
+  const KinematicTree tree = LoadUrdfTree(PandaUrdf());
+  TreeSimulationSettings sim;
+  sim.samples = 3;
+  const std::vector<TreeSample> samples =
+      SimulateTreeSamples(PandaProblem(tree), {}, Eigen::VectorXd(), sim);
+  const fs::path file = TempDir("log_write") / "log.csv";
+  const std::vector<bool> efforts(7, true);
+  WriteMeasurementLog(file.string(), tree, kPandaFrames, samples, efforts);
+  std::ifstream in(file);
+  const std::string written((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(written, MeasurementLogText(tree, kPandaFrames, samples, efforts));
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+  try {
+    WriteMeasurementLog("/dev/full", tree, kPandaFrames, samples, efforts);
+    ADD_FAILURE() << "writing to /dev/full did not fail";
+  } catch (const MeasurementLogError& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full: cannot write: No space left on device"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(MeasurementLog, EveryMalformedLogNamesFileLineColumnAndProblem) {
