@@ -142,12 +142,14 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
     work = VoxelGrid(work, VoxelGridSettings{settings.voxel_leaf});
   }
   r.voxels = work.size();
-  CloudNeighbors neighbors;  // of `work`: the outlier removal's search
+  CloudNeighbors neighbors;  // of the voxels: the outlier removal's search
+  std::vector<int> kept;     // the voxels the outlier removal kept
   if (settings.remove_outliers && work.size() > static_cast<std::size_t>(settings.outliers.k)) {
     OutlierRemovalSettings outliers = settings.outliers;
     outliers.num_threads = settings.num_threads;
     OutlierRemovalResult removed = RemoveStatisticalOutliers(work, outliers);
-    neighbors = SubsetNeighbors(removed.neighbors, removed.kept);
+    neighbors = std::move(removed.neighbors);
+    kept = std::move(removed.kept);
     work = std::move(removed.cloud);
   }
   r.inliers = work.size();
@@ -155,7 +157,12 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   segmentation.num_threads = settings.num_threads;
   HandSegmentationResult hand = SegmentHand(work, T_sensor_tcp_fk, segmentation);
   r.cloud = std::move(hand.cloud);
-  if (!neighbors.empty()) r.neighbors = SubsetNeighbors(neighbors, hand.kept);
+  // The hand's voxels among the lists: renumbered once, for both selections.
+  if (!neighbors.empty()) {
+    std::vector<int> voxels(hand.kept.size());
+    for (std::size_t j = 0; j < hand.kept.size(); ++j) voxels[j] = kept[hand.kept[j]];
+    r.neighbors = SubsetNeighbors(neighbors, voxels);
+  }
   r.hand = r.cloud.size();
   r.filters_ms = MsSince(t1);
   return r;

@@ -152,6 +152,11 @@ struct Partial {
   }
 };
 
+// A correspondence pass's `linearize` that adds nothing: matches, inliers and squared
+// distances only (the fitness, the polish's rematch after an inexact round).
+constexpr auto kCountOnly = [](int, int, const Eigen::Vector3d&, const Eigen::Vector3d&, Partial&) {
+};
+
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
   S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
@@ -684,9 +689,8 @@ LoopOutcome RunIcp(const std::vector<Eigen::Vector3f>& source, const KdTree& tre
   bool exact = false;
   // Matches and counts at T only: inliers and squared distances, no linearization.
   auto matched_counts = [&](const Eigen::Isometry3d& at) {
-    return CorrespondencePass(
-        source, tree, at, max_distance, s.num_threads, matches, partials,
-        [](int, int, const Eigen::Vector3d&, const Eigen::Vector3d&, Partial&) {});
+    return CorrespondencePass(source, tree, at, max_distance, s.num_threads, matches, partials,
+                              kCountOnly);
   };
   bool unchecked = false;  // out.T's matches not yet checked for degeneracy
   struct {
@@ -765,9 +769,8 @@ std::pair<double, std::size_t> Fitness(const std::vector<Eigen::Vector3f>& sourc
                                        double max_distance, int num_threads,
                                        std::vector<Match>& matches) {
   std::vector<Partial> partials;
-  const Partial total = CorrespondencePass(
-      source, tree, T, static_cast<float>(max_distance), num_threads, matches, partials,
-      [](int, int, const Eigen::Vector3d&, const Eigen::Vector3d&, Partial&) {});
+  const Partial total = CorrespondencePass(source, tree, T, static_cast<float>(max_distance),
+                                           num_threads, matches, partials, kCountOnly);
   if (total.inliers == 0) return {std::numeric_limits<double>::infinity(), 0};
   return {total.sq_distance / total.inliers, static_cast<std::size_t>(total.inliers)};
 }
