@@ -88,6 +88,9 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   reg.fine.num_threads = reg.sift.num_threads = 1;
   reg.fpfh.num_threads = reg.shot.num_threads = reg.cshot.num_threads = 1;
   std::vector<double> acquire, stereo, filters, pose_total, other_stereo, other_filters;
+  // The same stages' CPU time, every thread of the process counted (SGBM's two stripes, the
+  // window refinement's and llvmpipe's threads): the 100 ms is of CPU.
+  std::vector<double> acquire_cpu, perception_cpu, registration_cpu, pose_cpu;
   // The other stereo region beside the scenario's (perception.stereo_region).
   HandCloudSettings other = settings.scenario.perception;
   other.stereo_region =
@@ -96,10 +99,13 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   for (int pose : poses) {
     int misses = 0;
     const auto ta = Clock::now();
+    const double ca = ProcessCpuMs();
     PoseAcquisition a = source->Acquire(pose, &misses);
     CompleteTracker(context, a, source->Nominal());
     acquire.push_back(Ms(ta, Clock::now()));
+    acquire_cpu.push_back(ProcessCpuMs() - ca);
     double s = 0.0, f = 0.0;
+    const double cp = ProcessCpuMs();
     for (const HandView& v : a.frames) {
       const HandCloudResult h =
           ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline,
@@ -107,6 +113,7 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
       s += h.stereo_ms;
       f += h.filters_ms;
     }
+    perception_cpu.push_back(ProcessCpuMs() - cp);
     stereo.push_back(s);
     filters.push_back(f);
     double so = 0.0, fo = 0.0;
@@ -118,7 +125,11 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     }
     other_stereo.push_back(so);
     other_filters.push_back(fo);
+    // The record's perception again (the same work as timed above), then its registrations.
+    const double cr = ProcessCpuMs();
     const PoseRecord r = MeasureAcquisition(a, source->Nominal(), settings, *context.target, reg);
+    registration_cpu.push_back(std::max(0.0, ProcessCpuMs() - cr - perception_cpu.back()));
+    pose_cpu.push_back(acquire_cpu.back() + perception_cpu.back() + registration_cpu.back());
     double total = acquire.back() + r.perception_ms;
     for (const MethodRecord& m : r.methods) {
       registration[m.method].push_back(m.ms);
@@ -131,7 +142,12 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   // core: one worker, every thread of the process pinned to one CPU (a worker alone uses the
   // second core for its perception, OpenCV's and llvmpipe's threads).
   std::map<int, PoseRunStats> runs;
-  for (int threads : {1, 2}) runs[threads] = RunCampaignPoses(context, poses, threads, {});
+  std::map<int, double> runs_cpu_s;
+  for (int threads : {1, 2}) {
+    const double c0 = ProcessCpuMs();
+    runs[threads] = RunCampaignPoses(context, poses, threads, {});
+    runs_cpu_s[threads] = (ProcessCpuMs() - c0) * 1e-3;
+  }
 
   // The campaign as the verb runs it: the tracker calibrated alongside the poses on 2 threads.
   std::vector<PoseRecord> records;
@@ -157,12 +173,18 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     if (pinned.ok()) one_core = RunCampaignPoses(context, poses, 1, {}).wall_s;
   }
 
-  std::printf("\n%d poses of %s, %d frame(s) each; stages on one thread (median ms per pose)\n",
-              o.poses, settings.scenario.path.c_str(), vc.frames_per_pose);
-  std::printf("  %-44s %9.1f\n", "acquisition (hold, render the pair, tracker)", Median(acquire));
-  std::printf("  %-44s %9.1f   (stereo_region %s)\n", "stereo (matching, depth, cloud)",
-              Median(stereo), StereoRegionName(settings.scenario.perception.stereo_region));
-  std::printf("  %-44s %9.1f\n", "filters and segmentation", Median(filters));
+  std::printf(
+      "\n%d poses of %s, %d frame(s) each; stages on one worker (median ms per pose: wall, and "
+      "the CPU of every thread)\n",
+      o.poses, settings.scenario.path.c_str(), vc.frames_per_pose);
+  std::printf("  %-44s %9s %9s\n", "", "wall", "CPU");
+  std::printf("  %-44s %9.1f %9.1f\n", "acquisition (hold, render the pair, tracker)",
+              Median(acquire), Median(acquire_cpu));
+  std::printf("  %-44s %9.1f %9s   (stereo_region %s)\n", "stereo (matching, depth, cloud)",
+              Median(stereo), "", StereoRegionName(settings.scenario.perception.stereo_region));
+  std::printf("  %-44s %9.1f %9s\n", "filters and segmentation", Median(filters), "");
+  std::printf("  %-44s %9.1f %9.1f\n", "  stereo, filters and segmentation together",
+              Median(stereo) + Median(filters), Median(perception_cpu));
   std::printf(
       "  %-44s %9.1f / %.1f\n",
       (std::string("  stereo / filters on stereo_region ") + StereoRegionName(other.stereo_region))
@@ -172,8 +194,13 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     std::printf("  %-44s %9.1f\n", (std::string("registration ") + MethodName(m)).c_str(),
                 Median(v));
   }
-  std::printf("  %-44s %9.1f   (target <= 100)\n", "per pose in all", Median(pose_total));
+  std::printf("  %-44s %9s %9.1f\n", "  registration, every method together", "",
+              Median(registration_cpu));
+  std::printf("  %-44s %9.1f %9.1f   (target: CPU <= 100)\n", "per pose in all", Median(pose_total),
+              Median(pose_cpu));
   const double one = runs[1].wall_s, two = runs[2].wall_s;
+  std::printf("pose phase CPU per pose: %.1f ms on 1 thread, %.1f ms on 2\n",
+              runs_cpu_s[1] * 1e3 / o.poses, runs_cpu_s[2] * 1e3 / o.poses);
   std::printf("pose phase: %.2f s on 1 thread, %.2f s on 2 (%.2fx; target >= 1.8x)\n", one, two,
               one / two);
   if (one_core > 0.0) {

@@ -601,16 +601,42 @@ void RefineSubpixel(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& 
 }
 
 // Cubic convolution (Keys, a = -1/2: Catmull-Rom) at t in [0, 1) between p0 and p1, from
-// the samples pm, p0, p1, p2 one apart, with its derivative from the same kernel; any
-// arithmetic type (WindowRow's lanes: inlined there, so into its AVX2 clone too).
+// the samples pm, p0, p1, p2 one apart, with its derivative from the same kernel: the
+// polynomial's coefficients of one sample interval (CubicTable), then its value and slope at
+// t (any arithmetic type: WindowRow's lanes, inlined there, so into its AVX2 clone too).
+struct CubicCoefficients {
+  double p0, c, b, a;
+};
+inline CubicCoefficients CubicOf(double pm, double p0, double p1, double p2) {
+  return {p0, p1 - pm, 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2, -pm + 3.0 * p0 - 3.0 * p1 + p2};
+}
 template <class T>
-__attribute__((always_inline)) inline void CubicKernel(const T& pm, const T& p0, const T& p1,
-                                                       const T& p2, const T& t, T* value,
+__attribute__((always_inline)) inline void CubicKernel(const T& p0, const T& c, const T& b,
+                                                       const T& a, const T& t, T* value,
                                                        T* derivative) {
-  const T a = -pm + 3.0 * p0 - 3.0 * p1 + p2, b = 2.0 * pm - 5.0 * p0 + 4.0 * p1 - p2;
-  const T c = p1 - pm;
   *value = 0.5 * (2.0 * p0 + t * (c + t * (b + t * a)));
   *derivative = 0.5 * (c + t * (2.0 * b + t * 3.0 * a));
+}
+
+// Every row of R (CV_32F) as the cubic's coefficients of each sample interval i (between
+// samples i and i + 1), for i in [-kCubicPad, cols + kCubicPad), the row's ends repeated:
+// CV_64F, 4 doubles per interval. An interval further out has the same samples as the
+// table's first or last, so an index clamped into the table reads what the clamped samples
+// would give, and the windows' lookups are one load each, computed once for every pixel.
+constexpr int kCubicPad = 2;
+cv::Mat CubicTable(const cv::Mat& R) {
+  const int width = R.cols;
+  cv::Mat table(R.rows, (width + 2 * kCubicPad) * 4, CV_64F);
+  for (int y = 0; y < R.rows; ++y) {
+    const float* r = R.ptr<float>(y);
+    auto* out = reinterpret_cast<CubicCoefficients*>(table.ptr<double>(y));
+    for (int i = -kCubicPad; i < width + kCubicPad; ++i) {
+      out[i + kCubicPad] =
+          CubicOf(r[std::clamp(i - 1, 0, width - 1)], r[std::clamp(i, 0, width - 1)],
+                  r[std::clamp(i + 1, 0, width - 1)], r[std::clamp(i + 2, 0, width - 1)]);
+    }
+  }
+  return table;
 }
 
 // Window pixels farther than this from the centre's plane belong to another surface (px).
@@ -651,6 +677,10 @@ cv::Mat SmoothValid(const cv::Mat& map, const cv::Mat& valid, const cv::Mat& smo
 // its pixel, in the same order, so the result is the same bit for bit.
 using Lanes = double __attribute__((vector_size(32)));
 using LaneMask = long long __attribute__((vector_size(32)));
+// 1.5 2^52: a double below 2^51 in magnitude added to it is rounded to an integer, which
+// its low mantissa bits then hold (two's complement against kRoundMagicBits).
+constexpr double kRoundMagic = 6755399441055744.0;
+constexpr long long kRoundMagicBits = 0x4338000000000000LL;
 constexpr int kLanes = 4;
 
 // What WindowPass reads (below).
@@ -660,7 +690,7 @@ struct WindowPassInputs {
   const cv::Mat& slope_map;
   const cv::Mat& curve_map;
   const cv::Mat& L;
-  const cv::Mat& R;
+  const cv::Mat& cubic;  ///< CubicTable of the right image's rows
   const cv::Mat& mask;
   int x_offset, width, radius, iterations;
 };
@@ -669,7 +699,7 @@ struct WindowPassInputs {
 __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPassInputs& in, int y,
                                                                  cv::Mat& out) {
   const cv::Mat &base = in.base, &matched = in.matched, &slope_map = in.slope_map;
-  const cv::Mat &curve_map = in.curve_map, &L = in.L, &R = in.R, &mask = in.mask;
+  const cv::Mat &curve_map = in.curve_map, &L = in.L, &cubic = in.cubic, &mask = in.mask;
   const int x_offset = in.x_offset, width = in.width, radius = in.radius;
   const int iterations = in.iterations, cols = base.cols;
   const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
@@ -682,6 +712,11 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
   const float* m_row = matched.ptr<float>(y);
   const float* b_row = base.ptr<float>(y);
   float* o_row = out.ptr<float>(y);
+  // At most 21 x 21 window pixels (radius <= 10), 14 kB an array: on the stack, aligned.
+  Lanes window_d[21 * 21], window_l[21 * 21], window_x[21 * 21], window_s[21 * 21];
+  LaneMask window_valid[21 * 21];
+  // The intervals CubicTable holds; any further out reads the same samples as its ends.
+  const LaneMask lo = LaneMask{} - kCubicPad, hi = LaneMask{} + (width + kCubicPad - 1);
   for (int x0 = radius; x0 < cols - radius; x0 += kLanes) {
     // The run's pixels: which to refine, and each one's surface.
     bool run[kLanes] = {}, any = false;
@@ -709,39 +744,65 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
     // The row's last run may reach past cols - radius: its lanes there read what the last
     // pixel before reads (kk below), and are dropped.
     const int lanes = std::min(kLanes, cols - radius - x0);
+    // What the window reads that does not move with D: each window pixel's matched disparity
+    // (and whether it is valid), grey level, column in the right image's rows, and the
+    // surface's in-row terms (cross + hxx u) u.
+    int w = 0;
+    for (int v = -radius; v <= radius; ++v) {
+      const float* l = L.ptr<float>(y + v) + x0;
+      const float* dm = base.ptr<float>(y + v) + x0;
+      const Lanes cross = sx + hxy * v;
+      for (int u = -radius; u <= radius; ++u, ++w) {
+        for (int k = 0; k < kLanes; ++k) {
+          const int kk = std::min(k, lanes - 1);
+          window_d[w][k] = dm[kk + u], window_l[w][k] = l[kk + u];
+          window_x[w][k] = static_cast<double>(x_offset + x0 + kk + u);
+        }
+        window_valid[w] = window_d[w] > 0.0;
+        window_s[w] = (cross + hxx * u) * u;
+      }
+    }
     bool done[kLanes];
     for (int k = 0; k < kLanes; ++k) done[k] = !run[k];
     for (int it = 0; it < iterations; ++it) {
       Lanes JtJ{}, Jte{};
+      w = 0;
       for (int v = -radius; v <= radius; ++v) {
-        const float* l = L.ptr<float>(y + v) + x0;
-        const float* r = R.ptr<float>(y + v);
-        const float* dm = base.ptr<float>(y + v) + x0;
+        const char* table = reinterpret_cast<const char*>(cubic.ptr<double>(y + v));
         const Lanes row_term = sy * v + hyy * v * v;
-        const Lanes cross = sx + hxy * v;
-        for (int u = -radius; u <= radius; ++u) {
-          const Lanes surface = d + (cross + hxx * u) * u + row_term;
-          Lanes dmv{}, lv{}, pos{};
-          for (int k = 0; k < kLanes; ++k) {
-            const int kk = std::min(k, lanes - 1);
-            dmv[k] = dm[kk + u], lv[k] = l[kk + u];
-            pos[k] = static_cast<double>(x_offset + x0 + kk + u) - surface[k];
-          }
-          const Lanes gap = dmv - surface;
-          const LaneMask keep = (dmv > 0.0) & (gap <= kWindowGate) & (gap >= -kWindowGate);
-          // Cubic convolution in each lane: the four samples, the row's ends repeated.
-          Lanes t{}, pm{}, p0{}, p1{}, p2{};
-          for (int k = 0; k < kLanes; ++k) {
-            const int i = static_cast<int>(std::floor(pos[k]));
-            t[k] = pos[k] - i;
-            pm[k] = r[std::clamp(i - 1, 0, width - 1)], p0[k] = r[std::clamp(i, 0, width - 1)];
-            p1[k] = r[std::clamp(i + 1, 0, width - 1)];
-            p2[k] = r[std::clamp(i + 2, 0, width - 1)];
-          }
+        for (int u = -radius; u <= radius; ++u, ++w) {
+          const Lanes surface = d + window_s[w] + row_term;
+          const Lanes pos = window_x[w] - surface;
+          const Lanes gap = window_d[w] - surface;
+          const LaneMask keep = window_valid[w] & (gap <= kWindowGate) & (gap >= -kWindowGate);
+          // Cubic convolution in each lane: its interval's coefficients, the row's ends
+          // repeated. floor(pos) exactly: pos rounded to the nearest integer by adding 1.5 2^52
+          // (whose low mantissa bits are then that integer: a vector cast keeps the bits), one
+          // less where that rounded up.
+          const Lanes magic = pos + kRoundMagic;
+          const Lanes nearest = magic - kRoundMagic;
+          const LaneMask up = nearest > pos;  // -1 there
+          const Lanes t = pos - (up ? nearest - 1.0 : nearest);
+          LaneMask i = ((LaneMask)magic - kRoundMagicBits) + up;
+          i = i < lo ? lo : (i > hi ? hi : i);
+          const LaneMask offset = (i + kCubicPad) << 5;  // bytes: 4 doubles per interval
+          // Each lane's interval {p0, c, b, a} in one load, the four transposed into lanes.
+          const Lanes r0 = *reinterpret_cast<const Lanes*>(table + offset[0]);
+          const Lanes r1 = *reinterpret_cast<const Lanes*>(table + offset[1]);
+          const Lanes r2 = *reinterpret_cast<const Lanes*>(table + offset[2]);
+          const Lanes r3 = *reinterpret_cast<const Lanes*>(table + offset[3]);
+          const Lanes t0 = __builtin_shuffle(r0, r1, LaneMask{0, 4, 2, 6});
+          const Lanes t1 = __builtin_shuffle(r0, r1, LaneMask{1, 5, 3, 7});
+          const Lanes t2 = __builtin_shuffle(r2, r3, LaneMask{0, 4, 2, 6});
+          const Lanes t3 = __builtin_shuffle(r2, r3, LaneMask{1, 5, 3, 7});
+          const Lanes p0 = __builtin_shuffle(t0, t2, LaneMask{0, 1, 4, 5});
+          const Lanes b = __builtin_shuffle(t0, t2, LaneMask{2, 3, 6, 7});
+          const Lanes c = __builtin_shuffle(t1, t3, LaneMask{0, 1, 4, 5});
+          const Lanes a = __builtin_shuffle(t1, t3, LaneMask{2, 3, 6, 7});
           Lanes value, slope;
-          CubicKernel(pm, p0, p1, p2, t, &value, &slope);
+          CubicKernel(p0, c, b, a, t, &value, &slope);
           // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
-          const Lanes e = lv - value;
+          const Lanes e = window_l[w] - value;
           const Lanes zero{};
           JtJ += keep ? slope * slope : zero;
           Jte += keep ? slope * e : zero;
@@ -767,20 +828,20 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
   }
 }
 
-// One pass of the window refinement over the box's images (L: the left box, R: whole rows of
-// the right image, `x_offset` the box's first column in them): every pixel of `mask` (box
-// coordinates; empty: all) valid in `matched` starts at its disparity in `base` and takes up
-// to `iterations` Gauss-Newton steps of one shift for its window, the window on the surface
-// D + s . (u, v) + (u, v) H (u, v)^T / 2, s the central differences of `slope_map` and H the
-// second differences of `curve_map` (empty: H = 0, the plane). Window pixels whose `base`
+// One pass of the window refinement over the box's images (L: the left box, `cubic`: the
+// CubicTable of whole rows of the right image, `x_offset` the box's first column in them): every
+// pixel of `mask` (box coordinates; empty: all) valid in `matched` starts at its disparity in
+// `base` and takes up to `iterations` Gauss-Newton steps of one shift for its window, the window on
+// the surface D + s . (u, v) + (u, v) H (u, v)^T / 2, s the central differences of `slope_map` and
+// H the second differences of `curve_map` (empty: H = 0, the plane). Window pixels whose `base`
 // disparity is more than kWindowGate off that surface weigh nothing. The result goes to
 // `out` where it stays within 1 px of the match. Pixels are refined four at a time, one
 // per lane; a run's lanes step until all of them have stopped.
 void WindowPass(const cv::Mat& base, const cv::Mat& matched, const cv::Mat& slope_map,
-                const cv::Mat& curve_map, const cv::Mat& L, const cv::Mat& R, const cv::Mat& mask,
-                int x_offset, int width, int radius, int iterations, int num_threads,
-                cv::Mat& out) {
-  const WindowPassInputs in{base, matched,  slope_map, curve_map, L,         R,
+                const cv::Mat& curve_map, const cv::Mat& L, const cv::Mat& cubic,
+                const cv::Mat& mask, int x_offset, int width, int radius, int iterations,
+                int num_threads, cv::Mat& out) {
+  const WindowPassInputs in{base, matched,  slope_map, curve_map, L,         cubic,
                             mask, x_offset, width,     radius,    iterations};
   const int rows = base.rows;
   // Pixels are independent: any thread count gives the same result.
@@ -833,6 +894,7 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   cv::cvtColor(right_rgb.rowRange(box.y, box.y + box.height), grey_r, cv::COLOR_RGB2GRAY);
   grey_l.convertTo(L, CV_32F);
   grey_r.convertTo(R, CV_32F);
+  const cv::Mat cubic = CubicTable(R);
   const cv::Mat matched = disparity(box).clone();
   const cv::Mat box_mask = mask.empty() ? cv::Mat() : mask(box);
   // The slope: of the matched disparities smoothed over the valid ones (normalized Gaussian).
@@ -842,8 +904,8 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   const cv::Mat smooth = SmoothValid(matched, valid, smooth_valid, sigma);
   if (!quadric) {
     cv::Mat out = matched.clone();
-    WindowPass(matched, matched, smooth, cv::Mat(), L, R, box_mask, box.x, disparity.cols, radius,
-               iterations, num_threads, out);
+    WindowPass(matched, matched, smooth, cv::Mat(), L, cubic, box_mask, box.x, disparity.cols,
+               radius, iterations, num_threads, out);
     out.copyTo(disparity(box));
     return;
   }
@@ -855,8 +917,8 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
     cv::dilate(box_mask, first_mask, cv::Mat::ones(2 * reach + 1, 2 * reach + 1, CV_8UC1));
   }
   cv::Mat first = matched.clone();
-  WindowPass(matched, matched, smooth, cv::Mat(), L, R, first_mask, box.x, disparity.cols, radius,
-             kQuadricPlaneSteps, num_threads, first);
+  WindowPass(matched, matched, smooth, cv::Mat(), L, cubic, first_mask, box.x, disparity.cols,
+             radius, kQuadricPlaneSteps, num_threads, first);
   // ...then the quadric pass from it: slope and curvature of the plane pass's disparities,
   // which are free of the matcher's pixel locking; the windows start from them and are gated
   // against them.
@@ -864,7 +926,7 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
   cv::GaussianBlur(valid, curve_valid, cv::Size(0, 0), kQuadricSigma);
   cv::Mat out = matched.clone();
   WindowPass(first, matched, SmoothValid(first, valid, smooth_valid, sigma),
-             SmoothValid(first, valid, curve_valid, kQuadricSigma), L, R, box_mask, box.x,
+             SmoothValid(first, valid, curve_valid, kQuadricSigma), L, cubic, box_mask, box.x,
              disparity.cols, radius, iterations, num_threads, out);
   out.copyTo(disparity(box));
 }
