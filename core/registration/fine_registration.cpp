@@ -241,7 +241,17 @@ struct GeneralizedResidual {
   bool with_cost = true;   // sum the loss (the loop's energy reads it; the polish does not)
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
 
-  void Begin(const Eigen::Isometry3d& T) { R = T.linear(); }
+  // Weight's constants of epsilon, once per pass (the same values as computed per call).
+  bool isotropic = false;
+  double g = 0.0, quarter_g = 0.0;
+
+  void Begin(const Eigen::Isometry3d& T) {
+    R = T.linear();
+    const double a = 1.0 - epsilon;
+    isotropic = !(a > 0.0);  // eps = 1
+    g = isotropic ? 0.0 : 1.0 / a - 0.5;
+    quarter_g = 0.25 * g;
+  }
   // The loss of a squared Mahalanobis residual.
   double Loss(double m2) const {
     return robust_c2 > 0.0 ? robust_c2 * std::log1p(m2 / robust_c2) : m2;
@@ -249,14 +259,22 @@ struct GeneralizedResidual {
   double OutlierCost(double max_distance) const {
     return Loss(max_distance * max_distance / (2.0 * epsilon));
   }
-  // The weight W of one correspondence (Woodbury, above).
-  static Eigen::Matrix3d Weight(const Eigen::Vector3d& u, const Eigen::Vector3d& v, double a) {
-    if (!(a > 0.0)) return 0.5 * Eigen::Matrix3d::Identity();  // eps = 1: isotropic
-    const double g = 1.0 / a - 0.5, c = u.dot(v);
+  // The weight W of one correspondence (Woodbury, above), g = 1 / (1 - eps) - 1/2.
+  Eigen::Matrix3d Weight(const Eigen::Vector3d& u, const Eigen::Vector3d& v) const {
+    if (isotropic) return 0.5 * Eigen::Matrix3d::Identity();
+    const double c = u.dot(v);
     const double det = g * g - 0.25 * c * c;
-    const double alpha = 0.25 * g / det, beta = 0.125 * c / det;
-    Eigen::Matrix3d W = alpha * (u * u.transpose() + v * v.transpose()) +
-                        beta * (u * v.transpose() + v * u.transpose());
+    const double alpha = quarter_g / det, beta = 0.125 * c / det;
+    // alpha (u u^T + v v^T) + beta (u v^T + v u^T): symmetric to the last bit (the two sums of
+    // an entry and its mirror have the same terms, and addition commutes), so the upper
+    // triangle is computed and mirrored.
+    Eigen::Matrix3d W;
+    for (int j = 0; j < 3; ++j) {
+      for (int i = 0; i <= j; ++i) {
+        W(i, j) = W(j, i) =
+            alpha * (u[i] * u[j] + v[i] * v[j]) + beta * (u[i] * v[j] + v[i] * u[j]);
+      }
+    }
     W.diagonal().array() += 0.5;
     return W;
   }
@@ -264,7 +282,7 @@ struct GeneralizedResidual {
                  Partial& acc) const {
     const Eigen::Vector3d u = target_normals[j].cast<double>();
     const Eigen::Vector3d v = R * source_normals[i].cast<double>();
-    Eigen::Matrix3d W = Weight(u, v, 1.0 - epsilon);
+    Eigen::Matrix3d W = Weight(u, v);
     Eigen::Vector3d w = W * r;
     const double m2 = r.dot(w);
     if (with_cost) acc.cost += Loss(m2);
@@ -278,8 +296,15 @@ struct GeneralizedResidual {
     A.col(0) = l.cross(W.col(0));
     A.col(1) = l.cross(W.col(1));
     A.col(2) = l.cross(W.col(2));
-    // -[l]x W [l]x = A [l]x^T.
-    const Eigen::Matrix3d M = A * Skew(l).transpose();
+    // -[l]x W [l]x = A [l]x^T, its upper triangle: row m of A times the columns of [l]x^T,
+    // [[0, lz, -ly], [-lz, 0, lx], [ly, -lx, 0]], without the zero terms (the product's sums
+    // in the same order).
+    Eigen::Matrix3d M;
+    for (int m = 0; m < 3; ++m) {
+      M(m, 0) = A(m, 1) * -l.z() + A(m, 2) * l.y();
+      M(m, 1) = A(m, 0) * l.z() + A(m, 2) * -l.x();
+      M(m, 2) = A(m, 0) * -l.y() + A(m, 1) * l.x();
+    }
     for (int m = 0; m < 3; ++m) {
       for (int k = m; k < 3; ++k) {
         acc.H(m, k) += M(m, k);
