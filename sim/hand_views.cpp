@@ -45,9 +45,12 @@ HandView HandViewRenderer::HoldAndRender(const RobotConfiguration& commanded, st
                                          std::uint64_t noise_seed) {
   HandView v;
   v.held = twin_.Hold(commanded, rng);
-  v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed);
   v.camera = renderer_->intrinsics();
   v.baseline = twin_.true_kinematics().baseline;
+  if (region_of_) {
+    v.rendered = HandStereoRegion(v.camera, v.baseline, v.held.T_sensor_tcp_fk, *region_of_);
+  }
+  v.frame = renderer_->Render(twin_.model(), twin_.data(), noise_seed, v.rendered);
   if (!v.frame.left_labels.empty()) v.hand_mask = HandMask(twin_.model(), v.frame.left_labels);
   return v;
 }

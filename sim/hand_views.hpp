@@ -5,8 +5,10 @@
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <random>
 
+#include "core/perception/hand_cloud.hpp"
 #include "sim/scenario.hpp"
 #include "sim/stereo_renderer.hpp"
 #include "sim/twin.hpp"
@@ -25,6 +27,9 @@ struct HandView {
   /// rectified pair's, whose left frame is the sensor frame turned by this
   /// (p_rect = R_rect_sensor p_sensor). The twin's cameras are rectified already: identity.
   Eigen::Matrix3d R_rect_sensor = Eigen::Matrix3d::Identity();
+  /// The pixels rendered (StereoRenderer::Render's region); outside it the images show the
+  /// renderer's frame. Empty: the whole image.
+  cv::Rect rendered;
 };
 
 /// CV_8UC1 mask of the pixels whose label is a hand body ("hand" or "finger_*").
@@ -46,6 +51,13 @@ class HandViewRenderer {
   /// the IK's null-space stream comes from (scenario seed, stream).
   HandView RenderPose(const PoseConfig& pose, unsigned stream, std::uint64_t noise_seed = 1);
 
+  /// From now on renders only what ExtractHandCloud with `perception` reads of each view:
+  /// its stereo region (HandStereoRegion at the held pose's FK), the rest framed
+  /// (StereoRenderer::Render). The region's pixels are the whole render's byte for byte, so
+  /// the hand clouds are the same; users of the whole image (datasets, pictures, the model
+  /// build) keep the default.
+  void RenderOnlyStereoRegion(const HandCloudSettings& perception) { region_of_ = perception; }
+
   Twin& twin() { return twin_; }
   /// The rendered cameras' intrinsics.
   CameraIntrinsics camera() const { return renderer_->intrinsics(); }
@@ -57,6 +69,7 @@ class HandViewRenderer {
   Scenario scenario_;
   Twin twin_;
   std::unique_ptr<StereoRenderer> renderer_;
+  std::optional<HandCloudSettings> region_of_;
 };
 
 /// The commanded configuration HandViewRenderer::RenderPose(pose, stream) holds: the IK on

@@ -223,8 +223,9 @@ struct StereoRenderer::Impl {
 
   bool Noisy() const { return noisy; }
 
-  // Draws the scene from camera `cam` into the off-screen buffer and reads RGB and depth.
-  void RenderCamera(const mjModel* m, mjData* d, int cam) {
+  // Draws the scene from camera `cam` into the off-screen buffer and reads RGB and depth;
+  // a non-empty `region` is framed (Render).
+  void RenderCamera(const mjModel* m, mjData* d, int cam, const cv::Rect& region) {
     mjvCamera camera;
     mjv_defaultCamera(&camera);
     camera.type = mjCAMERA_FIXED;
@@ -244,9 +245,52 @@ struct StereoRenderer::Impl {
       }
     }
     SortFrontToBack(d->cam_xpos + 3 * cam_ids[cam]);
+    if (!region.empty() && region != cv::Rect(0, 0, kWidth, kHeight)) FrameRegion(d, cam, region);
     const mjrRect viewport = {0, 0, kWidth, kHeight};
     mjr_render(viewport, &scene.scn, &render.con);
     mjr_readPixels(raw_rgb.data, raw_depth.ptr<float>(), viewport, &render.con);
+  }
+
+  // Four thin boxes at 1.5 znear in front of camera `cam`, covering the image outside
+  // `region` grown by kFrameGap px, put first in the scene's (sorted) geoms: drawn first,
+  // they fail every later fragment there in the depth test. Pixel centres are at integer
+  // (u, v), v down; the camera looks along its -z with y up (MuJoCo's convention).
+  void FrameRegion(const mjData* d, int cam, const cv::Rect& region) {
+    mjvScene& scn = scene.scn;
+    if (scn.ngeom + 4 > scn.maxgeom) {
+      throw std::runtime_error("the MuJoCo scene has no room for the region's frame (" +
+                               std::to_string(scn.maxgeom) + " geoms)");
+    }
+    constexpr double kFrameGap = 2.0;  // px left rendered around the region
+    const double f = (kHeight / 2.0) / std::tan(fovy_deg * kPi / 360.0);
+    const double cx = kWidth / 2.0 - 0.5, cy = kHeight / 2.0 - 0.5;
+    const double z0 = 1.5 * znear;
+    const mjtNum* p_cam = d->cam_xpos + 3 * cam_ids[cam];
+    const mjtNum* R = d->cam_xmat + 9 * cam_ids[cam];  // row-major, columns the camera's axes
+    const double u_lo = region.x - 0.5 - kFrameGap,
+                 u_hi = region.x + region.width - 0.5 + kFrameGap;
+    const double v_lo = region.y - 0.5 - kFrameGap,
+                 v_hi = region.y + region.height - 0.5 + kFrameGap;
+    const double u_out0 = -kWidth, u_out1 = 2.0 * kWidth, v_out0 = -kHeight, v_out1 = 2.0 * kHeight;
+    const float grey[4] = {0.5f, 0.5f, 0.5f, 1.0f};
+    auto add = [&](double u0, double u1, double v0, double v1) {
+      if (!(u1 > u0) || !(v1 > v0)) return;
+      const double x0 = (u0 - cx) / f * z0, x1 = (u1 - cx) / f * z0;
+      const double y0 = -(v1 - cy) / f * z0, y1 = -(v0 - cy) / f * z0;
+      const mjtNum c[3] = {0.5 * (x0 + x1), 0.5 * (y0 + y1), -z0};
+      const mjtNum size[3] = {0.5 * (x1 - x0), 0.5 * (y1 - y0), 1e-3 * z0};
+      mjtNum pos[3];
+      for (int i = 0; i < 3; ++i)
+        pos[i] = p_cam[i] + R[3 * i] * c[0] + R[3 * i + 1] * c[1] + R[3 * i + 2] * c[2];
+      mjv_initGeom(&scn.geoms[scn.ngeom], mjGEOM_BOX, size, pos, R, grey);
+      scn.geoms[scn.ngeom].segid = -1;  // not in the label pass
+      std::rotate(scn.geoms, scn.geoms + scn.ngeom, scn.geoms + scn.ngeom + 1);
+      ++scn.ngeom;
+    };
+    add(u_out0, u_out1, v_out0, v_lo);  // above
+    add(u_out0, u_out1, v_hi, v_out1);  // below
+    add(u_out0, u_lo, v_lo, v_hi);      // left
+    add(u_hi, u_out1, v_lo, v_hi);      // right
   }
 
   // Orders the scene's geoms by distance of their centres from the camera, planes last, so
@@ -366,8 +410,16 @@ StereoRenderer::~StereoRenderer() {
   impl_->gl.MakeCurrent();
 }
 
-StereoFrame StereoRenderer::Render(const mjModel* model, mjData* data, std::uint64_t noise_seed) {
+StereoFrame StereoRenderer::Render(const mjModel* model, mjData* data, std::uint64_t noise_seed,
+                                   const cv::Rect& region) {
   if (!model || !data) throw std::invalid_argument("StereoRenderer::Render: model or data is null");
+  if (!region.empty() && (region & cv::Rect(0, 0, kWidth, kHeight)) != region) {
+    throw std::invalid_argument("StereoRenderer::Render: the region " + std::to_string(region.x) +
+                                "," + std::to_string(region.y) + " " +
+                                std::to_string(region.width) + "x" + std::to_string(region.height) +
+                                " is not inside the " + std::to_string(kWidth) + "x" +
+                                std::to_string(kHeight) + " image");
+  }
   if (model->nbody != impl_->nbody || model->ngeom != impl_->ngeom) {
     throw std::invalid_argument(
         "StereoRenderer::Render: the model has " + std::to_string(model->nbody) + " bodies and " +
@@ -383,7 +435,7 @@ StereoFrame StereoRenderer::Render(const mjModel* model, mjData* data, std::uint
   cv::Mat* depth[2] = {&frame.left_depth, &frame.right_depth};
   cv::Mat* labels[2] = {&frame.left_labels, &frame.right_labels};
   for (int cam = 0; cam < 2; ++cam) {
-    s.RenderCamera(model, data, cam);
+    s.RenderCamera(model, data, cam, region);
     s.ConvertDepth(*depth[cam]);
     s.ConvertRgb(MixSeed(MixSeed(noise_seed) + static_cast<std::uint64_t>(cam)), *rgb[cam]);
     if (s.settings.render_labels) s.RenderLabels(model, *labels[cam]);

@@ -69,7 +69,17 @@ class StereoRenderer {
 
   /// Renders the state in `data` (positions already computed, e.g. by mj_forward).
   /// The same noise_seed gives byte-identical images.
-  StereoFrame Render(const mjModel* model, mjData* data, std::uint64_t noise_seed);
+  ///
+  /// `region` (pixels, both cameras; empty: the whole image) is what the caller will read:
+  /// everything else is covered by a flat frame just beyond the near clip plane, so that the
+  /// depth test rejects the scene's fragments there before shading (~10 ms of CPU less per
+  /// pair on llvmpipe for a quarter of the image). Inside the region, and 2 px around it, the
+  /// images and depth are those of the whole image's render byte for byte (the same scene,
+  /// projection and noise draws); outside they show the frame (grey, depth ~1.5 znear).
+  /// Labels are rendered whole (the frame is not in the label pass). Throws
+  /// std::invalid_argument when the region is not inside the image.
+  StereoFrame Render(const mjModel* model, mjData* data, std::uint64_t noise_seed,
+                     const cv::Rect& region = cv::Rect());
 
   CameraIntrinsics intrinsics() const;
 

@@ -81,7 +81,10 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   // Stage by stage, one pose at a time on this thread: the acquisition timed around the
   // source, the perception of each frame on its own (ExtractHandCloud's stereo and filter
   // times), the registrations from the record.
-  const std::unique_ptr<PoseSource> source = TwinSources(context)();
+  // As the campaign renders: the stereo region only. The other stereo region's figures need
+  // the whole images: the same poses from a second source that renders them whole.
+  const std::unique_ptr<PoseSource> source = TwinSources(context, RenderedImages::kStereoRegion)();
+  const std::unique_ptr<PoseSource> whole = TwinSources(context, RenderedImages::kWhole)();
   // As the campaign's workers run: every registration on one thread, SGBM on two stripes.
   cv::setNumThreads(2);
   RegistrationPipelineSettings reg = settings.scenario.registration;
@@ -117,7 +120,9 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     stereo.push_back(s);
     filters.push_back(f);
     double so = 0.0, fo = 0.0;
-    for (const HandView& v : a.frames) {
+    int whole_misses = 0;
+    const PoseAcquisition w = whole->Acquire(pose, &whole_misses);
+    for (const HandView& v : w.frames) {
       const HandCloudResult h = ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera,
                                                  v.baseline, v.held.T_sensor_tcp_fk, other);
       so += h.stereo_ms;

@@ -100,7 +100,7 @@ void PictureFrames::Offer(const PoseRecord& record, const PoseAcquisition& acqui
   }
   if (std::find(keep.begin(), keep.end(), record.pose) != keep.end()) {
     const HandView& v = acquisition.frames.front();
-    frames_[record.pose] = {v.frame.left_rgb.clone(), v.camera, v.R_rect_sensor};
+    frames_[record.pose] = {v.frame.left_rgb.clone(), v.camera, v.R_rect_sensor, v.rendered};
   }
   for (auto it = frames_.begin(); it != frames_.end();) {
     it = std::find(keep.begin(), keep.end(), it->first) == keep.end() ? frames_.erase(it)
@@ -124,25 +124,33 @@ std::vector<PosePicture> WritePosePictures(const std::filesystem::path& out,
   std::map<int, const PoseRecord*> by_pose;
   for (const PoseRecord& r : records) by_pose[r.pose] = &r;
   std::filesystem::create_directories(out / "pictures");
-  std::unique_ptr<PoseSource> source;  // made only for a pose not kept (a resumed one)
+  // Made only for a pose not kept (a resumed one) or kept with too little of its image.
+  std::unique_ptr<PoseSource> source;
   for (PosePicture& p : chosen) {
     const PoseRecord& r = *by_pose.at(p.pose);
     PictureFrames::Frame f;
-    if (const PictureFrames::Frame* k = kept ? kept->Find(p.pose) : nullptr) {
-      f = *k;
-    } else {
+    auto acquire = [&] {
       if (!source) source = sources();
       int misses = 0;
       const PoseAcquisition a = source->Acquire(p.pose, &misses);
-      if (a.frames.empty()) continue;
+      if (a.frames.empty()) return false;
       const HandView& v = a.frames.front();
-      f = {v.frame.left_rgb, v.camera, v.R_rect_sensor};
+      f = {v.frame.left_rgb, v.camera, v.R_rect_sensor, v.rendered};
+      return true;
+    };
+    if (const PictureFrames::Frame* k = kept ? kept->Find(p.pose) : nullptr) {
+      f = *k;
+    } else if (!acquire()) {
+      continue;
     }
-    const ModelOverlay fk = DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model,
-                                             r.T_sensor_tcp_fk, kFkColour, kAlpha);
-    const ModelOverlay reg =
-        DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model,
-                         r.Method(method)->registered->T_sensor_tcp, kRegisteredColour, kAlpha);
+    auto draw = [&](ModelOverlay& fk, ModelOverlay& reg) {
+      fk = DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model, r.T_sensor_tcp_fk,
+                            kFkColour, kAlpha);
+      reg = DrawModelOverlay(f.left_rgb, f.camera, f.R_rect_sensor, model,
+                             r.Method(method)->registered->T_sensor_tcp, kRegisteredColour, kAlpha);
+    };
+    ModelOverlay fk, reg;
+    draw(fk, reg);
     if (fk.pixels == 0 && reg.pixels == 0) continue;
     // Both drawings' pixels and a margin, at least 240 px square, inside the image.
     cv::Rect box = fk.drawn | reg.drawn;
@@ -153,6 +161,12 @@ std::vector<PosePicture> WritePosePictures(const std::filesystem::path& out,
     const cv::Point centre(box.x + box.width / 2, box.y + box.height / 2);
     cv::Rect crop(centre.x - w / 2, centre.y - h / 2, w, h);
     crop &= cv::Rect(0, 0, f.left_rgb.cols, f.left_rgb.rows);
+    // A frame the campaign rendered in its stereo region only, which the picture overruns:
+    // the pose rendered again whole (the same draws and noise, so the same image inside).
+    if (!f.rendered.empty() && (crop & f.rendered) != crop) {
+      if (!acquire()) continue;
+      draw(fk, reg);
+    }
     // Each model's outline over its translucent fill (the hand's own edges show through);
     // the registered half carries the FK outline too, so that the shift between them shows.
     cv::Mat left = fk.image.clone(), right = reg.image.clone();

@@ -42,6 +42,7 @@ class PictureFrames {
     cv::Mat left_rgb;  ///< CV_8UC3
     PinholeCamera camera;
     Eigen::Matrix3d R_rect_sensor = Eigen::Matrix3d::Identity();
+    cv::Rect rendered;  ///< HandView::rendered (empty: the whole image)
   };
   /// The kept frame of `pose`; nullptr when not kept.
   const Frame* Find(int pose) const;

@@ -597,5 +597,48 @@ TEST(StereoRenderer, RenderChecksItsInputs) {
   EXPECT_FALSE(frame.left_rgb.empty());
 }
 
+// A region renders its pixels (and 2 px around them) byte for byte as the whole image does,
+// colour, depth and noise, on both cameras; outside, the frame just beyond the near plane.
+TEST(StereoRenderer, ARegionRendersItsPixelsAsTheWholeImageDoes) {
+  MjModelPtr model = LoadMjcf(test::TwinMjcf());
+  MjDataPtr data = MakeData(model.get());
+  const mjModel* m = model.get();
+  mjData* d = data.get();
+  const double arm_deg[7] = {2, -65, -91, 88, 42, 64, 127};
+  for (int i = 0; i < 7; ++i) SetJoint(m, d, "arm" + std::to_string(i + 1), arm_deg[i]);
+  SetJoint(m, d, "head_tilt", 25);
+  mj_forward(m, d);
+  StereoRenderer renderer(m, RenderSettings{});
+  const StereoFrame whole = renderer.Render(m, d, 3);
+  const cv::Rect region(211, 143, 301, 207);
+  const StereoFrame framed = renderer.Render(m, d, 3, region);
+  const double znear = m->vis.map.znear * m->stat.extent;
+  const cv::Rect kept(region.x - 2, region.y - 2, region.width + 4, region.height + 4);
+  for (const auto& [a, b] : {std::pair{&whole.left_rgb, &framed.left_rgb},
+                             {&whole.right_rgb, &framed.right_rgb},
+                             {&whole.left_depth, &framed.left_depth},
+                             {&whole.right_depth, &framed.right_depth}}) {
+    cv::Mat differ;
+    cv::compare(a->reshape(1), b->reshape(1), differ, cv::CMP_NE);
+    EXPECT_EQ(cv::countNonZero(differ.reshape(a->channels())(kept).reshape(1)), 0);
+    // Outside, the frame: every pixel two or more beyond the kept band shows it.
+    const int outside = cv::countNonZero(differ) / a->channels();
+    EXPECT_GT(outside, (a->total() - kept.area()) / 2);
+  }
+  const cv::Mat outside_depth = framed.left_depth(cv::Rect(0, 0, framed.left_depth.cols, 100));
+  double lo = 0.0, hi = 0.0;
+  cv::minMaxLoc(outside_depth, &lo, &hi);
+  EXPECT_NEAR(lo, 1.5 * znear, 0.01 * znear);
+  EXPECT_NEAR(hi, 1.5 * znear, 0.01 * znear);
+  // The labels are the whole image's: the frame is not in their pass.
+  EXPECT_EQ(cv::countNonZero(whole.left_labels != framed.left_labels), 0);
+  // The whole image as a region is the whole render.
+  const StereoFrame all =
+      renderer.Render(m, d, 3, cv::Rect(0, 0, whole.left_rgb.cols, whole.left_rgb.rows));
+  EXPECT_EQ(cv::countNonZero(all.left_rgb.reshape(1) != whole.left_rgb.reshape(1)), 0);
+  ExpectThrowsMentioning<std::invalid_argument>(
+      [&] { renderer.Render(m, d, 3, cv::Rect(700, 500, 100, 100)); }, "not inside");
+}
+
 }  // namespace
 }  // namespace twinbench

@@ -6,7 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <random>
+
+#include "tools/image_io.hpp"
 
 namespace twinbench {
 namespace {
@@ -79,6 +82,68 @@ TEST(CampaignPictures, TheFramesKeptHoldEveryPosePickedInAnyOrder) {
       ASSERT_NE(f, nullptr) << "pose " << p.pose << ", order " << order;
       EXPECT_EQ(f->left_rgb.at<cv::Vec3b>(0, 0)[0], p.pose);
     }
+  }
+}
+
+// A source that counts its acquisitions and gives a whole grey image of level 200.
+class CountingSource : public PoseSource {
+ public:
+  explicit CountingSource(int* calls) : calls_(calls) {}
+  PoseAcquisition Acquire(int pose, int*) override {
+    ++*calls_;
+    PoseAcquisition a;
+    a.pose = pose;
+    HandView v;
+    v.frame.left_rgb = cv::Mat(580, 780, CV_8UC3, cv::Scalar::all(200));
+    a.frames.push_back(v);
+    return a;
+  }
+  const RobotKinematics& Nominal() const override { return nominal_; }
+
+ private:
+  int* calls_;
+  RobotKinematics nominal_;
+};
+
+// A kept frame the campaign rendered in its stereo region only is used while the picture's
+// crop lies inside that region; when the crop overruns it, the pose is acquired again whole.
+TEST(CampaignPictures, AFrameRenderedInItsRegionOnlyIsReplacedWhenThePictureOverrunsIt) {
+  PointCloud model;  // a 4 cm square of points about the TCP
+  for (int i = -10; i <= 10; ++i) {
+    for (int j = -10; j <= 10; ++j) model.points.emplace_back(0.002f * i, 0.002f * j, 0.0f);
+  }
+  PoseRecord r = Record(0, 1.0, 0.1);
+  r.T_sensor_tcp_fk.translation() = Eigen::Vector3d(0.0, 0.0, 0.45);
+  r.methods[0].registered->T_sensor_tcp = r.T_sensor_tcp_fk;
+  const std::vector<PosePicture> chosen = ChoosePicturePoses({r}, RegistrationMethod::kFkIcp, 1);
+  ASSERT_EQ(chosen.size(), 1u);
+  const std::filesystem::path out = std::filesystem::path(::testing::TempDir()) / "pictures_region";
+  std::filesystem::remove_all(out);
+  int calls = 0;
+  const PoseSourceFactory sources = [&] { return std::make_unique<CountingSource>(&calls); };
+  // The square spans ~65 px about the image centre; the crop is 240 px square.
+  for (const auto& [rendered, expect_calls, expect_level] :
+       {std::tuple{cv::Rect(0, 0, 780, 580), 0, 50},
+        {cv::Rect(200, 100, 400, 380), 0, 50},
+        {cv::Rect(340, 240, 100, 100), 1, 200}}) {
+    calls = 0;
+    PoseAcquisition kept_frame;
+    kept_frame.pose = 0;
+    HandView v;
+    v.frame.left_rgb = cv::Mat(580, 780, CV_8UC3, cv::Scalar::all(50));
+    v.rendered = rendered;
+    kept_frame.frames.push_back(v);
+    PictureFrames kept(RegistrationMethod::kFkIcp, 1);
+    kept.Offer(r, kept_frame);
+    const std::vector<PosePicture> written =
+        WritePosePictures(out, sources, &kept, chosen, {r}, model, RegistrationMethod::kFkIcp);
+    ASSERT_EQ(written.size(), 1u);
+    EXPECT_EQ(calls, expect_calls) << rendered;
+    // A corner of the picture, away from the drawings and the labels: the image used.
+    const cv::Mat picture = ReadImageFile((out / written[0].file).string());
+    ASSERT_FALSE(picture.empty());
+    const cv::Vec3b corner = picture.at<cv::Vec3b>(picture.rows - 3, 3);
+    EXPECT_NEAR(corner[0], expect_level, 3) << rendered;
   }
 }
 

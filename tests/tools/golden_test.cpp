@@ -88,6 +88,32 @@ TEST(GoldenRecords, PosesProcessedNowGiveTheRecordedOnes) {
       EXPECT_EQ(FirstDifference(Comparable(live[pose]), Comparable(golden)), "") << "pose " << pose;
     }
     if (name == "ci_regression") {
+      // The campaign renders each view's stereo region only: the same record as from the
+      // whole images, which differ outside it.
+      const int first = poses.front();
+      int misses = 0;
+      PoseAcquisition region =
+          TwinSources(context, RenderedImages::kStereoRegion)()->Acquire(first, &misses);
+      const std::unique_ptr<PoseSource> whole_source = TwinSources(context)();
+      PoseAcquisition whole = whole_source->Acquire(first, &misses);
+      const HandView& rv = region.frames.front();
+      ASSERT_FALSE(rv.rendered.empty());
+      EXPECT_LT(rv.rendered.area(), rv.frame.left_rgb.total() * 3 / 4);
+      EXPECT_TRUE(whole.frames.front().rendered.empty());
+      cv::Mat differ;
+      cv::compare(rv.frame.left_rgb.reshape(1), whole.frames.front().frame.left_rgb.reshape(1),
+                  differ, cv::CMP_NE);
+      EXPECT_GT(cv::countNonZero(differ), 1000);
+      EXPECT_EQ(cv::countNonZero(differ.reshape(3)(rv.rendered).reshape(1)), 0);
+      CompleteTracker(context, region, whole_source->Nominal());
+      CompleteTracker(context, whole, whole_source->Nominal());
+      const RegistrationPipelineSettings reg = settings.scenario.registration;
+      EXPECT_EQ(
+          FirstDifference(Comparable(ToJson(MeasureAcquisition(region, whole_source->Nominal(),
+                                                               settings, *context.target, reg))),
+                          Comparable(ToJson(MeasureAcquisition(whole, whole_source->Nominal(),
+                                                               settings, *context.target, reg)))),
+          "");
       // The tracker calibrated alongside the poses (as the verb does): the same records.
       CampaignContext alongside = PrepareCampaign(settings, target, true, /*alongside=*/true);
       std::map<int, nlohmann::json> again;

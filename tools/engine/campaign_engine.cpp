@@ -81,11 +81,14 @@ JointRecord JointsOf(const HeldPose& h, double payload) {
 // A worker's own twin, renderer (OSMesa context) and tracker: the live campaign's source.
 class TwinSource : public PoseSource {
  public:
-  explicit TwinSource(const CampaignContext& c)
+  TwinSource(const CampaignContext& c, RenderedImages images)
       : c_(c),
         // The campaign reads the images only: no label pass.
         renderer_(c.settings.scenario, /*camera_noise=*/true, /*labels=*/false),
         nominal_(renderer_.twin().nominal()) {
+    if (images == RenderedImages::kStereoRegion) {
+      renderer_.RenderOnlyStereoRegion(c.settings.scenario.perception);
+    }
     if (c.tracker || c.tracker_pending.valid()) {
       tracker_.emplace(renderer_.twin().model(), c.settings.scenario.tracker);
     }
@@ -372,14 +375,15 @@ void FinishTrackerCalibration(CampaignContext& c) {
   c.tracker_pending = {};
 }
 
-PoseSourceFactory TwinSources(const CampaignContext& context) {
-  return [&context] { return std::make_unique<TwinSource>(context); };
+PoseSourceFactory TwinSources(const CampaignContext& context, RenderedImages images) {
+  return [&context, images] { return std::make_unique<TwinSource>(context, images); };
 }
 
 PoseRunStats RunCampaignPoses(
     const CampaignContext& c, const std::vector<int>& poses, int threads,
     const std::function<void(const PoseRecord&, const PoseProgress&)>& on_pose_done) {
-  return RunCampaignPoses(c, TwinSources(c), poses, threads, on_pose_done);
+  return RunCampaignPoses(c, TwinSources(c, RenderedImages::kStereoRegion), poses, threads,
+                          on_pose_done);
 }
 
 PoseRunStats RunCampaignPoses(

@@ -118,8 +118,16 @@ class PoseSource {
 /// Makes one source per worker (called by the workers at once).
 using PoseSourceFactory = std::function<std::unique_ptr<PoseSource>()>;
 
+/// What a twin source renders of each view: the whole images, or the stereo region only
+/// (HandViewRenderer::RenderOnlyStereoRegion: the same hand clouds and records, the rest of
+/// the images framed).
+enum class RenderedImages { kWhole, kStereoRegion };
+
 /// The live campaign's sources: each worker its own twin, renderer and tracker.
-PoseSourceFactory TwinSources(const CampaignContext& context);
+/// RunCampaignPoses on the twin renders the stereo region only; recording a dataset and the
+/// report's pictures take the whole images.
+PoseSourceFactory TwinSources(const CampaignContext& context,
+                              RenderedImages images = RenderedImages::kWhole);
 
 /// An acquisition through the pipeline (MeasurePose) into its record, with the joints, the
 /// commanded pose and the tracker's record; the perception on `perception_threads`
