@@ -459,18 +459,22 @@ void DumpPngs(const StereoFrame& f, const std::string& dir) {
   WritePng(dir + "/twin_left_labels.png", labels8);
 }
 
-TEST(StereoRenderer, TwinHandInViewIsLabelledAndDepthMatchesRays) {
-  MjModelPtr model = LoadMjcf(test::TwinMjcf());
-  MjDataPtr data = MakeData(model.get());
-  const mjModel* m = model.get();
-  mjData* d = data.get();
-  // Hand about 0.45 m in front of the head, palm turned half toward the cameras (found by a
-  // random search over the joint ranges; head tilt > 0 looks down).
+// The twin with its hand about 0.45 m in front of the head, palm turned half toward the
+// cameras (found by a random search over the joint ranges; head tilt > 0 looks down).
+void PoseHandInView(const mjModel* m, mjData* d) {
   const double arm_deg[7] = {2, -65, -91, 88, 42, 64, 127};
   for (int i = 0; i < 7; ++i) SetJoint(m, d, "arm" + std::to_string(i + 1), arm_deg[i]);
   SetJoint(m, d, "head_pan", 0);
   SetJoint(m, d, "head_tilt", 25);
   mj_forward(m, d);
+}
+
+TEST(StereoRenderer, TwinHandInViewIsLabelledAndDepthMatchesRays) {
+  MjModelPtr model = LoadMjcf(test::TwinMjcf());
+  MjDataPtr data = MakeData(model.get());
+  const mjModel* m = model.get();
+  mjData* d = data.get();
+  PoseHandInView(m, d);
 
   StereoRenderer renderer(m, RenderSettings{});
   const CameraIntrinsics k = renderer.intrinsics();
@@ -604,10 +608,7 @@ TEST(StereoRenderer, ARegionRendersItsPixelsAsTheWholeImageDoes) {
   MjDataPtr data = MakeData(model.get());
   const mjModel* m = model.get();
   mjData* d = data.get();
-  const double arm_deg[7] = {2, -65, -91, 88, 42, 64, 127};
-  for (int i = 0; i < 7; ++i) SetJoint(m, d, "arm" + std::to_string(i + 1), arm_deg[i]);
-  SetJoint(m, d, "head_tilt", 25);
-  mj_forward(m, d);
+  PoseHandInView(m, d);
   StereoRenderer renderer(m, RenderSettings{});
   const StereoFrame whole = renderer.Render(m, d, 3);
   const cv::Rect region(211, 143, 301, 207);
