@@ -791,14 +791,14 @@ __attribute__((target_clones("avx2", "default"))) void WindowRow(const WindowPas
           const Lanes r1 = *reinterpret_cast<const Lanes*>(table + offset[1]);
           const Lanes r2 = *reinterpret_cast<const Lanes*>(table + offset[2]);
           const Lanes r3 = *reinterpret_cast<const Lanes*>(table + offset[3]);
-          const Lanes t0 = __builtin_shuffle(r0, r1, LaneMask{0, 4, 2, 6});
-          const Lanes t1 = __builtin_shuffle(r0, r1, LaneMask{1, 5, 3, 7});
-          const Lanes t2 = __builtin_shuffle(r2, r3, LaneMask{0, 4, 2, 6});
-          const Lanes t3 = __builtin_shuffle(r2, r3, LaneMask{1, 5, 3, 7});
-          const Lanes p0 = __builtin_shuffle(t0, t2, LaneMask{0, 1, 4, 5});
-          const Lanes b = __builtin_shuffle(t0, t2, LaneMask{2, 3, 6, 7});
-          const Lanes c = __builtin_shuffle(t1, t3, LaneMask{0, 1, 4, 5});
-          const Lanes a = __builtin_shuffle(t1, t3, LaneMask{2, 3, 6, 7});
+          const Lanes t0 = __builtin_shufflevector(r0, r1, 0, 4, 2, 6);
+          const Lanes t1 = __builtin_shufflevector(r0, r1, 1, 5, 3, 7);
+          const Lanes t2 = __builtin_shufflevector(r2, r3, 0, 4, 2, 6);
+          const Lanes t3 = __builtin_shufflevector(r2, r3, 1, 5, 3, 7);
+          const Lanes p0 = __builtin_shufflevector(t0, t2, 0, 1, 4, 5);
+          const Lanes b = __builtin_shufflevector(t0, t2, 2, 3, 6, 7);
+          const Lanes c = __builtin_shufflevector(t1, t3, 0, 1, 4, 5);
+          const Lanes a = __builtin_shufflevector(t1, t3, 2, 3, 6, 7);
           Lanes value, slope;
           CubicKernel(p0, c, b, a, t, &value, &slope);
           // e(D + delta) = L - R(x - D - delta) ~ e + R'(x - D) delta
