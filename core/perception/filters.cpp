@@ -230,7 +230,8 @@ std::vector<std::vector<int>> EuclideanClusters(const PointCloud& cloud,
   const std::size_t n = cloud.size();
   if (n == 0) return {};
 
-  // Edges i < j closer than the tolerance, found in parallel, per thread.
+  // Edges closer than the tolerance, each pair once (from the point earlier in the grid's
+  // order), found in parallel, per thread; the components do not depend on their order.
   // Cells a little wider than the tolerance: each search scans 3 x 3 x 3 of them.
   const NeighborGrid grid(cloud.points, static_cast<float>(1.001 * settings.tolerance));
   std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> edges(settings.num_threads);
@@ -240,10 +241,8 @@ std::vector<std::vector<int>> EuclideanClusters(const PointCloud& cloud,
     std::vector<GridNeighbor> found;
 #pragma omp for schedule(dynamic, 512)
     for (std::size_t i = 0; i < n; ++i) {
-      grid.Within(static_cast<int>(i), settings.tolerance, found);
-      for (const GridNeighbor& f : found) {
-        if (f.index > i) mine.emplace_back(static_cast<std::uint32_t>(i), f.index);
-      }
+      grid.WithinAfter(static_cast<int>(i), settings.tolerance, found);
+      for (const GridNeighbor& f : found) mine.emplace_back(static_cast<std::uint32_t>(i), f.index);
     }
   }
 

@@ -31,11 +31,19 @@ class NeighborGrid {
   /// search; radius^2 in double, then float), in no particular order. `out` is overwritten.
   void Within(int i, double radius, std::vector<GridNeighbor>& out) const;
 
+  /// Within's neighbours of i that come after i in the grid's order: in a later cell (cells
+  /// ordered x fastest, then y, then z) or in i's own cell with a larger index. Over all i,
+  /// every pair closer than the radius once, from half the cells (for the clustering's
+  /// edges). `out` is overwritten.
+  void WithinAfter(int i, double radius, std::vector<GridNeighbor>& out) const;
+
   float cell() const { return cell_; }
 
  private:
   // Cell coordinates of a point, clamped to the box.
   Eigen::Array3i CellOf(const Eigen::Vector3f& p) const;
+  // The cells a query of `radius` about cell c scans on each side along each axis.
+  int Reach(double radius) const;
   // Adds the points of cells [lo, hi] (box coordinates, clamped) that `keep` accepts.
   template <class Keep>
   void ScanBlock(const Eigen::Array3i& lo, const Eigen::Array3i& hi, Keep&& keep) const;

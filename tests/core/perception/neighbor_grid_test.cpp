@@ -1,4 +1,4 @@
-// NeighborGrid's radius queries against brute force: clustered and spread clouds, cells
+// NeighborGrid's radius queries (and their half, WithinAfter) against brute force: clustered and spread clouds, cells
 // smaller and larger than the radius, duplicates, points on cell faces, tiny clouds.
 #include "core/perception/neighbor_grid.hpp"
 
@@ -53,11 +53,23 @@ TEST(NeighborGrid, WithinMatchesBruteForce) {
     for (const float cell : {0.0007f, 0.001f, static_cast<float>(1.001 * radius), 0.013f, 1.0f}) {
       const NeighborGrid grid(pts, cell);
       std::vector<GridNeighbor> out;
+      // WithinAfter: over all points, each pair of Within's once.
+      std::vector<std::vector<std::uint32_t>> after(pts.size());
       for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
         grid.Within(i, radius, out);
         ASSERT_EQ(Indices(out), BruteWithin(pts, i, radius))
             << "point " << i << ", radius " << radius << ", cell " << cell;
         found += static_cast<long>(out.size());
+        grid.WithinAfter(i, radius, out);
+        for (const GridNeighbor& f : out) {
+          after[i].push_back(f.index);
+          after[f.index].push_back(static_cast<std::uint32_t>(i));
+        }
+      }
+      for (int i = 0; i < static_cast<int>(pts.size()); ++i) {
+        std::sort(after[i].begin(), after[i].end());
+        ASSERT_EQ(after[i], BruteWithin(pts, i, radius))
+            << "point " << i << " after, radius " << radius << ", cell " << cell;
       }
     }
   }
