@@ -92,40 +92,38 @@ int NeighborGrid::Reach(double radius) const {
   return static_cast<int>(std::min(cells, static_cast<double>(dims_.maxCoeff())));
 }
 
-void NeighborGrid::Within(int i, double radius, std::vector<GridNeighbor>& out) const {
+template <class Scan>
+void NeighborGrid::Query(int i, double radius, std::vector<GridNeighbor>& out, Scan&& scan) const {
   out.clear();
   if (!(radius > 0.0) || points_.empty()) return;
   const Eigen::Vector3f& p = points_[i];
-  const Eigen::Array3i c = CellOf(p);
-  const int r = Reach(radius);
   const float r2 = static_cast<float>(radius * radius);
-  ScanBlock(c - r, c + r, [&](std::uint32_t j) {
+  scan(CellOf(p), Reach(radius), [&](std::uint32_t j) {
     const float d2 = SqDistance(p, points_[j]);
     if (d2 < r2 && j != static_cast<std::uint32_t>(i)) out.push_back({j, d2});
   });
 }
 
+void NeighborGrid::Within(int i, double radius, std::vector<GridNeighbor>& out) const {
+  Query(i, radius, out,
+        [&](const Eigen::Array3i& c, int r, const auto& add) { ScanBlock(c - r, c + r, add); });
+}
+
 void NeighborGrid::WithinAfter(int i, double radius, std::vector<GridNeighbor>& out) const {
-  out.clear();
-  if (!(radius > 0.0) || points_.empty()) return;
-  const Eigen::Vector3f& p = points_[i];
-  const Eigen::Array3i c = CellOf(p);
-  const int r = Reach(radius);
-  const float r2 = static_cast<float>(radius * radius);
-  auto add = [&](std::uint32_t j) {
-    const float d2 = SqDistance(p, points_[j]);
-    if (d2 < r2) out.push_back({j, d2});
-  };
-  // i's own cell: the larger indices (they ascend within a cell).
-  const std::size_t own = (static_cast<std::size_t>(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x();
-  for (std::uint32_t k = start_[own]; k < start_[own + 1]; ++k) {
-    if (order_[k] > static_cast<std::uint32_t>(i)) add(order_[k]);
-  }
-  // The rest of its row, the later rows of its layer, the later layers.
-  ScanBlock(Eigen::Array3i(c.x() + 1, c.y(), c.z()), Eigen::Array3i(c.x() + r, c.y(), c.z()), add);
-  ScanBlock(Eigen::Array3i(c.x() - r, c.y() + 1, c.z()),
-            Eigen::Array3i(c.x() + r, c.y() + r, c.z()), add);
-  ScanBlock(Eigen::Array3i(c.x() - r, c.y() - r, c.z() + 1), c + r, add);
+  Query(i, radius, out, [&](const Eigen::Array3i& c, int r, const auto& add) {
+    // i's own cell: the larger indices (they ascend within a cell).
+    const std::size_t own =
+        (static_cast<std::size_t>(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x();
+    for (std::uint32_t k = start_[own]; k < start_[own + 1]; ++k) {
+      if (order_[k] > static_cast<std::uint32_t>(i)) add(order_[k]);
+    }
+    // The rest of its row, the later rows of its layer, the later layers.
+    ScanBlock(Eigen::Array3i(c.x() + 1, c.y(), c.z()), Eigen::Array3i(c.x() + r, c.y(), c.z()),
+              add);
+    ScanBlock(Eigen::Array3i(c.x() - r, c.y() + 1, c.z()),
+              Eigen::Array3i(c.x() + r, c.y() + r, c.z()), add);
+    ScanBlock(Eigen::Array3i(c.x() - r, c.y() - r, c.z() + 1), c + r, add);
+  });
 }
 
 }  // namespace twinbench

@@ -44,6 +44,10 @@ class NeighborGrid {
   Eigen::Array3i CellOf(const Eigen::Vector3f& p) const;
   // The cells a query of `radius` about cell c scans on each side along each axis.
   int Reach(double radius) const;
+  // A radius query about point i: `scan(cell of i, Reach, add)` passes candidates to `add`,
+  // which keeps those closer than the radius other than i.
+  template <class Scan>
+  void Query(int i, double radius, std::vector<GridNeighbor>& out, Scan&& scan) const;
   // Adds the points of cells [lo, hi] (box coordinates, clamped) that `keep` accepts.
   template <class Keep>
   void ScanBlock(const Eigen::Array3i& lo, const Eigen::Array3i& hi, Keep&& keep) const;
