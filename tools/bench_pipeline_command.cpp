@@ -82,9 +82,12 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
   // source, the perception of each frame on its own (ExtractHandCloud's stereo and filter
   // times), the registrations from the record.
   // As the campaign renders: the stereo region only. The other stereo region's figures need
-  // the whole images: the same poses from a second source that renders them whole.
+  // whole images: with stereo_region hand-box the same poses from a second source that
+  // renders them whole (with stereo_region image the campaign's images are whole already).
+  const bool region_only = settings.scenario.perception.stereo_region == StereoRegion::kHandBox;
   const std::unique_ptr<PoseSource> source = TwinSources(context, RenderedImages::kStereoRegion)();
-  const std::unique_ptr<PoseSource> whole = TwinSources(context, RenderedImages::kWhole)();
+  const std::unique_ptr<PoseSource> whole =
+      region_only ? TwinSources(context, RenderedImages::kWhole)() : nullptr;
   // As the campaign's workers run: every registration on one thread, SGBM on two stripes.
   cv::setNumThreads(2);
   RegistrationPipelineSettings reg = settings.scenario.registration;
@@ -121,8 +124,8 @@ int RunPipelineBench(const PipelineBenchOptions& o) {
     filters.push_back(f);
     double so = 0.0, fo = 0.0;
     int whole_misses = 0;
-    const PoseAcquisition w = whole->Acquire(pose, &whole_misses);
-    for (const HandView& v : w.frames) {
+    const PoseAcquisition w = whole ? whole->Acquire(pose, &whole_misses) : PoseAcquisition();
+    for (const HandView& v : (whole ? w : a).frames) {
       const HandCloudResult h = ExtractHandCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera,
                                                  v.baseline, v.held.T_sensor_tcp_fk, other);
       so += h.stereo_ms;

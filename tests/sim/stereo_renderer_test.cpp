@@ -461,20 +461,24 @@ void DumpPngs(const StereoFrame& f, const std::string& dir) {
 
 // The twin with its hand about 0.45 m in front of the head, palm turned half toward the
 // cameras (found by a random search over the joint ranges; head tilt > 0 looks down).
-void PoseHandInView(const mjModel* m, mjData* d) {
-  const double arm_deg[7] = {2, -65, -91, 88, 42, 64, 127};
-  for (int i = 0; i < 7; ++i) SetJoint(m, d, "arm" + std::to_string(i + 1), arm_deg[i]);
-  SetJoint(m, d, "head_pan", 0);
-  SetJoint(m, d, "head_tilt", 25);
-  mj_forward(m, d);
-}
-
-TEST(StereoRenderer, TwinHandInViewIsLabelledAndDepthMatchesRays) {
+struct HandInView {
   MjModelPtr model = LoadMjcf(test::TwinMjcf());
   MjDataPtr data = MakeData(model.get());
   const mjModel* m = model.get();
   mjData* d = data.get();
-  PoseHandInView(m, d);
+  HandInView() {
+    const double arm_deg[7] = {2, -65, -91, 88, 42, 64, 127};
+    for (int i = 0; i < 7; ++i) SetJoint(m, d, "arm" + std::to_string(i + 1), arm_deg[i]);
+    SetJoint(m, d, "head_pan", 0);
+    SetJoint(m, d, "head_tilt", 25);
+    mj_forward(m, d);
+  }
+};
+
+TEST(StereoRenderer, TwinHandInViewIsLabelledAndDepthMatchesRays) {
+  const HandInView twin;
+  const mjModel* m = twin.m;
+  mjData* d = twin.d;
 
   StereoRenderer renderer(m, RenderSettings{});
   const CameraIntrinsics k = renderer.intrinsics();
@@ -604,11 +608,9 @@ TEST(StereoRenderer, RenderChecksItsInputs) {
 // A region renders its pixels (and 2 px around them) byte for byte as the whole image does,
 // colour, depth and noise, on both cameras; outside, the frame just beyond the near plane.
 TEST(StereoRenderer, ARegionRendersItsPixelsAsTheWholeImageDoes) {
-  MjModelPtr model = LoadMjcf(test::TwinMjcf());
-  MjDataPtr data = MakeData(model.get());
-  const mjModel* m = model.get();
-  mjData* d = data.get();
-  PoseHandInView(m, d);
+  const HandInView twin;
+  const mjModel* m = twin.m;
+  mjData* d = twin.d;
   StereoRenderer renderer(m, RenderSettings{});
   const StereoFrame whole = renderer.Render(m, d, 3);
   const cv::Rect region(211, 143, 301, 207);
