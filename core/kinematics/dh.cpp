@@ -5,10 +5,13 @@
 namespace twinbench {
 
 Eigen::Isometry3d DhTransform(const DhRow& row, double q) {
+  return DhTransform(row, q, std::cos(row.alpha), std::sin(row.alpha));
+}
+
+Eigen::Isometry3d DhTransform(const DhRow& row, double q, double ca, double sa) {
   // Eq. 4.4 written out.
   const double th = q + row.theta_offset;
   const double ct = std::cos(th), st = std::sin(th);
-  const double ca = std::cos(row.alpha), sa = std::sin(row.alpha);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.matrix() << ct, -st, 0.0, row.a,       //
       st * ca, ct * ca, -sa, -sa * row.d,  //

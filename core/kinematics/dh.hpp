@@ -16,6 +16,9 @@ struct DhRow {
 
 /// T^{i}_{i-1} = Rx(alpha) Tx(a) Rz(theta) Tz(d), theta = q + theta_offset (Eq. 4.3-4.4).
 Eigen::Isometry3d DhTransform(const DhRow& row, double q);
+/// The same with cos(alpha) and sin(alpha) given, for a chain evaluated many times (ArmChain):
+/// the same matrix bit for bit when they are std::cos / std::sin of row.alpha.
+Eigen::Isometry3d DhTransform(const DhRow& row, double q, double cos_alpha, double sin_alpha);
 
 /// The joint-independent part Rx(alpha) Tx(a) Rz(theta_offset) Tz(d): the pose of link i's
 /// frame at q = 0 in link i-1's frame. DhTransform(row, q) == DhFixedPart(row) * Rz(q).

@@ -47,6 +47,7 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
   const ArmVector q_pref = preferred ? *preferred : RandomArmConfiguration(kin, rng);
   const ArmVector range = kin.arm_upper - kin.arm_lower;
 
+  const ArmChain chain(kin);
   IkResult best;
   best.position_error = best.rotation_error = std::numeric_limits<double>::infinity();
   for (int start = 0; start < settings.max_starts; ++start) {
@@ -56,7 +57,10 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
     ++best.starts;
     for (int it = 0; it < settings.max_iterations; ++it) {
       ++best.iterations;
-      const Vector6d e = TaskError(target, ArmTcpFk(kin, q));
+      // The pose and the Jacobian in one pass (the Jacobian is wasted on the last iteration).
+      Eigen::Isometry3d T_armbase_tcp;
+      ArmJacobian J = chain.FkAndJacobian(q, T_armbase_tcp);
+      const Vector6d e = TaskError(target, T_armbase_tcp);
       const double ep = e.head<3>().norm(), er = e.tail<3>().norm();
       if (ep < settings.position_tolerance && er < settings.rotation_tolerance) {
         best.q = q;
@@ -74,7 +78,6 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
       // last iterations converge quadratically (Gauss-Newton). Joints held at a limit that
       // the step would push further out are locked (their columns removed) and the step is
       // solved again on the others: clamping alone would stall the convergence there.
-      ArmJacobian J = ArmTcpJacobian(kin, q);
       const double lambda = std::min(0.05, 0.5 * (ep + er));
       ArmVector dq = ArmVector::Zero();
       std::array<bool, kArmDof> locked{};
@@ -83,21 +86,24 @@ IkResult SolveArmIk(const RobotKinematics& kin, const Eigen::Isometry3d& target,
         // sum_k s_k / (s_k^2 + lambda^2) v_k u_k^T of J's SVD, by one 6x6 Cholesky
         // factorisation: ~5x faster than the SVD of the 6x7 Jacobian. With lambda > 0 the
         // 6x6 matrix is positive definite even where J loses rank (joints locked, a
-        // singular configuration); lambda is never 0 here (the loop returns first).
+        // singular configuration); lambda is never 0 here (the loop returns first). It is
+        // applied to vectors only: dq = J^T A^-1 e, and the null-space projection of the pull
+        // p - J^T A^-1 (J p), two solves with one right-hand side each instead of forming the
+        // 7x6 pseudo-inverse (Eigen's solve with a matrix right-hand side takes its blocked
+        // kernels, over half of the IK's time).
         const Eigen::Matrix<double, 6, 6> JJt =
             J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
-        const Eigen::Matrix<double, kArmDof, 6> J_pinv = JJt.ldlt().solve(J).transpose();
-        dq = J_pinv * e;
+        const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> A(JJt);
+        dq = J.transpose() * A.solve(e);
         // Null-space pull toward the preferred configuration, scaled by the joint ranges;
         // it fades near convergence so that it cannot fight the last Gauss-Newton steps.
         if (ep + er > 1e-6) {
-          const Eigen::Matrix<double, kArmDof, kArmDof> N =
-              Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - J_pinv * J;
           ArmVector pull = (q_pref - q).cwiseQuotient(range);
           for (int i = 0; i < kArmDof; ++i) {
             if (locked[i]) pull[i] = 0.0;
           }
-          dq += settings.null_space_gain * N * pull;
+          const Vector6d Jp = J * pull;
+          dq += settings.null_space_gain * (pull - J.transpose() * A.solve(Jp));
         }
         bool changed = false;
         for (int i = 0; i < kArmDof; ++i) {

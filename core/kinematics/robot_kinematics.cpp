@@ -1,5 +1,7 @@
 #include "core/kinematics/robot_kinematics.hpp"
 
+#include <cmath>
+
 namespace twinbench {
 
 std::array<DhRow, kArmDof> JustinRightArmDh() {
@@ -54,15 +56,24 @@ RobotFrames ComputeFrames(const RobotKinematics& kin, const RobotConfiguration& 
   return f;
 }
 
-ArmJacobian ArmTcpJacobian(const RobotKinematics& kin, const ArmVector& q) {
-  // Joint i rotates about z of frame i (modified DH), located at frame i's origin.
+ArmChain::ArmChain(const RobotKinematics& kin) : kin_(kin) {
+  for (int i = 0; i < kArmDof; ++i) {
+    cos_alpha_[i] = std::cos(kin.arm_dh[i].alpha);
+    sin_alpha_[i] = std::sin(kin.arm_dh[i].alpha);
+  }
+}
+
+ArmJacobian ArmChain::FkAndJacobian(const ArmVector& q, Eigen::Isometry3d& T_armbase_tcp) const {
+  // Joint i rotates about z of frame i (modified DH), located at frame i's origin. The
+  // products in ArmFlangeFk's order, so the flange and the TCP are its poses bit for bit.
   std::array<Eigen::Isometry3d, kArmDof> frames;
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int i = 0; i < kArmDof; ++i) {
-    T = T * DhTransform(kin.arm_dh[i], q[i]);
+    T = T * DhTransform(kin_.arm_dh[i], q[i], cos_alpha_[i], sin_alpha_[i]);
     frames[i] = T;
   }
-  const Eigen::Vector3d p_tcp = (T * kin.T_flange_tcp).translation();
+  T_armbase_tcp = T * kin_.T_flange_tcp;
+  const Eigen::Vector3d p_tcp = T_armbase_tcp.translation();
   ArmJacobian J;
   for (int i = 0; i < kArmDof; ++i) {
     const Eigen::Vector3d z = frames[i].linear().col(2);
@@ -70,6 +81,11 @@ ArmJacobian ArmTcpJacobian(const RobotKinematics& kin, const ArmVector& q) {
     J.col(i).tail<3>() = z;
   }
   return J;
+}
+
+ArmJacobian ArmTcpJacobian(const RobotKinematics& kin, const ArmVector& q) {
+  Eigen::Isometry3d T_armbase_tcp;
+  return ArmChain(kin).FkAndJacobian(q, T_armbase_tcp);
 }
 
 ArmJacobian ArmTcpBodyJacobian(const RobotKinematics& kin, const ArmVector& q) {

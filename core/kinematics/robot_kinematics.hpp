@@ -69,6 +69,20 @@ RobotFrames ComputeFrames(const RobotKinematics& kin, const RobotConfiguration& 
 /// velocity, w the angular velocity, both in arm-base coordinates.
 ArmJacobian ArmTcpJacobian(const RobotKinematics& kin, const ArmVector& q);
 
+/// The arm's chain with each row's cos and sin of alpha computed once, for a loop that
+/// evaluates it many times (the IK): T_armbase_tcp and the geometric Jacobian in one pass over
+/// the chain, bit for bit what ArmTcpFk and ArmTcpJacobian give (those two walk it apart).
+class ArmChain {
+ public:
+  explicit ArmChain(const RobotKinematics& kin);
+  /// The Jacobian of q (ArmTcpJacobian's); `T_armbase_tcp` gets ArmTcpFk's pose.
+  ArmJacobian FkAndJacobian(const ArmVector& q, Eigen::Isometry3d& T_armbase_tcp) const;
+
+ private:
+  const RobotKinematics& kin_;
+  std::array<double, kArmDof> cos_alpha_, sin_alpha_;
+};
+
 /// Body Jacobian: the same twist expressed in the TCP frame.
 ArmJacobian ArmTcpBodyJacobian(const RobotKinematics& kin, const ArmVector& q);
 

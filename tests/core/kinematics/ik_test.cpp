@@ -35,6 +35,23 @@ TEST(ArmJacobian, MatchesFiniteDifferences) {
   }
 }
 
+// The IK's chain (one pass, cos / sin of alpha kept) gives ArmTcpFk's pose and
+// ArmTcpJacobian's Jacobian bit for bit, also with the DH table's alphas off their nominal.
+TEST(ArmChain, GivesTheFkAndTheJacobianBitForBit) {
+  RobotKinematics kin = TestArm();
+  kin.arm_dh[3].alpha += 1e-3;
+  kin.arm_dh[5].d += 2e-3;
+  std::mt19937 rng(7);
+  const ArmChain chain(kin);
+  for (int trial = 0; trial < 200; ++trial) {
+    const ArmVector q = RandomArmConfiguration(kin, rng);
+    Eigen::Isometry3d T;
+    const ArmJacobian J = chain.FkAndJacobian(q, T);
+    EXPECT_EQ(T.matrix(), ArmTcpFk(kin, q).matrix());
+    EXPECT_EQ(J, ArmTcpJacobian(kin, q));
+  }
+}
+
 TEST(ArmIk, Solves500SeededReachablePoses) {
   const RobotKinematics kin = TestArm();
   std::mt19937 rng(500);
