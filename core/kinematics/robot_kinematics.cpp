@@ -89,8 +89,10 @@ ArmJacobian ArmTcpJacobian(const RobotKinematics& kin, const ArmVector& q) {
 }
 
 ArmJacobian ArmTcpBodyJacobian(const RobotKinematics& kin, const ArmVector& q) {
-  const Eigen::Matrix3d R = ArmTcpFk(kin, q).linear();
-  ArmJacobian J = ArmTcpJacobian(kin, q);
+  // The pose and the Jacobian of one walk over the chain (ArmTcpFk's and ArmTcpJacobian's).
+  Eigen::Isometry3d T_armbase_tcp;
+  ArmJacobian J = ArmChain(kin).FkAndJacobian(q, T_armbase_tcp);
+  const Eigen::Matrix3d R = T_armbase_tcp.linear();
   J.topRows<3>() = R.transpose() * J.topRows<3>();
   J.bottomRows<3>() = R.transpose() * J.bottomRows<3>();
   return J;
