@@ -221,7 +221,10 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     std::mt19937 rng(1224);
     std::uniform_real_distribution<double> when(0.1, 1.1 * threads_s);
     int kills = 0;
-    // Until 3 kills (a run that ends before its moment counts as a resume, not a kill).
+    // Until 3 kills (a run that ends before its moment counts as a resume, not a kill). A
+    // run that completes the study starts the next one afresh: a resume of a finished study
+    // has nothing left to kill (the moments are drawn against the reference run's time, and
+    // under ctest's load a run may be faster than that one was).
     for (int k = 0; k < 12 && kills < 3; ++k) {
       const double t = when(rng);
       const test::KilledRun run =
@@ -232,6 +235,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
         EXPECT_EQ(run.exit_code, 0) << run.output;
       }
       consistent(dir, "killed after " + std::to_string(t) + " s");
+      if (!run.killed && kills < 3) fs::remove_all(dir);
     }
     std::printf("study killed %d times at random moments\n", kills);
     EXPECT_GE(kills, 3);
