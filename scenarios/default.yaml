@@ -56,8 +56,18 @@ poses:
 # registrations (RMS per TCP axis on recover_base 0.012 / 0.040 / 0.092 mm, 0.051 / 0.018 /
 # 0.026 deg on the whole image, 0.012 / 0.040 / 0.089 mm, 0.052 / 0.017 / 0.026 deg on the
 # box; Table 6.2 environments 2-4 no registration 0.5 mm off on either).
+#
+# The columns near the image's left edge are matched too (`stereo_pad_left`): OpenCV's
+# SGBM leaves the leftmost 128 columns (its whole disparity search) unmatched, but a point
+# at ~0.45 m (disparity ~81 px) is seen by both cameras from column 81 on. On recover_base
+# the poses whose fingers reach the image's left edge were the worst registered (pose 30:
+# 4106 hand points, 5796 with it); RMS per TCP axis 0.008 / 0.038 / 0.072 mm and
+# 0.043 / 0.014 / 0.018 deg -> 0.009 / 0.030 / 0.062 mm and 0.027 / 0.012 / 0.017 deg. The
+# region of the default pose's hand box would start 68 px left of the image (68 columns
+# padded).
 perception:
   stereo_region: hand-box
+  stereo_pad_left: true
   stereo:
     subpixel_radius_px: 2
 

@@ -22,8 +22,10 @@ const char* StereoRegionName(StereoRegion region) {
 
 cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
                           const Eigen::Isometry3d& T_sensor_tcp_fk,
-                          const HandCloudSettings& settings) {
+                          const HandCloudSettings& settings, int* missing_left) {
   const cv::Rect image(0, 0, camera.width, camera.height);
+  const int reach = DisparityReach(camera, baseline, settings.stereo);
+  if (missing_left) *missing_left = reach;
   if (settings.stereo_region == StereoRegion::kImage || !T_sensor_tcp_fk.matrix().allFinite()) {
     return image;
   }
@@ -43,7 +45,6 @@ cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
   const StereoMatcherSettings& st = settings.stereo;
   const int margin = settings.stereo_region_margin + st.block_size / 2 + st.subpixel_radius +
                      (st.discontinuity_jump > 0.0 ? st.discontinuity_radius : 0);
-  const int reach = DisparityReach(camera, baseline, st);
   // Whole pixels only, so that the region's camera keeps the image's exact geometry. The
   // columns of the box, and its rows unless `stereo_region_rows` is off: OpenCV's 3-way
   // SGBM cuts the image into row stripes, each with its own top-down paths, at seams set by
@@ -59,6 +60,7 @@ cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
   // Too narrow to hold a match, or too low for the SGM paths' margin (the box is off the
   // image's side): the whole image, whose cloud then has no point in the box.
   if (region.width <= reach + 1 || region.height < 2 * margin) return image;
+  if (missing_left) *missing_left = std::clamp(-x0, 0, reach);
   return region;
 }
 
@@ -88,7 +90,9 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   }
   HandCloudResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  r.region = HandStereoRegion(camera, baseline, T_sensor_tcp_fk, settings);
+  int missing_left = 0;
+  r.region = HandStereoRegion(camera, baseline, T_sensor_tcp_fk, settings, &missing_left);
+  r.pad_left = settings.stereo_pad_left ? missing_left : 0;
   // The region's camera: the image's, its principal point moved with the crop (whole
   // pixels, so every back-projected point is the one the whole image would give).
   PinholeCamera crop = camera;
@@ -104,7 +108,8 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
   const bool refine_box = st.subpixel_radius > 0 && st.subpixel_method != SubpixelMethod::kCoupled;
   StereoMatcherSettings matcher = st;
   if (refine_box) matcher.subpixel_radius = 0;
-  r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, matcher);
+  r.stereo = StereoCloud(left_rgb(r.region), right_rgb(r.region), crop, baseline, matcher,
+                         r.pad_left);
   if (refine_box) {
     const PointCloud near = PassThrough(r.stereo.cloud, settings.pass_through);
     cv::Mat mask(crop.height, crop.width, CV_8UC1, cv::Scalar(0));

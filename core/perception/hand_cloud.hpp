@@ -37,6 +37,13 @@ struct HandCloudSettings {
   int stereo_region_margin = 16;  ///< px around the box's projection
   /// `hand-box`: also only the rows of the box's projection (else every row).
   bool stereo_region_rows = true;
+  /// Match the columns near the image's left edge too: where the region lacks the
+  /// disparity search's reach on the image's left (HandStereoRegion's `missing_left`; the
+  /// whole image lacks all of it), the pair is padded with that many black columns
+  /// (ComputeDisparity's pad_left), so a pixel there is matched wherever its match lies in
+  /// the right image. Off: OpenCV's matcher leaves the leftmost DisparityReach columns
+  /// unmatched (the thesis's). `default.yaml`: on.
+  bool stereo_pad_left = false;
   PassThroughSettings pass_through;
   HandSegmentationSettings segmentation;
   double voxel_leaf = 0.002;    ///< m, 0 = no voxel grid (2 mm: the thesis's, Sec. 6.4)
@@ -54,6 +61,7 @@ struct HandCloudSettings {
     f.Name("stereo_region", stereo_region, kStereoRegions, &StereoRegionName);
     f.Int("stereo_region_margin_px", stereo_region_margin, 0, 1000);
     f.Bool("stereo_region_rows", stereo_region_rows);
+    f.Bool("stereo_pad_left", stereo_pad_left);
     f.Number("pass_through_max_m", pass_through.max, OpenClosed(0, 10));
     f.Number("voxel_leaf_m", voxel_leaf, ZeroOr(Closed(1e-4, 0.05)));
     f.Map("outlier_removal", [this](auto& g) {
@@ -70,6 +78,8 @@ struct HandCloudResult {
   PointCloud cloud;  ///< the hand's points, sensor frame, colours and pixels kept
   /// The part of the left image matched (`stereo_region`); the right image is cut alike.
   cv::Rect region;
+  /// Black columns the matcher had left of the region (stereo_pad_left).
+  int pad_left = 0;
   /// Disparity and depth of the region (region-sized images); the cloud of every valid
   /// pixel of the region, its pixel indices those of the whole image.
   StereoCloudResult stereo;
@@ -90,10 +100,12 @@ struct HandCloudResult {
 /// (DisparityReach), clipped to the image. (Whole rows keep the matcher's row stripes where
 /// the whole image has them.) The whole image for
 /// StereoRegion::kImage, a box reaching behind the camera or a non-finite pose (which the
-/// segmentation then reports).
+/// segmentation then reports). `missing_left` (if given) is set to the columns of the
+/// disparity reach the clipping cut off on the image's left: 0 when the region starts a
+/// whole reach left of its first column to match, DisparityReach for the whole image.
 cv::Rect HandStereoRegion(const PinholeCamera& camera, double baseline,
                           const Eigen::Isometry3d& T_sensor_tcp_fk,
-                          const HandCloudSettings& settings = {});
+                          const HandCloudSettings& settings = {}, int* missing_left = nullptr);
 
 /// Runs the chain. Images and camera as for StereoCloud; T_sensor_tcp_fk as for
 /// SegmentHand. An empty hand is reported (cloud empty), not thrown; outlier removal is

@@ -933,9 +933,12 @@ void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const c
 
 StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
-                              const StereoMatcherSettings& settings) {
+                              const StereoMatcherSettings& settings, int pad_left) {
   const auto t0 = Clock::now();
   CheckImage(left_rgb, "left", camera);
+  if (pad_left < 0 || pad_left > 4096) {
+    Invalid("pad_left = " + std::to_string(pad_left) + " columns, expected 0-4096");
+  }
   CheckImage(right_rgb, "right", camera);
   if (!(baseline > 0.0) || !std::isfinite(baseline)) {
     Invalid("baseline = " + std::to_string(baseline) + " m, expected > 0");
@@ -957,9 +960,27 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
   const double fb = camera.fx * baseline;
   result.max_depth = range.min > 0 ? fb / range.min : std::numeric_limits<double>::infinity();
   result.min_depth = fb / (range.min + range.num - 1);
+  // Black columns on the left: the matchers then search the leftmost columns too, and
+  // a column's candidates that fall off the right image meet black (a poor match).
+  cv::Mat left = left_rgb, right = right_rgb;
+  if (pad_left > 0) {
+    cv::copyMakeBorder(left_rgb, left, 0, 0, pad_left, 0, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    cv::copyMakeBorder(right_rgb, right, 0, 0, pad_left, 0, cv::BORDER_CONSTANT,
+                       cv::Scalar::all(0));
+  }
   result.disparity = settings.mode == StereoMode::kCensusSgm
-                         ? CensusSgmDisparity(left_rgb, right_rgb, range, settings)
-                         : SgbmDisparity(left_rgb, right_rgb, range, settings);
+                         ? CensusSgmDisparity(left, right, range, settings)
+                         : SgbmDisparity(left, right, range, settings);
+  if (pad_left > 0) {
+    result.disparity = result.disparity.colRange(pad_left, left.cols).clone();
+    // A match in the padding is none: the column's point is not in the right image.
+    for (int y = 0; y < result.disparity.rows; ++y) {
+      float* d = result.disparity.ptr<float>(y);
+      for (int x = 0; x < std::min(range.min + range.num, result.disparity.cols); ++x) {
+        if (d[x] > static_cast<float>(x)) d[x] = -1.0f;
+      }
+    }
+  }
   if (settings.subpixel_radius > 0 && settings.subpixel_method == SubpixelMethod::kCoupled) {
     RefineSubpixel(result.disparity, left_rgb, right_rgb, settings.subpixel_radius,
                    settings.subpixel_iterations);
@@ -1010,10 +1031,10 @@ cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera
 
 StereoCloudResult StereoCloud(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
-                              const StereoMatcherSettings& settings) {
+                              const StereoMatcherSettings& settings, int pad_left) {
   const auto t0 = Clock::now();
   StereoCloudResult out;
-  out.stereo = ComputeDisparity(left_rgb, right_rgb, camera, baseline, settings);
+  out.stereo = ComputeDisparity(left_rgb, right_rgb, camera, baseline, settings, pad_left);
   out.depth = DepthFromDisparity(out.stereo.disparity, camera, baseline);
   out.cloud = CloudFromDepth(out.depth, left_rgb, camera);
   out.ms = MsSince(t0);

@@ -124,12 +124,18 @@ struct StereoResult {
 
 /// Disparity of the left image of a rectified pair (identical intrinsics, the right
 /// camera `baseline` metres along the left camera's +x). Images are RGB CV_8UC3 of the
-/// camera's size, row 0 on top. The leftmost min_disparity + num_disparities columns have
-/// no match. Throws std::invalid_argument on wrong image types or sizes, a non-positive
-/// baseline or focal length, or settings out of range (naming the field and value).
+/// camera's size, row 0 on top. The matchers search a column's whole disparity range or
+/// not at all, so the leftmost min_disparity + num_disparities columns (DisparityReach)
+/// have no match. `pad_left` > 0 puts that many black columns left of both images before
+/// matching (and cuts them off the result): a column within the reach of the left edge is
+/// then matched wherever its match lies in the right image (a point at disparity d is seen
+/// by both cameras from column d on); DisparityReach(...) columns match every such pixel.
+/// Throws std::invalid_argument on wrong image types or sizes, a non-positive baseline or
+/// focal length, pad_left outside [0, 4096], or settings out of range (naming the field
+/// and value).
 StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
-                              const StereoMatcherSettings& settings = {});
+                              const StereoMatcherSettings& settings = {}, int pad_left = 0);
 
 /// How far left of a left-image column the matcher looks for its match: the largest
 /// disparity searched plus one (px). The leftmost this many columns have no match; a crop
@@ -167,9 +173,10 @@ struct StereoCloudResult {
   double ms = 0.0;   ///< wall time, matching included
 };
 
-/// Convenience: disparity, depth and the cloud of every valid pixel (CloudFromDepth).
+/// Convenience: disparity (ComputeDisparity, `pad_left` as there), depth and the cloud of
+/// every valid pixel (CloudFromDepth).
 StereoCloudResult StereoCloud(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                               const PinholeCamera& camera, double baseline,
-                              const StereoMatcherSettings& settings = {});
+                              const StereoMatcherSettings& settings = {}, int pad_left = 0);
 
 }  // namespace twinbench

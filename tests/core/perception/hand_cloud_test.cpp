@@ -4,10 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "core/registration/kdtree.hpp"
 #include "support/rendered_hand.hpp"
@@ -234,6 +237,95 @@ void CheckHandBoxRegion(bool rows) {
 TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
   CheckHandBoxRegion(false);
   CheckHandBoxRegion(true);
+}
+
+// The hand at the image's left edge: the default pair cut on the left so that the hand
+// starts 90 px from the cut images' edge, within the disparity reach (128 px) there. The
+// hand's points at ~0.45 m (disparity ~80 px) are in both cut images; stereo_pad_left
+// matches them as well as the rest of the hand (against the renderer's depth), and without
+// it the leftmost 128 columns go unmatched.
+TEST(ExtractHandCloud, LeftPaddingMatchesTheHandAtTheImagesLeftEdge) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const Eigen::Isometry3d T = FkGuess(h.T_sensor_tcp);
+  int u_min = h.hand_mask.cols;
+  for (int y = 0; y < h.hand_mask.rows; ++y) {
+    for (int x = 0; x < u_min; ++x) {
+      if (h.hand_mask.at<uchar>(y, x)) u_min = x;
+    }
+  }
+  const int c0 = u_min - 90;
+  ASSERT_GT(c0, 0);
+  const cv::Rect cut(c0, 0, h.camera.width - c0, h.camera.height);
+  const cv::Mat left = h.left_rgb(cut).clone(), right = h.right_rgb(cut).clone();
+  const cv::Mat depth = h.left_depth(cut), mask = h.hand_mask(cut);
+  PinholeCamera camera = h.camera;
+  camera.width = cut.width;
+  camera.cx -= c0;
+
+  HandCloudSettings settings;
+  settings.stereo_region = StereoRegion::kHandBox;
+  settings.stereo.subpixel_radius = 2;
+  EXPECT_FALSE(settings.stereo_pad_left);  // the default: OpenCV's (the thesis's)
+  const int reach = DisparityReach(camera, h.baseline, settings.stereo);
+  int missing_whole = -1, missing_cut = -1;
+  HandCloudSettings image = settings;
+  image.stereo_region = StereoRegion::kImage;
+  EXPECT_EQ(HandStereoRegion(camera, h.baseline, T, image, &missing_whole),
+            cv::Rect(0, 0, cut.width, cut.height));
+  EXPECT_EQ(missing_whole, reach);
+  const cv::Rect region = HandStereoRegion(camera, h.baseline, T, settings, &missing_cut);
+  EXPECT_EQ(region.x, 0);
+  EXPECT_GT(missing_cut, 0);
+  EXPECT_LE(missing_cut, reach);
+
+  HandCloudSettings padded = settings;
+  padded.stereo_pad_left = true;
+  const HandCloudResult plain = ExtractHandCloud(left, right, camera, h.baseline, T, settings);
+  const HandCloudResult pad = ExtractHandCloud(left, right, camera, h.baseline, T, padded);
+  EXPECT_EQ(plain.pad_left, 0);
+  EXPECT_EQ(pad.pad_left, missing_cut);
+  // Per run, in the leftmost `reach` columns and right of them: the hand pixels with a box
+  // point, and the box points' depth error on the hand.
+  struct Part {
+    int hand_pixels = 0, matched = 0;
+    std::vector<double> errors;
+    double Median() {
+      std::sort(errors.begin(), errors.end());
+      return errors.empty() ? 1e9 : errors[errors.size() / 2];
+    }
+  };
+  auto parts = [&](const HandCloudResult& r) {
+    std::array<Part, 2> p;  // [0]: x < reach, [1]: the rest
+    for (int y = 0; y < mask.rows; ++y) {
+      for (int x = 0; x < mask.cols; ++x) p[x >= reach].hand_pixels += mask.at<uchar>(y, x) != 0;
+    }
+    for (int i : InHandBox(r.stereo.cloud, T, settings.segmentation)) {
+      const int px = r.stereo.cloud.pixels[i], x = px % camera.width, y = px / camera.width;
+      if (!mask.at<uchar>(y, x)) continue;
+      Part& q = p[x >= reach];
+      ++q.matched;
+      q.errors.push_back(std::abs(r.stereo.cloud.points[i].z() - depth.at<float>(y, x)));
+    }
+    return p;
+  };
+  std::array<Part, 2> a = parts(plain), b = parts(pad);
+  const double share_left = double(b[0].matched) / b[0].hand_pixels;
+  const double share_rest = double(b[1].matched) / b[1].hand_pixels;
+  std::printf(
+      "hand from column %d of the cut pair, %d columns padded: of its pixels in the first %d "
+      "columns %d of %d matched (unpadded %d), median |dz| %.3f mm; right of them %.1f %% "
+      "(unpadded %.1f %%), %.3f mm; hand %zu points (unpadded %zu)\n",
+      u_min - c0, pad.pad_left, reach, b[0].matched, b[0].hand_pixels, a[0].matched,
+      b[0].Median() * 1e3, 100 * share_rest, 100.0 * a[1].matched / a[1].hand_pixels,
+      b[1].Median() * 1e3, pad.hand, plain.hand);
+  ASSERT_GT(b[0].hand_pixels, 1000);
+  EXPECT_EQ(a[0].matched, 0);
+  EXPECT_GT(share_left, 0.95 * share_rest);
+  // Measured: 0.380 mm on the fingers there, 0.247 mm on the rest (mostly the palm).
+  EXPECT_LT(b[0].Median(), 2.0 * b[1].Median());
+  EXPECT_LT(b[0].Median(), 0.6e-3);
+  EXPECT_NEAR(b[1].matched, a[1].matched, 0.01 * a[1].matched);
+  EXPECT_GT(double(pad.hand), double(plain.hand) + 0.03 * plain.hand);  // measured +4.9 %
 }
 
 }  // namespace

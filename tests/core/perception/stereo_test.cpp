@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +17,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <vector>
 
 #include "core/perception/depth_evaluation.hpp"
 #include "sim/mujoco_handles.hpp"
@@ -30,8 +32,9 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Two cameras 0.05 m apart at height 1 m looking along +y (f = 732.5 px at 780x580: fovy
 // 43.197665 deg), a box whose front face is the plane y = 0.5 m, textured with random marks.
-// No multisampling: exact depth.
-std::string PlaneMjcf() {
+// No multisampling: exact depth. `half_width` (m): the box's; 0.2 leaves the face 134 px
+// from the left camera's left edge, 0.4 fills the image's width.
+std::string PlaneMjcf(double half_width = 0.2) {
   return R"(<mujoco model="stereo_plane_test">
   <visual>
     <global offwidth="780" offheight="580"/>
@@ -50,7 +53,8 @@ std::string PlaneMjcf() {
     <camera name="left" pos="-0.025 0 1" xyaxes="1 0 0 0 0 1" fovy="43.197665"/>
     <camera name="right" pos="0.025 0 1" xyaxes="1 0 0 0 0 1" fovy="43.197665"/>
     <body name="plane" pos="0 0.55 1">
-      <geom name="face" type="box" size="0.2 0.05 0.15" material="marks"/>
+      <geom name="face" type="box" size=")" +
+         std::to_string(half_width) + R"( 0.05 0.15" material="marks"/>
     </body>
   </worldbody>
 </mujoco>
@@ -63,25 +67,28 @@ struct RenderedPlane {
   cv::Mat face;  ///< CV_8UC1: the box's pixels, 8 px away from its outline
 };
 
+RenderedPlane MakePlane(double half_width) {
+  const std::string path = ::testing::TempDir() + "/stereo_plane_test_" +
+                           std::to_string(static_cast<int>(half_width * 1000)) + ".xml";
+  std::ofstream(path) << PlaneMjcf(half_width);
+  MjModelPtr model = LoadMjcf(path);
+  MjDataPtr data = MakeData(model.get());
+  mj_forward(model.get(), data.get());
+  RenderSettings settings;  // default camera noise
+  settings.shadows = false;
+  StereoRenderer renderer(model.get(), settings);
+  RenderedPlane p;
+  p.camera = renderer.intrinsics();
+  p.frame = renderer.Render(model.get(), data.get(), 3);
+  for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(data->warning[i].number, 0) << "warning " << i;
+  const int body = RequireId(model.get(), mjOBJ_BODY, "plane");
+  const cv::Mat on_box = p.frame.left_labels == body;
+  cv::erode(on_box, p.face, cv::Mat(), cv::Point(-1, -1), 8);
+  return p;
+}
+
 const RenderedPlane& RenderPlane() {
-  static const RenderedPlane plane = [] {
-    const std::string path = ::testing::TempDir() + "/stereo_plane_test.xml";
-    std::ofstream(path) << PlaneMjcf();
-    MjModelPtr model = LoadMjcf(path);
-    MjDataPtr data = MakeData(model.get());
-    mj_forward(model.get(), data.get());
-    RenderSettings settings;  // default camera noise
-    settings.shadows = false;
-    StereoRenderer renderer(model.get(), settings);
-    RenderedPlane p;
-    p.camera = renderer.intrinsics();
-    p.frame = renderer.Render(model.get(), data.get(), 3);
-    for (int i = 0; i < mjNWARNING; ++i) EXPECT_EQ(data->warning[i].number, 0) << "warning " << i;
-    const int body = RequireId(model.get(), mjOBJ_BODY, "plane");
-    const cv::Mat on_box = p.frame.left_labels == body;
-    cv::erode(on_box, p.face, cv::Mat(), cv::Point(-1, -1), 8);
-    return p;
-  }();
+  static const RenderedPlane plane = MakePlane(0.2);
   return plane;
 }
 
@@ -288,6 +295,79 @@ INSTANTIATE_TEST_SUITE_P(Modes, StereoPlane,
                            }
                            return std::string("Unknown");
                          });
+
+// The leftmost columns: the matchers search a column's whole range or not at all, so
+// without padding the DisparityReach leftmost columns have no match; padded with black
+// columns, a pixel of the plane at 0.5 m (73.25 px) is matched from where its window lies
+// in the right image, and the pixels the right camera does not see stay (mostly) invalid.
+TEST(Stereo, LeftPaddingMatchesTheLeftmostColumns) {
+  static const RenderedPlane p = MakePlane(0.4);
+  const double d_true = p.camera.fx * 0.05 / 0.5;
+  for (const StereoMode mode : {StereoMode::kSgbm3Way, StereoMode::kCensusSgm}) {
+    StereoMatcherSettings settings;
+    settings.mode = mode;
+    const int reach = DisparityReach(p.camera, 0.05, settings);
+    ASSERT_EQ(reach, 128);
+    const StereoResult plain =
+        ComputeDisparity(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, settings);
+    const StereoResult padded =
+        ComputeDisparity(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, settings, reach);
+    ASSERT_EQ(padded.disparity.size(), plain.disparity.size());
+    // Seen by both cameras with the whole 5x5 window: columns d + 3 on; not seen: below d.
+    const int seen_from = static_cast<int>(std::ceil(d_true)) + 3;
+    int seen = 0, seen_valid = 0, seen_plain = 0, unseen = 0, unseen_valid = 0;
+    std::vector<double> errors;
+    for (int y = 0; y < p.face.rows; ++y) {
+      for (int x = 0; x < reach; ++x) {
+        if (!p.face.at<uchar>(y, x)) continue;
+        const float d = padded.disparity.at<float>(y, x);
+        if (x >= seen_from) {
+          ++seen;
+          seen_plain += plain.disparity.at<float>(y, x) > 0.0f;
+          if (d > 0.0f) {
+            ++seen_valid;
+            errors.push_back(std::abs(d - d_true));
+          }
+        } else if (x < static_cast<int>(d_true)) {
+          ++unseen;
+          unseen_valid += d > 0.0f;
+        }
+      }
+    }
+    ASSERT_GT(seen, 10000);
+    ASSERT_GT(unseen, 10000);
+    std::sort(errors.begin(), errors.end());
+    const double median = errors.empty() ? 1e9 : errors[errors.size() / 2];
+    const double p95 = errors.empty() ? 1e9 : errors[errors.size() * 95 / 100];
+    std::printf(
+        "%s, columns %d-%d: %d of %d face pixels matched (%d without padding), |error| median "
+        "%.3f px, p95 %.3f px; columns below %.0f (not seen by the right camera): %d of %d "
+        "matched\n",
+        StereoModeName(mode), seen_from, reach - 1, seen_valid, seen, seen_plain, median, p95,
+        d_true, unseen_valid, unseen);
+    EXPECT_EQ(seen_plain, 0);
+    EXPECT_GT(seen_valid, 0.97 * seen);
+    EXPECT_LT(median, 0.25);
+    EXPECT_LT(p95, 1.0);
+    EXPECT_LT(unseen_valid, 0.1 * unseen);
+    // Farther right the padding changes no more than the SGM paths' start.
+    int both = 0, differ = 0;
+    for (int y = 0; y < p.face.rows; ++y) {
+      for (int x = reach + 64; x < p.face.cols; ++x) {
+        if (!p.face.at<uchar>(y, x)) continue;
+        const float a = plain.disparity.at<float>(y, x), b = padded.disparity.at<float>(y, x);
+        if (a > 0.0f && b > 0.0f) ++both, differ += std::abs(a - b) > 0.5f;
+      }
+    }
+    EXPECT_LT(differ, 0.001 * both) << differ << " of " << both;
+  }
+  try {
+    ComputeDisparity(p.frame.left_rgb, p.frame.right_rgb, p.camera, 0.05, {}, -1);
+    ADD_FAILURE() << "no exception for pad_left -1";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pad_left"), std::string::npos) << e.what();
+  }
+}
 
 // ---------------------------------------------------------------------------------------
 // The twin's hand: stereo depth against the true depth inside the hand mask.
