@@ -55,8 +55,9 @@ DepthSweep SweepDepths(const Scenario& scenario) {
     for (std::size_t m = 0; m < std::size(kModes); ++m) {
       StereoMatcherSettings st = p.stereo;
       st.mode = kModes[m];
+      const int pad = p.stereo_pad_left ? DisparityReach(v.camera, v.baseline, st) : 0;
       const StereoCloudResult r =
-          StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, st);
+          StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, st, pad);
       d.est_depths[m].push_back(r.depth);
       if (m != 0) continue;
       const PointCloud near = PassThrough(r.cloud, p.pass_through);
@@ -114,8 +115,9 @@ PointCloud StageTimes(const HandView& v, const HandCloudSettings& p, int repeats
   PointCloud hand_cloud;
   for (int rep = 0; rep < repeats; ++rep) {
     const auto a = Clock::now();
+    const int pad = p.stereo_pad_left ? DisparityReach(v.camera, v.baseline, p.stereo) : 0;
     const StereoCloudResult r =
-        StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, p.stereo);
+        StereoCloud(v.frame.left_rgb, v.frame.right_rgb, v.camera, v.baseline, p.stereo, pad);
     const auto b = Clock::now();
     const PointCloud near = PassThrough(r.cloud, p.pass_through);
     const auto c = Clock::now();

@@ -93,7 +93,9 @@ int RunStereo(const StereoOptions& o) {
   }
   StereoCloudResult s;
   try {
-    s = StereoCloud(left, right, camera, baseline, p.stereo);
+    // The whole image lacks all of the disparity search's reach on its left.
+    const int pad = p.stereo_pad_left ? DisparityReach(camera, baseline, p.stereo) : 0;
+    s = StereoCloud(left, right, camera, baseline, p.stereo, pad);
   } catch (const std::invalid_argument& e) {
     throw InputError(o.camera + ": " + e.what());
   }
