@@ -15,7 +15,9 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "test_paths.hpp"
 #include "tools/run_twinbench.hpp"
@@ -45,6 +47,37 @@ std::map<int, nlohmann::json> Records(const fs::path& dir) {
     out[j["twin"].get<int>()] = j;
   }
   return out;
+}
+
+// The processes of a study run whose command line names `dir` and that MPI started (their
+// environment holds OMPI_COMM_WORLD_RANK), from /proc.
+std::vector<pid_t> StudyRanks(const fs::path& dir) {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string cmdline = test::ReadFile(e.path() / "cmdline");
+    const std::string environ = test::ReadFile(e.path() / "environ");
+    if (cmdline.find(dir.string()) != std::string::npos &&
+        environ.find("OMPI_COMM_WORLD_RANK=") != std::string::npos) {
+      out.push_back(static_cast<pid_t>(std::stol(name)));
+    }
+  }
+  return out;
+}
+
+// Which of `ranks` is MPI rank `rank` (-1: none).
+pid_t RankOf(const std::vector<pid_t>& ranks, int rank) {
+  const std::string key = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
+  for (const pid_t p : ranks) {
+    const std::string environ = test::ReadFile("/proc/" + std::to_string(p) + "/environ");
+    std::istringstream in(environ);
+    for (std::string v; std::getline(in, v, '\0');) {
+      if (v == key) return p;
+    }
+  }
+  return -1;
 }
 
 // One test for the runs that share the model and the reference run (ctest runs each test in
@@ -244,6 +277,79 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     consistent(dir, "resumed after the kills");
     EXPECT_TRUE(fs::exists(dir / "study.json"));
   }
+
+#ifdef TWINBENCH_MPIEXEC
+  // The MPI coordinator (rank 0) SIGKILLed once a twin is recorded, in the middle of the
+  // next: the launcher ends the job by itself (the worker rank waits for no one forever),
+  // no rank is left running, the folder holds whole records of the reference's only, and a
+  // resume on two ranks ends at the reference.
+  {
+    const fs::path dir = tmp / "mpi_coordinator_killed";
+    const std::string log = (tmp / "mpi_killed.txt").string();
+    const std::string launch = std::string("exec ") + TWINBENCH_MPIEXEC +
+                            " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE + " " +
+                            study(dir) + " > " + log + " 2>&1";
+    const pid_t launcher = fork();
+    ASSERT_GE(launcher, 0);
+    if (launcher == 0) {
+      setpgid(0, 0);
+      execl("/bin/sh", "sh", "-c", launch.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    setpgid(launcher, launcher);
+    const auto started = std::chrono::steady_clock::now();
+    while (Lines(dir / "twins.jsonl").size() < 1 &&
+           std::chrono::steady_clock::now() - started < std::chrono::seconds(300)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    const std::vector<pid_t> ranks = StudyRanks(dir);
+    const pid_t coordinator = RankOf(ranks, 0);
+    ASSERT_GT(coordinator, 0) << "no rank 0 found among " << ranks.size() << " processes\n"
+                              << test::ReadFile(log);
+    ASSERT_EQ(ranks.size(), 2u) << test::ReadFile(log);
+    kill(coordinator, SIGKILL);
+    int launcher_status = 0;
+    bool ended = false;
+    const auto killed_at = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - killed_at < std::chrono::seconds(60)) {
+      if (waitpid(launcher, &launcher_status, WNOHANG) == launcher) {
+        ended = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    if (!ended) {
+      kill(-launcher, SIGKILL);
+      waitpid(launcher, &launcher_status, 0);
+    }
+    const std::string printed = test::ReadFile(log);
+    const double took =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+    ASSERT_TRUE(ended) << "the launcher still ran 60 s after rank 0 was killed\n" << printed;
+    EXPECT_FALSE(WIFEXITED(launcher_status) && WEXITSTATUS(launcher_status) == 0) << printed;
+    // The worker rank went with the job.
+    std::vector<pid_t> left = StudyRanks(dir);
+    for (int i = 0; i < 50 && !left.empty(); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      left = StudyRanks(dir);
+    }
+    EXPECT_TRUE(left.empty()) << left.size() << " rank(s) left running";
+    for (const pid_t p : left) kill(p, SIGKILL);
+    const std::size_t recorded = Lines(dir / "twins.jsonl").size();
+    std::printf("MPI coordinator killed with %zu of 4 twins recorded: the launcher ended %.1f s "
+                "later\n",
+                recorded, took);
+    EXPECT_LT(recorded, 4u) << "the study finished before rank 0 was killed";
+    consistent(dir, "rank 0 killed");
+    const std::string resume = std::string(TWINBENCH_MPIEXEC) +
+                               " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE +
+                               " " + study(dir) + " --resume > " + log + " 2>&1";
+    const int code = std::system(resume.c_str());
+    ASSERT_TRUE(WIFEXITED(code) && WEXITSTATUS(code) == 0) << test::ReadFile(log);
+    EXPECT_EQ(Records(dir), ref);
+    consistent(dir, "resumed on two ranks");
+  }
+#endif
 
   // A full disk (a small tmpfs) under the study: it stops with an error naming the file and
   // the reason, exit 1, and counts no twin as failed for it; with space again the resume
