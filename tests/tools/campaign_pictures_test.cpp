@@ -67,7 +67,10 @@ TEST(CampaignPictures, TheFramesKeptHoldEveryPosePickedInAnyOrder) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> e(0.0, 5.0), off(0.0, 0.5);
   std::vector<PoseRecord> records;
-  for (int i = 0; i < 40; ++i) records.push_back(Record(i, e(rng), off(rng)));
+  for (int i = 0; i < 40; ++i) {
+    const double o = off(rng), err = e(rng);  // drawn in gcc's order of the arguments
+    records.push_back(Record(i, err, o));
+  }
   for (int order = 0; order < 5; ++order) {
     std::vector<int> finish(records.size());
     for (std::size_t i = 0; i < finish.size(); ++i) finish[i] = static_cast<int>(i);

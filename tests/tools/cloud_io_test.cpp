@@ -13,6 +13,8 @@
 #include <fstream>
 #include <random>
 
+#include "core/math/draws.hpp"
+
 namespace twinbench {
 namespace {
 
@@ -32,9 +34,10 @@ PointCloud RandomCloud(std::size_t n, bool colors, bool normals, unsigned seed =
   std::uniform_real_distribution<float> u(-0.5f, 0.5f);
   PointCloud c;
   for (std::size_t i = 0; i < n; ++i) {
-    c.points.emplace_back(u(rng), u(rng), u(rng) + 1.0f);
+    const float z = u(rng) + 1.0f, y = u(rng), x = u(rng);  // gcc's order of the arguments
+    c.points.emplace_back(x, y, z);
     if (colors) c.colors.emplace_back(rng() % 256, rng() % 256, rng() % 256);
-    if (normals) c.normals.push_back(Eigen::Vector3f(u(rng), u(rng), u(rng)).normalized());
+    if (normals) c.normals.push_back(DrawVector3([&] { return double(u(rng)); }).cast<float>().normalized());
   }
   return c;
 }
@@ -120,7 +123,8 @@ TEST(CloudIo, PclsFilesReadAsPclReadsThemAndPclReadsOurs) {
     p.r = rng() % 256;
     p.g = rng() % 256;
     p.b = rng() % 256;
-    const Eigen::Vector3f n = Eigen::Vector3f(u(rng), u(rng), 1.0f).normalized();
+    const float ny = u(rng), nx = u(rng);  // gcc's order of the arguments
+    const Eigen::Vector3f n = Eigen::Vector3f(nx, ny, 1.0f).normalized();
     p.normal_x = n.x();
     p.normal_y = n.y();
     p.normal_z = n.z();

@@ -103,7 +103,11 @@ PoseConfig RandomPose(const Scenario& s, const RobotKinematics& nominal, const F
   const double xmax = std::max(0.0, z * std::tan(fov.half_x) - o.hand_margin);
   const double ymax = std::max(0.0, z * std::tan(fov.half_y) - o.hand_margin);
   Eigen::Isometry3d T = base;
-  T.translation() = Eigen::Vector3d(xmax * (2 * u(rng) - 1), ymax * (2 * u(rng) - 1), z);
+  // y drawn before x: the order gcc evaluated the constructor's arguments in when this was
+  // one call, in which every campaign so far was drawn (core/math/draws.hpp).
+  const double uy = u(rng);
+  const double ux = u(rng);
+  T.translation() = Eigen::Vector3d(xmax * (2 * ux - 1), ymax * (2 * uy - 1), z);
   const double a = o.angle_min + (o.angle_max - o.angle_min) * u(rng);
   T.linear() = base.linear() * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.T_sensor_tcp = T;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/math/draws.hpp"
+
 namespace twinbench {
 namespace {
 
@@ -28,7 +30,7 @@ std::vector<Eigen::Vector3d> Circle(double first, double last, int count) {
 std::vector<Eigen::Vector3d> AddNoise(std::vector<Eigen::Vector3d> p, double sigma,
                                       std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, sigma);
-  for (auto& v : p) v += Eigen::Vector3d(n(rng), n(rng), n(rng));
+  for (auto& v : p) v += DrawVector3([&] { return double(n(rng)); });
   return p;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 
 namespace twinbench {
@@ -47,8 +48,8 @@ std::vector<Eigen::Isometry3d> AddNoise(std::vector<Eigen::Isometry3d> poses, do
                                         double sigma_r, std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   for (auto& T : poses) {
-    T.translation() += sigma_t * Eigen::Vector3d(n(rng), n(rng), n(rng));
-    T.linear() = T.linear() * RotationExp(sigma_r * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    T.translation() += sigma_t * DrawVector3([&] { return double(n(rng)); });
+    T.linear() = T.linear() * RotationExp(sigma_r * DrawVector3([&] { return double(n(rng)); }));
   }
   return poses;
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <random>
 
+#include "core/math/draws.hpp"
+
 namespace twinbench {
 namespace {
 
@@ -37,7 +39,7 @@ std::vector<Eigen::Vector3d> HandCap(int nz, int nx) {
 std::vector<Eigen::Vector3d> AddNoise(std::vector<Eigen::Vector3d> p, double sigma,
                                       std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, sigma);
-  for (auto& v : p) v += Eigen::Vector3d(n(rng), n(rng), n(rng));
+  for (auto& v : p) v += DrawVector3([&] { return double(n(rng)); });
   return p;
 }
 
@@ -127,7 +129,7 @@ TEST(SphereFit, SfeIsTheConstrainedMinimumOfPrattsCost) {
   // No feasible sphere nearby (brute force over perturbed centres and radii) costs less.
   std::normal_distribution<double> n(0.0, 0.002);
   for (int k = 0; k < 2000; ++k) {
-    const Eigen::Vector3d m = sfe.p_art_cor + Eigen::Vector3d(n(rng), n(rng), n(rng));
+    const Eigen::Vector3d m = sfe.p_art_cor + DrawVector3([&] { return double(n(rng)); });
     const double r = sfe.radius + n(rng);
     const double ak = 1.0 / (2.0 * r / std::sqrt(s2 / p.size()));
     EXPECT_GE(EvaluatePratt(p, m, r, ak).cost, sfe.algebraic_cost - 1e-15);

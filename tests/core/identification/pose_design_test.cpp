@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/math/draws.hpp"
 #include "tests/core/identification/synthetic_arm.hpp"
 
 namespace twinbench {
@@ -121,8 +122,8 @@ TEST(PoseDesign, PredictedStandardErrorsAreTheScatterOfRepeatedIdentifications) 
     for (int i : d.chosen) {
       IdentificationSample s = candidates[i];
       Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
-      noise.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 0.1e-3;
-      const Eigen::Vector3d w = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 0.05 * kDeg;
+      noise.translation() = DrawVector3([&] { return double(g(rng)); }) * 0.1e-3;
+      const Eigen::Vector3d w = DrawVector3([&] { return double(g(rng)); }) * 0.05 * kDeg;
       noise.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).matrix();
       s.T_sensor_tcp = PredictSensorTcp(kin, p0, s) * noise;
       samples.push_back(s);

@@ -7,6 +7,7 @@
 
 #include "core/identification/kinematic_identification.hpp"
 #include "core/kinematics/ik.hpp"
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 
 namespace twinbench::test {
@@ -58,15 +59,16 @@ inline std::vector<IdentificationSample> Samples(const RobotKinematics& kin,
   std::vector<IdentificationSample> out;
   for (int i = 0; i < n; ++i) {
     IdentificationSample s;
-    s.head = Eigen::Vector2d(40 * kDeg * u(rng), 10 * kDeg + 20 * kDeg * u(rng));
+    const double tilt = 10 * kDeg + 20 * kDeg * u(rng);  // gcc's order of the arguments
+    s.head = Eigen::Vector2d(40 * kDeg * u(rng), tilt);
     s.motor_angles = RandomArmConfiguration(kin, rng);
     ArmVector torque_scale;
     torque_scale << 60, 60, 30, 30, 10, 5, 5;
     for (int k = 0; k < kArmDof; ++k) s.torques[k] = torque_scale[k] * u(rng);
     const Eigen::Isometry3d T = PredictSensorTcp(kin, truth, s);
     Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
-    noise.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * noise_t;
-    const Eigen::Vector3d w = Eigen::Vector3d(g(rng), g(rng), g(rng)) * noise_rot;
+    noise.translation() = DrawVector3([&] { return double(g(rng)); }) * noise_t;
+    const Eigen::Vector3d w = DrawVector3([&] { return double(g(rng)); }) * noise_rot;
     if (w.norm() > 0) noise.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).matrix();
     s.T_sensor_tcp = T * noise;
     out.push_back(s);

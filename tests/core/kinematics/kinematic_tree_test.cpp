@@ -75,7 +75,8 @@ TEST(KinematicTree, JacobianMatchesFiniteDifferences) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Vector3d q(u(rng), 0.1 * u(rng), u(rng));
+    const double q2 = u(rng), q1 = 0.1 * u(rng), q0 = u(rng);  // gcc's order of the arguments
+    const Eigen::Vector3d q(q0, q1, q2);
     const Eigen::Vector3d p(0.03, -0.02, 0.05);
     for (const char* link : {"d", "e", "b"}) {
       const int l = t.LinkIndex(link);

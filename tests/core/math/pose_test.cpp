@@ -4,12 +4,15 @@
 
 #include <random>
 
+#include "core/math/draws.hpp"
+
 namespace twinbench {
 namespace {
 
 Eigen::Matrix3d RandomRotation(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
+  const double z = n(rng), y = n(rng), x = n(rng), w = n(rng);  // gcc's order of the arguments
+  Eigen::Quaterniond q(w, x, y, z);
   return q.normalized().toRotationMatrix();
 }
 
@@ -46,7 +49,7 @@ TEST(RotationExpLog, RoundTrip) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d w(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d w = DrawVector3([&] { return double(u(rng)); });
     EXPECT_LT((RotationLog(RotationExp(w)) - w).norm(), 1e-12);
   }
 }
@@ -95,7 +98,7 @@ TEST(Rpy, RoundTrip) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-1.4, 1.4);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d rpy(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d rpy = DrawVector3([&] { return double(u(rng)); });
     const Eigen::Isometry3d T = PoseFromXyzRpy(Eigen::Vector3d::Zero(), rpy);
     EXPECT_LT((RpyFromRotation(T.linear()) - rpy).norm(), 1e-12);
   }

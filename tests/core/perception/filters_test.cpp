@@ -134,7 +134,10 @@ TEST(VoxelGrid, MatchesABruteForceOracleAndIgnoresInputOrder) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(-0.05f, 0.05f);
   PointCloud c;
-  for (int i = 0; i < 20000; ++i) c.points.emplace_back(u(rng), u(rng), 0.5f + u(rng));
+  for (int i = 0; i < 20000; ++i) {
+    const float z = 0.5f + u(rng), y = u(rng), x = u(rng);  // gcc's order of the arguments
+    c.points.emplace_back(x, y, z);
+  }
   const double leaf = 0.0035;
   // Oracle: a map from the voxel index to the member sum, ordered (z, y, x).
   std::map<std::tuple<long, long, long>, std::pair<Eigen::Vector3d, int>> voxels;
@@ -226,7 +229,10 @@ TEST(StatisticalOutlierRemoval, RemovesPlantedOutliersAndKeepsACleanPlane) {
   std::uniform_real_distribution<float> over(0.0f, 0.2f), off(0.01f, 0.03f);
   std::bernoulli_distribution side(0.5);
   for (int i = 0; i < 100; ++i) {
-    c.points.emplace_back(over(rng), over(rng), 0.5f + (side(rng) ? 1.0f : -1.0f) * off(rng));
+    // gcc's order of the arguments (right to left, a product's left operand first)
+    const float sign = side(rng) ? 1.0f : -1.0f;
+    const float z = 0.5f + sign * off(rng), y = over(rng), x = over(rng);
+    c.points.emplace_back(x, y, z);
     c.colors.emplace_back(255, 0, 0);
     c.pixels.push_back(-1 - i);
   }
@@ -397,7 +403,8 @@ TEST(StatisticalOutlierRemoval, LowerBoundOfEq2_11RemovesDenseClumps) {
   const std::size_t plane = c.size();
   std::normal_distribution<float> tiny(0.0f, 0.00005f);
   for (int i = 0; i < 40; ++i) {
-    c.points.emplace_back(0.06f + tiny(rng), 0.06f + tiny(rng), 0.5f + tiny(rng));
+    const float z = 0.5f + tiny(rng), y = 0.06f + tiny(rng), x = 0.06f + tiny(rng);  // gcc's order
+    c.points.emplace_back(x, y, z);
     c.colors.emplace_back(0, 0, 0);
     c.pixels.push_back(-1);
   }

@@ -11,6 +11,7 @@
 #include <limits>
 #include <random>
 
+#include "core/math/draws.hpp"
 #include "core/perception/filters.hpp"
 #include "core/perception/stereo.hpp"
 #include "support/rendered_hand.hpp"
@@ -25,8 +26,8 @@ constexpr double kPi = 3.14159265358979323846;
 Eigen::Isometry3d Perturbed(const Eigen::Isometry3d& T, double translation, double angle,
                             std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d dir = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-  const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+  const Eigen::Vector3d dir = DrawVector3([&] { return double(n(rng)); }).normalized();
+  const Eigen::Vector3d axis = DrawVector3([&] { return double(n(rng)); }).normalized();
   Eigen::Isometry3d out = T;
   out.translation() += translation * dir;
   out.linear() = T.linear() * Eigen::AngleAxisd(angle, axis).toRotationMatrix();

@@ -40,8 +40,15 @@ TEST(NeighborGrid, WithinMatchesBruteForce) {
   std::normal_distribution<float> blob(0.0f, 0.004f);
   std::uniform_real_distribution<float> spread(-0.05f, 0.05f);
   std::vector<Eigen::Vector3f> pts;
-  for (int i = 0; i < 600; ++i) pts.emplace_back(blob(rng), blob(rng), 0.5f + blob(rng));
-  for (int i = 0; i < 300; ++i) pts.emplace_back(spread(rng), spread(rng), 0.5f + spread(rng));
+  // Drawn z, y, x: gcc's order of the arguments when these were one call.
+  for (int i = 0; i < 600; ++i) {
+    const float z = 0.5f + blob(rng), y = blob(rng), x = blob(rng);
+    pts.emplace_back(x, y, z);
+  }
+  for (int i = 0; i < 300; ++i) {
+    const float z = 0.5f + spread(rng), y = spread(rng), x = spread(rng);
+    pts.emplace_back(x, y, z);
+  }
   pts.push_back(pts[5]);  // a duplicate: at distance 0, still a neighbour
   pts.push_back(pts[5]);
   // Points on a regular 1 mm lattice: distances exactly at the radius, points on faces.

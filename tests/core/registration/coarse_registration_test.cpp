@@ -11,6 +11,7 @@
 #include <map>
 #include <random>
 
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 #include "core/perception/filters.hpp"
 #include "core/registration/coarse_matching.hpp"
@@ -58,8 +59,8 @@ MovedCloud MoveCloud(const PointCloud& cloud, double angle, double shift, double
                      unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
-  const Eigen::Vector3d axis = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
-  const Eigen::Vector3d dir = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized();
+  const Eigen::Vector3d axis = DrawVector3([&] { return double(gauss(rng)); }).normalized();
+  const Eigen::Vector3d dir = DrawVector3([&] { return double(gauss(rng)); }).normalized();
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : cloud.points) c += p.cast<double>();
   c /= static_cast<double>(cloud.size());
@@ -69,7 +70,7 @@ MovedCloud MoveCloud(const PointCloud& cloud, double angle, double shift, double
   MovedCloud m{Transformed(cloud, T_source_target), T_source_target.inverse(), c};
   m.cloud.normals.clear();
   for (auto& p : m.cloud.points) {
-    p += Eigen::Vector3f(gauss(rng), gauss(rng), gauss(rng)) * static_cast<float>(sigma);
+    p += DrawVector3([&] { return double(gauss(rng)); }).cast<float>() * static_cast<float>(sigma);
   }
   return m;
 }
@@ -336,7 +337,7 @@ TEST(CoarseSteps, UniformSampleKeepsThePointNearestEachCellCentre) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(-0.05f, 0.05f);
   std::vector<Eigen::Vector3f> p(3000);
-  for (auto& x : p) x = Eigen::Vector3f(u(rng), u(rng), u(rng));
+  for (auto& x : p) x = DrawVector3([&] { return double(u(rng)); }).cast<float>();
   const double h = 0.01;
   const std::vector<int> keep = UniformSampleIndices(p, h);
   std::map<std::array<long, 3>, int> best;
@@ -401,9 +402,9 @@ TEST(Sift, ImprovesAnFkLikePreGuess) {
     std::normal_distribution<double> g(0.0, 1.0);
     Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
     error.linear() =
-        Eigen::AngleAxisd(3.0 * kDeg, Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized())
+        Eigen::AngleAxisd(3.0 * kDeg, DrawVector3([&] { return double(g(rng)); }).normalized())
             .matrix();
-    error.translation() = 0.01 * Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    error.translation() = 0.01 * DrawVector3([&] { return double(g(rng)); }).normalized();
     const Eigen::Isometry3d guess = error * m.T_target_source;
     const RegistrationResult r = RegisterSift(m.cloud, hand, guess, SiftForTwin());
     const Errors e0 = ErrorsOf(guess, m), e = ErrorsOf(r.T_target_source, m);

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/math/draws.hpp"
 #include "core/math/pose.hpp"
 #include "core/perception/hand_cloud.hpp"
 #include "core/registration/kdtree.hpp"
@@ -151,7 +152,7 @@ TEST(KdTree, MatchesBruteForce) {
   const KdTree tree(pts);
   std::vector<Neighbor> knn, radius;
   for (int q = 0; q < 200; ++q) {
-    const Eigen::Vector3f query(u(rng), u(rng), u(rng));
+    const Eigen::Vector3f query = DrawVector3([&] { return double(u(rng)); }).cast<float>();
     std::vector<Neighbor> all;
     for (int i = 0; i < static_cast<int>(pts.size()); ++i)
       all.push_back({i, (pts[i] - query).squaredNorm()});
