@@ -49,35 +49,22 @@ std::map<int, nlohmann::json> Records(const fs::path& dir) {
   return out;
 }
 
-// The processes of a study run whose command line names `dir` and that MPI started (their
-// environment holds OMPI_COMM_WORLD_RANK), from /proc.
-std::vector<pid_t> StudyRanks(const fs::path& dir) {
-  std::vector<pid_t> out;
+// The MPI ranks of a study run whose command line names `dir`, by rank (their environment's
+// OMPI_COMM_WORLD_RANK), from /proc.
+std::map<int, pid_t> StudyRanks(const fs::path& dir) {
+  std::map<int, pid_t> out;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator("/proc", ec)) {
     const std::string name = e.path().filename().string();
     if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::string cmdline = test::ReadFile(e.path() / "cmdline");
-    const std::string environ = test::ReadFile(e.path() / "environ");
-    if (cmdline.find(dir.string()) != std::string::npos &&
-        environ.find("OMPI_COMM_WORLD_RANK=") != std::string::npos) {
-      out.push_back(static_cast<pid_t>(std::stol(name)));
+    if (test::ReadFile(e.path() / "cmdline").find(dir.string()) == std::string::npos) continue;
+    std::istringstream environ(test::ReadFile(e.path() / "environ"));
+    const std::string key = "OMPI_COMM_WORLD_RANK=";
+    for (std::string v; std::getline(environ, v, '\0');) {
+      if (v.rfind(key, 0) == 0) out[std::stoi(v.substr(key.size()))] = std::stoi(name);
     }
   }
   return out;
-}
-
-// Which of `ranks` is MPI rank `rank` (-1: none).
-pid_t RankOf(const std::vector<pid_t>& ranks, int rank) {
-  const std::string key = "OMPI_COMM_WORLD_RANK=" + std::to_string(rank);
-  for (const pid_t p : ranks) {
-    const std::string environ = test::ReadFile("/proc/" + std::to_string(p) + "/environ");
-    std::istringstream in(environ);
-    for (std::string v; std::getline(in, v, '\0');) {
-      if (v == key) return p;
-    }
-  }
-  return -1;
 }
 
 // One test for the runs that share the model and the reference run (ctest runs each test in
@@ -93,6 +80,15 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     return "study " + SourcePath("scenarios/studies/ci_small.yaml") + " --model " + model +
            " --out " + out.string();
   };
+
+#ifdef TWINBENCH_MPIEXEC
+  // The study on two MPI ranks (CI runs as root; two ranks on two cores, oversubscribed:
+  // rank 0 coordinates too).
+  auto mpi_study = [&](const fs::path& dir) {
+    return std::string(TWINBENCH_MPIEXEC) + " --allow-run-as-root --oversubscribe -np 2 " +
+           TWINBENCH_EXE + " " + study(dir);
+  };
+#endif
 
   // On threads.
   const fs::path out = tmp / "threads";
@@ -147,10 +143,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   {
     const fs::path mpi_out = tmp / "mpi";
     std::string output;
-    // CI runs as root; two ranks on two cores (oversubscribed: rank 0 coordinates too).
-    const std::string cmd = std::string(TWINBENCH_MPIEXEC) +
-                            " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE + " " +
-                            study(mpi_out) + " > " + (tmp / "mpi.txt").string() + " 2>&1";
+    const std::string cmd = mpi_study(mpi_out) + " > " + (tmp / "mpi.txt").string() + " 2>&1";
     const int status = std::system(cmd.c_str());
     output = test::ReadFile(tmp / "mpi.txt");
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << output;
@@ -286,9 +279,7 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
   {
     const fs::path dir = tmp / "mpi_coordinator_killed";
     const std::string log = (tmp / "mpi_killed.txt").string();
-    const std::string launch = std::string("exec ") + TWINBENCH_MPIEXEC +
-                            " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE + " " +
-                            study(dir) + " > " + log + " 2>&1";
+    const std::string launch = "exec " + mpi_study(dir) + " > " + log + " 2>&1";
     const pid_t launcher = fork();
     ASSERT_GE(launcher, 0);
     if (launcher == 0) {
@@ -302,12 +293,10 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
            std::chrono::steady_clock::now() - started < std::chrono::seconds(300)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    const std::vector<pid_t> ranks = StudyRanks(dir);
-    const pid_t coordinator = RankOf(ranks, 0);
-    ASSERT_GT(coordinator, 0) << "no rank 0 found among " << ranks.size() << " processes\n"
-                              << test::ReadFile(log);
+    const std::map<int, pid_t> ranks = StudyRanks(dir);
     ASSERT_EQ(ranks.size(), 2u) << test::ReadFile(log);
-    kill(coordinator, SIGKILL);
+    ASSERT_TRUE(ranks.count(0)) << "no rank 0 among the study's processes\n" << test::ReadFile(log);
+    kill(ranks.at(0), SIGKILL);
     int launcher_status = 0;
     bool ended = false;
     const auto killed_at = std::chrono::steady_clock::now();
@@ -328,22 +317,20 @@ TEST(StudyCli, ThreadsMpiKillAndResume) {
     ASSERT_TRUE(ended) << "the launcher still ran 60 s after rank 0 was killed\n" << printed;
     EXPECT_FALSE(WIFEXITED(launcher_status) && WEXITSTATUS(launcher_status) == 0) << printed;
     // The worker rank went with the job.
-    std::vector<pid_t> left = StudyRanks(dir);
+    std::map<int, pid_t> left = StudyRanks(dir);
     for (int i = 0; i < 50 && !left.empty(); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       left = StudyRanks(dir);
     }
     EXPECT_TRUE(left.empty()) << left.size() << " rank(s) left running";
-    for (const pid_t p : left) kill(p, SIGKILL);
+    for (const auto& [rank, p] : left) kill(p, SIGKILL);
     const std::size_t recorded = Lines(dir / "twins.jsonl").size();
     std::printf("MPI coordinator killed with %zu of 4 twins recorded: the launcher ended %.1f s "
                 "later\n",
                 recorded, took);
     EXPECT_LT(recorded, 4u) << "the study finished before rank 0 was killed";
     consistent(dir, "rank 0 killed");
-    const std::string resume = std::string(TWINBENCH_MPIEXEC) +
-                               " --allow-run-as-root --oversubscribe -np 2 " + TWINBENCH_EXE +
-                               " " + study(dir) + " --resume > " + log + " 2>&1";
+    const std::string resume = mpi_study(dir) + " --resume > " + log + " 2>&1";
     const int code = std::system(resume.c_str());
     ASSERT_TRUE(WIFEXITED(code) && WEXITSTATUS(code) == 0) << test::ReadFile(log);
     EXPECT_EQ(Records(dir), ref);
