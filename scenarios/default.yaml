@@ -65,11 +65,20 @@ poses:
 # 0.043 / 0.014 / 0.018 deg -> 0.009 / 0.030 / 0.062 mm and 0.027 / 0.012 / 0.017 deg. The
 # region of the default pose's hand box would start 68 px left of the image (68 columns
 # padded).
+#
+# The refinement runs both ways (`subpixel_symmetric`): each left pixel's disparity is
+# averaged with the one its match gets on the right image's own windows, two different
+# pixel grids on the same surface whose errors are partly independent. On recover_base
+# (seeds 42, 7, 3, 11, 1) the mean of the RMS per TCP axis went 0.0085 / 0.0347 / 0.0618 mm,
+# 0.0283 / 0.0136 / 0.0203 deg -> 0.0096 / 0.0304 / 0.0533 mm, 0.0277 / 0.0143 / 0.0207 deg;
+# this campaign's 0.017 / 0.110 / 0.084 mm, 0.058 / 0.022 / 0.044 deg -> 0.015 / 0.093 /
+# 0.083 mm, 0.052 / 0.024 / 0.037 deg (each with its own model).
 perception:
   stereo_region: hand-box
   stereo_pad_left: true
   stereo:
     subpixel_radius_px: 2
+    subpixel_symmetric: true
 
 # Registration: the thesis's parameters (scenarios/README.md) except SIFT's contrast (the
 # twin's hand texture gives ~16 SIFT keypoints at the thesis's 5, ~200 at 1) and the fine

@@ -119,6 +119,11 @@ HandCloudResult ExtractHandCloud(const cv::Mat& left_rgb, const cv::Mat& right_r
     RefineDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region), right_rgb(r.region), mask,
                            st.subpixel_radius, st.subpixel_iterations, settings.num_threads,
                            st.subpixel_method);
+    if (st.subpixel_symmetric) {
+      SymmetrizeDisparityWindows(r.stereo.stereo.disparity, left_rgb(r.region),
+                                 right_rgb(r.region), mask, st.subpixel_radius,
+                                 st.subpixel_iterations, settings.num_threads, st.subpixel_method);
+    }
     // Only the masked pixels moved (and stay valid): their depth and points, in place.
     r.stereo.depth = DepthFromDisparity(r.stereo.stereo.disparity, crop, baseline);
     PointCloud& cloud = r.stereo.cloud;

@@ -988,6 +988,11 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
     RefineDisparityWindows(result.disparity, left_rgb, right_rgb, cv::Mat(),
                            settings.subpixel_radius, settings.subpixel_iterations, 2,
                            settings.subpixel_method);
+    if (settings.subpixel_symmetric) {
+      SymmetrizeDisparityWindows(result.disparity, left_rgb, right_rgb, cv::Mat(),
+                                 settings.subpixel_radius, settings.subpixel_iterations, 2,
+                                 settings.subpixel_method);
+    }
   }
   if (settings.discontinuity_jump > 0.0) {
     RemoveDiscontinuities(result.disparity, settings.discontinuity_jump,
@@ -995,6 +1000,65 @@ StereoResult ComputeDisparity(const cv::Mat& left_rgb, const cv::Mat& right_rgb,
   }
   result.ms = MsSince(t0);
   return result;
+}
+
+void SymmetrizeDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb,
+                                const cv::Mat& right_rgb, const cv::Mat& mask, int radius,
+                                int iterations, int num_threads, SubpixelMethod method) {
+  const char* what = "SymmetrizeDisparityWindows";
+  if (disparity.type() != CV_32FC1 || disparity.size() != left_rgb.size() ||
+      right_rgb.size() != left_rgb.size() ||
+      (!mask.empty() && (mask.type() != CV_8UC1 || mask.size() != disparity.size()))) {
+    throw std::invalid_argument(
+        std::string(what) +
+        ": needs a CV_32FC1 disparity, both images and any mask (CV_8UC1) of one size");
+  }
+  constexpr float kAgreement = 0.5f;  // px between the two ways' disparities
+  const int rows = disparity.rows, cols = disparity.cols;
+  // The right image's disparities: each left disparity at its match, the largest (nearest
+  // surface) where several land; refined where a left pixel of the mask lands.
+  cv::Mat right_d(rows, cols, CV_32FC1, cv::Scalar(-1.0f));
+  cv::Mat right_mask(rows, cols, CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < rows; ++y) {
+    const float* d = disparity.ptr<float>(y);
+    const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+    float* rd = right_d.ptr<float>(y);
+    std::uint8_t* rm = right_mask.ptr<std::uint8_t>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (!(d[x] > 0.0f)) continue;
+      const long xr = std::lround(x - static_cast<double>(d[x]));
+      if (xr < 0 || xr >= cols) continue;
+      rd[xr] = std::max(rd[xr], d[x]);
+      if (!m || m[x]) rm[xr] = 255;
+    }
+  }
+  // Mirrored, the right image is a left one: its match lies at x' - d in the mirrored left.
+  cv::Mat mirrored_d, mirrored_left, mirrored_right, mirrored_mask;
+  cv::flip(right_d, mirrored_d, 1);
+  cv::flip(right_rgb, mirrored_left, 1);
+  cv::flip(left_rgb, mirrored_right, 1);
+  cv::flip(right_mask, mirrored_mask, 1);
+  RefineDisparityWindows(mirrored_d, mirrored_left, mirrored_right, mirrored_mask, radius,
+                         iterations, num_threads, method);
+  cv::flip(mirrored_d, right_d, 1);
+  for (int y = 0; y < rows; ++y) {
+    float* d = disparity.ptr<float>(y);
+    const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+    const float* rd = right_d.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (!(d[x] > 0.0f) || (m && !m[x])) continue;
+      const double xr = x - static_cast<double>(d[x]);
+      const int x0 = static_cast<int>(std::floor(xr));
+      if (x0 < 0 || x0 + 1 >= cols) continue;
+      const float a = rd[x0], b = rd[x0 + 1];
+      if (!(a > 0.0f) || !(b > 0.0f) || !(std::abs(a - d[x]) <= kAgreement) ||
+          !(std::abs(b - d[x]) <= kAgreement)) {
+        continue;
+      }
+      const double t = xr - x0;
+      d[x] = static_cast<float>(0.5 * (d[x] + ((1.0 - t) * a + t * b)));
+    }
+  }
 }
 
 int DisparityReach(const PinholeCamera& camera, double baseline,

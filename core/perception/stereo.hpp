@@ -83,6 +83,15 @@ struct StereoMatcherSettings {
   int subpixel_radius = 0;
   int subpixel_iterations = 5;  ///< Gauss-Newton steps (kWindow: at most, per pixel)
   SubpixelMethod subpixel_method = SubpixelMethod::kWindow;
+  /// kWindow / kQuadric: refine both ways (SymmetrizeDisparityWindows): every refined left
+  /// disparity is averaged with the one its match gets on the right image's own windows.
+  /// The thesis matched one way; default.yaml refines both: on recover_base (seeds 42, 7,
+  /// 3, 11, 1) the mean of the RMS per TCP axis went 0.0085 / 0.0347 / 0.0618 mm and
+  /// 0.0283 / 0.0136 / 0.0203 deg -> 0.0096 / 0.0304 / 0.0533 mm and 0.0277 / 0.0143 /
+  /// 0.0207 deg (three frames per pose gave 0.053 mm in TCP z), for a second refinement
+  /// pass. The gain is the pixels away from depth edges': averaged only within 3 px of a
+  /// disparity jump, TCP z 0.0628 mm; only beyond, 0.0537 mm.
+  bool subpixel_symmetric = false;
   /// kCensusSgm: side (px, odd) of the box that sums Hamming costs before SGM; 1: none.
   /// 5 cuts the plane noise at 0.5 m from 1.3 to 0.4 mm.
   int census_aggregation = 5;
@@ -108,6 +117,10 @@ struct StereoMatcherSettings {
     f.Int("subpixel_radius_px", subpixel_radius, 0, 10);
     f.Int("subpixel_iterations", subpixel_iterations, 1, 20);
     f.Name("subpixel_method", subpixel_method, kSubpixelMethods, &SubpixelMethodName);
+    f.Bool("subpixel_symmetric", subpixel_symmetric);
+    f.Check(!subpixel_symmetric || (subpixel_radius > 0 && subpixel_method != SubpixelMethod::kCoupled),
+            "subpixel_symmetric needs the window refinement (subpixel_radius_px > 0, "
+            "subpixel_method window or quadric)");
     f.OddInt("census_aggregation", census_aggregation, 1, 21);
   }
 };
@@ -162,6 +175,24 @@ int DisparityReach(const PinholeCamera& camera, double baseline,
 void RefineDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb, const cv::Mat& right_rgb,
                             const cv::Mat& mask, int radius, int iterations, int num_threads = 2,
                             SubpixelMethod method = SubpixelMethod::kWindow);
+
+/// The window refinement both ways (StereoMatcherSettings::subpixel_symmetric). A pixel's
+/// window in the left image and its match's window in the right image are two different
+/// pixel grids on the same surface, each its base image's noise unsmoothed and the other's
+/// resampled, so their errors are partly independent and their mean is better than either.
+/// `disparity` holds the left image's disparities as RefineDisparityWindows left them.
+/// Each valid one is carried to its match in the right image (column x - d rounded; where
+/// several land, the nearest surface's), those are refined on the right image's own windows
+/// by RefineDisparityWindows on the mirrored pair (the right image flipped is a left
+/// image; the same radius, iterations and method) and read back at x - d, linearly between
+/// the two columns around it; a valid left pixel in `mask` (CV_8UC1, empty: all) whose two
+/// columns hold disparities within 0.5 px of its own gets the mean of its own and that
+/// one; every other pixel keeps its own. The result does not depend on the thread count.
+/// Throws std::invalid_argument as RefineDisparityWindows does.
+void SymmetrizeDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb,
+                                const cv::Mat& right_rgb, const cv::Mat& mask, int radius,
+                                int iterations, int num_threads = 2,
+                                SubpixelMethod method = SubpixelMethod::kWindow);
 
 /// Depth z = fx b / d (Eq. 2.6) in metres, CV_32FC1; 0 where d <= 0 or not finite.
 cv::Mat DepthFromDisparity(const cv::Mat& disparity, const PinholeCamera& camera, double baseline);

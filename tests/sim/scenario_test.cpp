@@ -441,6 +441,11 @@ TEST(ScenarioError, PerceptionKeys) {
   ExpectError("perc_depths.yaml",
               Model() + kArmPose + "perception:\n  stereo: {min_depth_m: 0.8, max_depth_m: 0.5}\n",
               "perception.stereo", "min_depth_m (0.8) must be below max_depth_m (0.5)");
+  ExpectError("perc_symmetric.yaml",
+              Model() + kArmPose + "perception:\n  stereo: {subpixel_symmetric: true}\n",
+              "perception.stereo",
+              "subpixel_symmetric needs the window refinement (subpixel_radius_px > 0, "
+              "subpixel_method window or quadric)");
   ExpectError("perc_block.yaml", Model() + kArmPose + "perception:\n  stereo: {block_size: 4}\n",
               "perception.stereo.block_size", "expected an odd integer, got '4'");
   ExpectError("perc_leaf.yaml", Model() + kArmPose + "perception:\n  voxel_leaf_m: -0.001\n",

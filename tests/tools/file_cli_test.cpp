@@ -87,7 +87,7 @@ TEST_F(RegisterCli, EveryKindOfMethodBringsTheMovedCopyBack) {
     EXPECT_TRUE(r["converged"].get<bool>());
     EXPECT_GT(r["inlier_fraction"].get<double>(), 0.99) << method;
     EXPECT_LT(r["inlier_rmse_m"].get<double>(), 1e-4) << method;
-    EXPECT_EQ(r["source_points"], 9652);  // the build-model view of default.yaml
+    EXPECT_EQ(r["source_points"], 9535);  // the build-model view of default.yaml
     // The aligned source lies on the target.
     const PointCloud aligned = ReadCloud((dir_ / method / "aligned.pcd").string());
     const PointCloud target = ReadCloud(view);

@@ -10,6 +10,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -680,6 +681,129 @@ TEST(Stereo, QuadricWindowsFollowTheHandsCurvature) {
   EXPECT_THROW(
       RefineDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 3, 1, SubpixelMethod::kCoupled),
       std::invalid_argument);
+}
+
+// The window refinement both ways (SymmetrizeDisparityWindows). First on synthetic data
+// with a known answer: a slanted surface d = 40.3 + 0.03 x - 0.02 y seen through a
+// continuous texture, L(x, y) = T(x - d(x, y), y), R = T, the matcher's answer d rounded.
+// Both ways find it, so the mean of the two must too, and it can only if each left pixel
+// reads the right image's disparity at its own match (x - d: 1.2 px of slope across 40 px).
+// Measured: RMS 0.0271 px one way, 0.0216 px both ways. Then on the twin's hand against the
+// renderer's depth, by where the background lies.
+TEST(Stereo, SymmetricWindowsTakeOutTheEdgeBias) {
+  const int cols = 260, rows = 200;
+  auto texture = [](double x, double y) {
+    return 128.0 + 40.0 * std::sin(0.9 * x + 0.3 * y) + 30.0 * std::sin(0.37 * x - 0.8 * y + 1.0) +
+           25.0 * std::sin(1.7 * x + 1.1 * y + 2.0);
+  };
+  auto slanted = [](double x, double y) { return 40.3 + 0.03 * x - 0.02 * y; };
+  cv::Mat left(rows, cols, CV_8UC3), right(rows, cols, CV_8UC3), matched(rows, cols, CV_32FC1);
+  for (int y = 0; y < rows; ++y) {
+    for (int x = 0; x < cols; ++x) {
+      const double d = slanted(x, y);
+      matched.at<float>(y, x) = static_cast<float>(std::round(d));
+      const auto l = cv::saturate_cast<std::uint8_t>(texture(x - d, y));
+      const auto r = cv::saturate_cast<std::uint8_t>(texture(x, y));
+      left.at<cv::Vec3b>(y, x) = cv::Vec3b(l, l, l);
+      right.at<cv::Vec3b>(y, x) = cv::Vec3b(r, r, r);
+    }
+  }
+  cv::Mat one_way = matched.clone();
+  RefineDisparityWindows(one_way, left, right, cv::Mat(), 2, 5);
+  cv::Mat both = one_way.clone();
+  SymmetrizeDisparityWindows(both, left, right, cv::Mat(), 2, 5);
+  double sq1 = 0.0, sq2 = 0.0, n = 0.0, averaged = 0.0;
+  for (int y = 10; y < rows - 10; ++y) {
+    for (int x = 60; x < cols - 10; ++x) {
+      const double truth = slanted(x, y);
+      const double e1 = one_way.at<float>(y, x) - truth, e2 = both.at<float>(y, x) - truth;
+      sq1 += e1 * e1, sq2 += e2 * e2, n += 1.0;
+      if (both.at<float>(y, x) != one_way.at<float>(y, x)) averaged += 1.0;
+    }
+  }
+  std::printf("slanted surface: RMS %.4f px one way, %.4f px both ways (%.1f %% averaged)\n",
+              std::sqrt(sq1 / n), std::sqrt(sq2 / n), 100.0 * averaged / n);
+  EXPECT_GT(averaged, 0.95 * n);
+  EXPECT_LT(std::sqrt(sq2 / n), 0.9 * std::sqrt(sq1 / n));
+  EXPECT_LT(std::sqrt(sq2 / n), 0.025);
+
+  // The hand: its pixels with the background (10 mm or more behind them) within 3 px on
+  // their left only, on their right only, and the rest.
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const double fb = h.camera.fx * h.baseline;
+  struct Stats {
+    double mean = 0.0, rms = 0.0, n = 0.0;
+  };
+  auto stats = [&](const cv::Mat& disparity) {
+    std::array<Stats, 3> s{};  // background left, right, neither
+    for (int v = 0; v < disparity.rows; ++v) {
+      for (int u = 0; u < disparity.cols; ++u) {
+        const float d = disparity.at<float>(v, u), z = h.left_depth.at<float>(v, u);
+        if (!h.hand_mask.at<std::uint8_t>(v, u) || !(d > 0.0f) || !(z > 0.0f)) continue;
+        const double e = d - fb / z;
+        if (std::abs(e) > 2.0) continue;  // false matches
+        bool bg_left = false, bg_right = false;
+        for (int q = 1; q <= 3; ++q) {
+          const float zl = u - q >= 0 ? h.left_depth.at<float>(v, u - q) : 0.0f;
+          const float zr = u + q < disparity.cols ? h.left_depth.at<float>(v, u + q) : 0.0f;
+          bg_left = bg_left || !(zl > 0.0f) || zl > z + 0.01f;
+          bg_right = bg_right || !(zr > 0.0f) || zr > z + 0.01f;
+        }
+        Stats& t = s[bg_left && !bg_right ? 0 : (bg_right && !bg_left ? 1 : 2)];
+        t.mean += e, t.rms += e * e, t.n += 1.0;
+      }
+    }
+    for (Stats& t : s) t.mean /= t.n, t.rms = std::sqrt(t.rms / t.n);
+    return s;
+  };
+  StereoMatcherSettings settings;
+  settings.subpixel_radius = 2;
+  settings.subpixel_iterations = 5;
+  const StereoResult plain =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  settings.subpixel_symmetric = true;
+  const StereoResult symmetric =
+      ComputeDisparity(h.left_rgb, h.right_rgb, h.camera, h.baseline, settings);
+  const auto s1 = stats(plain.disparity), s2 = stats(symmetric.disparity);
+  const char* names[3] = {"background on the left", "background on the right", "inside"};
+  for (int k = 0; k < 3; ++k) {
+    std::printf("hand, %s (%.0f px): mean %+.4f -> %+.4f px, RMS %.4f -> %.4f px\n", names[k],
+                s1[k].n, s1[k].mean, s2[k].mean, s1[k].rms, s2[k].rms);
+  }
+  std::printf("%.1f -> %.1f ms\n", plain.ms, symmetric.ms);
+  // Measured: background on the left -0.264 -> -0.237 px, RMS 0.609 -> 0.598; on the right
+  // RMS 0.595 -> 0.589; inside RMS 0.197 -> 0.191 (the two ways' noise partly independent).
+  EXPECT_LT(std::abs(s2[0].mean), std::abs(s1[0].mean) - 0.01);
+  for (int k = 0; k < 3; ++k) EXPECT_LT(s2[k].rms, s1[k].rms) << names[k];
+  EXPECT_LT(s2[2].rms, 0.98 * s1[2].rms);
+  // Every pixel stays valid or invalid as it was, and moves by at most 0.5 px.
+  const cv::Mat valid1 = plain.disparity > 0.0f, valid2 = symmetric.disparity > 0.0f;
+  EXPECT_EQ(cv::countNonZero(valid1 != valid2), 0);
+  double max_moved = 0.0;
+  cv::minMaxLoc(cv::abs(symmetric.disparity - plain.disparity), nullptr, &max_moved, nullptr,
+                nullptr, valid1);
+  EXPECT_LE(max_moved, 0.5 + 1e-5);
+
+  // The mask limits the work; the thread count changes nothing; bad input is refused.
+  cv::Mat masked = plain.disparity.clone();
+  const cv::Rect inside(300, 200, 100, 80);
+  cv::Mat mask(masked.size(), CV_8UC1, cv::Scalar(0));
+  mask(inside).setTo(255);
+  SymmetrizeDisparityWindows(masked, h.left_rgb, h.right_rgb, mask, 2, 5);
+  const cv::Mat moved = masked != plain.disparity;
+  EXPECT_GT(cv::countNonZero(moved(inside)), 1000);
+  EXPECT_EQ(cv::countNonZero(moved) - cv::countNonZero(moved(inside)), 0);
+  cv::Mat one = plain.disparity.clone();
+  SymmetrizeDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 1);
+  EXPECT_EQ(cv::countNonZero(one != masked), 0);
+  EXPECT_THROW(SymmetrizeDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 0),
+               std::invalid_argument);
+  EXPECT_THROW(
+      SymmetrizeDisparityWindows(one, h.left_rgb, h.right_rgb, cv::Mat(10, 10, CV_8UC1), 2, 5),
+      std::invalid_argument);
+  EXPECT_THROW(SymmetrizeDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 2,
+                                          SubpixelMethod::kCoupled),
+               std::invalid_argument);
 }
 
 TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
