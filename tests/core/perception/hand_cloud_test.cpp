@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -237,6 +239,56 @@ void CheckHandBoxRegion(bool rows) {
 TEST(ExtractHandCloud, MatchesTheHandBoxRegionAsTheWholeImageWould) {
   CheckHandBoxRegion(false);
   CheckHandBoxRegion(true);
+}
+
+// The two-way refinement (stereo.subpixel_symmetric) in the chain: only the points of the
+// FK box's pixels move (those the window refinement refines), no pixel gains or loses its
+// point, and the moved points' depth comes closer to the renderer's on the hand (measured:
+// 44616 of 118456 points moved, median |dz| on the hand 0.2265 -> 0.2049 mm).
+TEST(ExtractHandCloud, SymmetricRefinementMovesTheBoxPointsOnly) {
+  const test::RenderedHand& h = test::RenderDefaultHand();
+  const Eigen::Isometry3d T = FkGuess(h.T_sensor_tcp);
+  HandCloudSettings settings;
+  settings.stereo_region = StereoRegion::kHandBox;
+  settings.stereo.subpixel_radius = 2;
+  HandCloudSettings symmetric = settings;
+  symmetric.stereo.subpixel_symmetric = true;
+  const HandCloudResult one = ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, T,
+                                               settings);
+  const HandCloudResult two = ExtractHandCloud(h.left_rgb, h.right_rgb, h.camera, h.baseline, T,
+                                               symmetric);
+  const PointCloud& a = one.stereo.cloud;
+  const PointCloud& b = two.stereo.cloud;
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.pixels, b.pixels);
+  // The box the refined pixels' matched points fell in, grown by the refinement's reach (at
+  // most 1 px of disparity: ~6 mm of depth at 0.45 m).
+  HandSegmentationSettings grown = settings.segmentation;
+  grown.box_min -= Eigen::Vector3d::Constant(0.01);
+  grown.box_max += Eigen::Vector3d::Constant(0.01);
+  std::vector<char> in_box(a.size(), 0);
+  for (const int i : InHandBox(a, T, grown)) in_box[i] = 1;
+  int moved = 0, moved_outside = 0;
+  std::vector<double> err_one, err_two;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (a.points[k] == b.points[k]) continue;
+    ++moved;
+    if (!in_box[k]) ++moved_outside;
+    const int u = a.pixels[k] % h.camera.width, v = a.pixels[k] / h.camera.width;
+    const float z = h.left_depth.at<float>(v, u);
+    if (!h.hand_mask.at<std::uint8_t>(v, u) || !(z > 0.0f)) continue;
+    err_one.push_back(std::abs(a.points[k].z() - z));
+    err_two.push_back(std::abs(b.points[k].z() - z));
+  }
+  auto median = [](std::vector<double> e) {
+    std::sort(e.begin(), e.end());
+    return e[e.size() / 2];
+  };
+  ASSERT_GT(err_one.size(), 10000u);
+  std::printf("%d of %zu points moved (%zu on the hand): median |dz| %.4f -> %.4f mm\n", moved,
+              a.size(), err_one.size(), 1e3 * median(err_one), 1e3 * median(err_two));
+  EXPECT_EQ(moved_outside, 0);
+  EXPECT_LT(median(err_two), median(err_one));
 }
 
 // The hand at the image's left edge: the default pair cut on the left so that the hand
