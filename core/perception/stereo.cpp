@@ -1025,7 +1025,7 @@ void SymmetrizeDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb,
     float* rd = right_d.ptr<float>(y);
     std::uint8_t* rm = right_mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < cols; ++x) {
-      if (!(d[x] > 0.0f)) continue;
+      if (!(d[x] > 0.0f && d[x] < cols)) continue;  // NaN, inf and beyond the row: no match
       const long xr = std::lround(x - static_cast<double>(d[x]));
       if (xr < 0 || xr >= cols) continue;
       rd[xr] = std::max(rd[xr], d[x]);
@@ -1046,7 +1046,7 @@ void SymmetrizeDisparityWindows(cv::Mat& disparity, const cv::Mat& left_rgb,
     const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
     const float* rd = right_d.ptr<float>(y);
     for (int x = 0; x < cols; ++x) {
-      if (!(d[x] > 0.0f) || (m && !m[x])) continue;
+      if (!(d[x] > 0.0f && d[x] < cols) || (m && !m[x])) continue;
       const double xr = x - static_cast<double>(d[x]);
       const int x0 = static_cast<int>(std::floor(xr));
       if (x0 < 0 || x0 + 1 >= cols) continue;

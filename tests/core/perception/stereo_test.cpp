@@ -804,6 +804,14 @@ TEST(Stereo, SymmetricWindowsTakeOutTheEdgeBias) {
   EXPECT_THROW(SymmetrizeDisparityWindows(one, h.left_rgb, h.right_rgb, mask, 2, 5, 2,
                                           SubpixelMethod::kCoupled),
                std::invalid_argument);
+  // Disparities no image holds (NaN, inf, beyond the row) are left as they are.
+  cv::Mat odd = plain.disparity.clone();
+  const float kOdd[] = {std::numeric_limits<float>::quiet_NaN(),
+                        std::numeric_limits<float>::infinity(), 1e30f, 780.0f};
+  for (int k = 0; k < 4; ++k) odd.at<float>(240, 320 + k) = kOdd[k];
+  SymmetrizeDisparityWindows(odd, h.left_rgb, h.right_rgb, cv::Mat(), 2, 5);
+  EXPECT_TRUE(std::isnan(odd.at<float>(240, 320)));
+  for (int k = 1; k < 4; ++k) EXPECT_EQ(odd.at<float>(240, 320 + k), kOdd[k]);
 }
 
 TEST(Stereo, DiscontinuityFilterRemovesPhantomPoints) {
