@@ -19,7 +19,13 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug \
 cmake --build "$build" -j"$(nproc)"
 
 # Leaks inside the libraries the bench calls are theirs: tools/sanitize.supp names each.
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+# intercept_tls_get_addr=0: the leak checker then does not walk the dynamic TLS blocks of
+# loaded libraries (Mesa's, LLVM's), whose records clang 14's runtime misreads under
+# Debian 12's glibc: the checker's own tracer died with SIGSEGV at the exit of
+# Rectification.ADistortedTurnedPair... run alone, every time ("DTLS 24 at 0x2e3a-
+# 0x400003f3c"), after a change elsewhere moved the binary's layout. A block held only
+# through such storage would go unseen by the leak check.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1:intercept_tls_get_addr=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$root/tools/sanitize.supp:print_suppressions=0"
 # Left to the Release job: three suites that spend minutes inside PCL's SHOT / CSHOT
