@@ -690,7 +690,7 @@ TEST(Stereo, QuadricWindowsFollowTheHandsCurvature) {
 // reads the right image's disparity at its own match (x - d: 1.2 px of slope across 40 px).
 // Measured: RMS 0.0271 px one way, 0.0216 px both ways. Then on the twin's hand against the
 // renderer's depth, by where the background lies.
-TEST(Stereo, SymmetricWindowsTakeOutTheEdgeBias) {
+TEST(Stereo, SymmetricWindowsAverageTwoPartlyIndependentEstimates) {
   const int cols = 260, rows = 200;
   auto texture = [](double x, double y) {
     return 128.0 + 40.0 * std::sin(0.9 * x + 0.3 * y) + 30.0 * std::sin(0.37 * x - 0.8 * y + 1.0) +
